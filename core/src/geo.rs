@@ -1,0 +1,144 @@
+//! Geodesy on the WGS-84 ellipsoid: geodetic coordinates, earth-centred earth-fixed (ECEF) positions, and local
+//! east-north-up (ENU) frames at radar sites.
+//!
+//! Radar zones span 150 km and more, where a flat earth is off by kilometres in height; every conversion here is
+//! exact on the ellipsoid (the ECEF to geodetic inverse uses Vermeille's closed form, not an iteration).
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::math::{atan2, cbrt, cos, sin, sqrt};
+
+/// WGS-84 semi-major axis (m).
+pub const SEMI_MAJOR_AXIS_M: f64 = 6_378_137.0;
+/// WGS-84 flattening.
+pub const FLATTENING: f64 = 1.0 / 298.257_223_563;
+/// First eccentricity squared, `f (2 - f)`.
+pub const ECCENTRICITY_SQUARED: f64 = FLATTENING * (2.0 - FLATTENING);
+
+/// A position given by geodetic latitude, longitude and height above the WGS-84 ellipsoid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Geodetic {
+    pub latitude_rad: f64,
+    pub longitude_rad: f64,
+    pub height_m: f64,
+}
+
+impl Geodetic {
+    pub fn from_degrees(latitude_deg: f64, longitude_deg: f64, height_m: f64) -> Self {
+        Geodetic { latitude_rad: latitude_deg.to_radians(), longitude_rad: longitude_deg.to_radians(), height_m }
+    }
+
+    pub fn latitude_deg(&self) -> f64 {
+        self.latitude_rad.to_degrees()
+    }
+
+    pub fn longitude_deg(&self) -> f64 {
+        self.longitude_rad.to_degrees()
+    }
+
+    /// The ECEF position (m).
+    pub fn to_ecef(&self) -> Vector3<f64> {
+        let (sin_lat, cos_lat) = (sin(self.latitude_rad), cos(self.latitude_rad));
+        let (sin_lon, cos_lon) = (sin(self.longitude_rad), cos(self.longitude_rad));
+        let prime_vertical_radius = SEMI_MAJOR_AXIS_M / sqrt(1.0 - ECCENTRICITY_SQUARED * sin_lat * sin_lat);
+        let horizontal = (prime_vertical_radius + self.height_m) * cos_lat;
+        Vector3::new(
+            horizontal * cos_lon,
+            horizontal * sin_lon,
+            (prime_vertical_radius * (1.0 - ECCENTRICITY_SQUARED) + self.height_m) * sin_lat,
+        )
+    }
+
+    /// The geodetic coordinates of an ECEF position, by Vermeille's closed form (J. Geodesy 76, 2002), exact for
+    /// any point farther than about 43 km from the earth's centre.
+    pub fn from_ecef(position: &Vector3<f64>) -> Self {
+        let (x, y, z) = (position.x, position.y, position.z);
+        let a2 = SEMI_MAJOR_AXIS_M * SEMI_MAJOR_AXIS_M;
+        let e2 = ECCENTRICITY_SQUARED;
+        let e4 = e2 * e2;
+        let horizontal = sqrt(x * x + y * y);
+        let p = (x * x + y * y) / a2;
+        let q = (1.0 - e2) * z * z / a2;
+        let r = (p + q - e4) / 6.0;
+        let s = e4 * p * q / (4.0 * r * r * r);
+        let t = cbrt(1.0 + s + sqrt(s * (2.0 + s)));
+        let u = r * (1.0 + t + 1.0 / t);
+        let v = sqrt(u * u + e4 * q);
+        let w = e2 * (u + v - q) / (2.0 * v);
+        let k = sqrt(u + v + w * w) - w;
+        let d = k * horizontal / (k + e2);
+        let d_z = sqrt(d * d + z * z);
+        Geodetic {
+            latitude_rad: 2.0 * atan2(z, d + d_z),
+            longitude_rad: atan2(y, x),
+            height_m: (k + e2 - 1.0) / k * d_z,
+        }
+    }
+
+    /// The unit normal of the ellipsoid here (local "up"), which is also the gradient of geodetic height with
+    /// respect to the ECEF position.
+    pub fn up(&self) -> Vector3<f64> {
+        let cos_lat = cos(self.latitude_rad);
+        Vector3::new(cos_lat * cos(self.longitude_rad), cos_lat * sin(self.longitude_rad), sin(self.latitude_rad))
+    }
+}
+
+/// A local east-north-up frame: origin at a point, axes along the ellipsoid's east, north and normal there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalFrame {
+    origin: Geodetic,
+    origin_ecef: Vector3<f64>,
+    /// Rows are the east, north and up unit vectors in ECEF.
+    ecef_to_enu: Matrix3<f64>,
+}
+
+impl LocalFrame {
+    pub fn at(origin: Geodetic) -> Self {
+        let (sin_lat, cos_lat) = (sin(origin.latitude_rad), cos(origin.latitude_rad));
+        let (sin_lon, cos_lon) = (sin(origin.longitude_rad), cos(origin.longitude_rad));
+        #[rustfmt::skip]
+        let ecef_to_enu = Matrix3::new(
+            -sin_lon,           cos_lon,           0.0,
+            -sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat,
+            cos_lat * cos_lon,  cos_lat * sin_lon,  sin_lat,
+        );
+        LocalFrame { origin, origin_ecef: origin.to_ecef(), ecef_to_enu }
+    }
+
+    pub fn origin(&self) -> &Geodetic {
+        &self.origin
+    }
+
+    pub fn origin_ecef(&self) -> &Vector3<f64> {
+        &self.origin_ecef
+    }
+
+    /// The rotation taking ECEF directions to this frame's ENU directions.
+    pub fn ecef_to_enu(&self) -> &Matrix3<f64> {
+        &self.ecef_to_enu
+    }
+
+    pub fn enu_from_ecef(&self, position: &Vector3<f64>) -> Vector3<f64> {
+        self.ecef_to_enu * (position - self.origin_ecef)
+    }
+
+    pub fn ecef_from_enu(&self, enu: &Vector3<f64>) -> Vector3<f64> {
+        self.ecef_to_enu.transpose() * enu + self.origin_ecef
+    }
+
+    pub fn enu_from_geodetic(&self, position: &Geodetic) -> Vector3<f64> {
+        self.enu_from_ecef(&position.to_ecef())
+    }
+
+    pub fn geodetic_from_enu(&self, enu: &Vector3<f64>) -> Geodetic {
+        Geodetic::from_ecef(&self.ecef_from_enu(enu))
+    }
+
+    /// The rigid transform from this frame's ENU coordinates to `other`'s: `other_enu = rotation * enu + offset`.
+    pub fn transform_to(&self, other: &LocalFrame) -> (Matrix3<f64>, Vector3<f64>) {
+        let rotation = other.ecef_to_enu * self.ecef_to_enu.transpose();
+        let offset = other.ecef_to_enu * (self.origin_ecef - other.origin_ecef);
+        (rotation, offset)
+    }
+}

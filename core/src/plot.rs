@@ -1,0 +1,44 @@
+//! Plots: what one radar measured of one aircraft at one instant.
+
+/// Feet to metres (exact, international foot).
+pub const METRES_PER_FOOT: f64 = 0.3048;
+
+/// One radar plot. Azimuth is clockwise from true north in the radar site's local horizontal plane, as the
+/// radar measured it: still carrying the radar's bias (`bias = measured azimuth - true azimuth`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Plot {
+    /// Index of the radar in the problem's radar list.
+    pub radar: u8,
+    /// Seconds of day; a caller spanning midnight continues past 86 400 s so that times stay monotonic.
+    pub time_s: f64,
+    /// Slant range (m).
+    pub range_m: f64,
+    /// Measured azimuth (rad), in [0, 2 pi).
+    pub azimuth_rad: f64,
+    pub altitude: Option<Altitude>,
+}
+
+/// An altitude that came with a plot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Altitude {
+    /// Mode C: barometric altitude in the standard atmosphere. It differs from the height above the ellipsoid by
+    /// tens to hundreds of metres (weather, geoid), so the estimator fits an offset per aircraft.
+    Pressure { metres: f64 },
+    /// Height measured by a 3-D radar, taken as height above the ellipsoid.
+    Geometric { metres: f64 },
+}
+
+impl Altitude {
+    /// Mode C flight level (hundreds of feet) as a pressure altitude.
+    pub fn from_flight_level(flight_level: f64) -> Self {
+        Altitude::Pressure { metres: flight_level * 100.0 * METRES_PER_FOOT }
+    }
+
+    pub fn metres(&self) -> f64 {
+        match *self {
+            Altitude::Pressure { metres } | Altitude::Geometric { metres } => metres,
+        }
+    }
+}
