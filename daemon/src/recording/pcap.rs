@@ -1,0 +1,436 @@
+//! Packet captures (classic pcap and pcapng) of ASTERIX over UDP.
+//!
+//! `pcap-file` splits the capture into packets, `etherparse` digs the UDP payload out of each (Ethernet, Linux
+//! SLL, raw IP, BSD loopback; IPv4 or IPv6). Every UDP datagram is taken for ASTERIX: ports vary by site. Other
+//! packets (ARP, TCP, ...) are passed over without a word, as every capture has some.
+
+use std::time::Duration;
+
+use etherparse::{SlicedPacket, TransportSlice};
+use pcap_file::pcap::{PcapHeader, PcapParser, RawPcapPacket};
+use pcap_file::pcapng::blocks::interface_description::InterfaceDescriptionOption;
+use pcap_file::pcapng::{Block, PcapNgParser};
+use pcap_file::{DataLink, Endianness, TsResolution};
+
+use super::oradis::OradisFraming;
+use super::stream::FramedStream;
+use super::{Chunk, ErrorKind, Format, RecorderTime, RecordingError};
+
+/// What the UDP payloads hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Payload {
+    /// One or more data blocks.
+    Blocks,
+    /// One or more ORADIS frames, each with its own time stamp (which then replaces the capture's).
+    Oradis,
+}
+
+/// Classic pcap magic numbers, as the first four bytes appear in the file (both byte orders, µs and ns).
+const CLASSIC_MAGICS: [[u8; 4]; 4] =
+    [[0xD4, 0xC3, 0xB2, 0xA1], [0xA1, 0xB2, 0xC3, 0xD4], [0x4D, 0x3C, 0xB2, 0xA1], [0xA1, 0xB2, 0x3C, 0x4D]];
+/// The pcapng section header block type (a palindrome, so the same in both byte orders).
+const SECTION_HEADER: [u8; 4] = [0x0A, 0x0D, 0x0D, 0x0A];
+
+/// A capture format if `bytes` starts with a capture magic number; ORADIS payloads are told apart from data blocks
+/// by the first UDP payload.
+pub(super) fn detect(bytes: &[u8]) -> Option<Format> {
+    let magic: [u8; 4] = bytes.get(..4)?.try_into().ok()?;
+    let classic = if CLASSIC_MAGICS.contains(&magic) {
+        true
+    } else if magic == SECTION_HEADER {
+        false
+    } else {
+        return None;
+    };
+    let mut datagrams = if classic { Datagrams::classic(bytes) } else { Datagrams::next_generation(bytes) };
+    let first_payload = datagrams.find_map(Result::ok).map(|chunk| chunk.payload).unwrap_or_default();
+    let oradis = FramedStream::new(first_payload, OradisFraming).starts_well()
+        && !FramedStream::new(first_payload, super::raw::RawFraming).starts_well();
+    Some(match (classic, oradis) {
+        (true, false) => Format::Pcap,
+        (true, true) => Format::PcapOradis,
+        (false, false) => Format::Pcapng,
+        (false, true) => Format::PcapngOradis,
+    })
+}
+
+/// The payloads of a capture: UDP payloads, or the ORADIS frames inside them.
+#[derive(Debug)]
+pub(super) struct Capture<'a> {
+    datagrams: Datagrams<'a>,
+    payload: Payload,
+    oradis_frames: Option<FramedStream<'a, OradisFraming>>,
+}
+
+impl<'a> Capture<'a> {
+    pub fn classic(bytes: &'a [u8], payload: Payload) -> Self {
+        Capture { datagrams: Datagrams::classic(bytes), payload, oradis_frames: None }
+    }
+
+    pub fn next_generation(bytes: &'a [u8], payload: Payload) -> Self {
+        Capture { datagrams: Datagrams::next_generation(bytes), payload, oradis_frames: None }
+    }
+}
+
+impl<'a> Iterator for Capture<'a> {
+    type Item = Result<Chunk<'a>, RecordingError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(frame) = self.oradis_frames.as_mut().and_then(Iterator::next) {
+                return Some(frame);
+            }
+            let datagram = self.datagrams.next()?;
+            match (self.payload, datagram) {
+                (Payload::Oradis, Ok(udp)) => {
+                    self.oradis_frames = Some(FramedStream::within(udp.payload, udp.offset, OradisFraming));
+                }
+                (_, other) => return Some(other),
+            }
+        }
+    }
+}
+
+/// UDP payloads of a capture, stamped with the capture time.
+#[derive(Debug)]
+enum Datagrams<'a> {
+    Classic(ClassicPackets<'a>),
+    NextGeneration(NextGenerationPackets<'a>),
+    /// The file header is unreadable: one error, then nothing.
+    Unreadable(Option<RecordingError>),
+}
+
+impl<'a> Datagrams<'a> {
+    fn classic(bytes: &'a [u8]) -> Self {
+        match ClassicPackets::new(bytes) {
+            Ok(packets) => Datagrams::Classic(packets),
+            Err(error) => Datagrams::Unreadable(Some(error)),
+        }
+    }
+
+    fn next_generation(bytes: &'a [u8]) -> Self {
+        match PcapNgParser::new(bytes) {
+            Ok((rest, parser)) => Datagrams::NextGeneration(NextGenerationPackets {
+                file: bytes,
+                position: bytes.len() - rest.len(),
+                parser,
+            }),
+            Err(error) => Datagrams::Unreadable(Some(unreadable_header("pcapng section header", &error))),
+        }
+    }
+}
+
+impl<'a> Iterator for Datagrams<'a> {
+    type Item = Result<Chunk<'a>, RecordingError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let packet = match self {
+                Datagrams::Classic(packets) => packets.next()?,
+                Datagrams::NextGeneration(packets) => packets.next()?,
+                Datagrams::Unreadable(error) => return error.take().map(Err),
+            };
+            let packet = match packet {
+                Ok(packet) => packet,
+                Err(error) => return Some(Err(error)),
+            };
+            match udp_payload(&packet) {
+                Ok(Some(chunk)) => return Some(Ok(chunk)),
+                Ok(None) => continue,
+                Err(kind) => {
+                    return Some(Err(RecordingError { offset: packet.record, kind, resumed_at: Some(packet.next) }))
+                }
+            }
+        }
+    }
+}
+
+/// One captured link-layer frame.
+#[derive(Debug)]
+struct Packet<'a> {
+    /// File offsets of the capture record (or block) holding the frame, and of the one after it.
+    record: usize,
+    next: usize,
+    datalink: DataLink,
+    data: &'a [u8],
+    /// File offset of `data`.
+    data_offset: usize,
+    time: Option<Duration>,
+}
+
+fn unreadable_header(what: &str, error: &pcap_file::PcapError) -> RecordingError {
+    RecordingError { offset: 0, kind: ErrorKind::Capture(format!("{what}: {error}")), resumed_at: None }
+}
+
+/// Classic pcap: a 24-byte file header, then records of a 16-byte header and the packet.
+#[derive(Debug)]
+struct ClassicPackets<'a> {
+    file: &'a [u8],
+    position: usize,
+    parser: PcapParser,
+}
+
+const CLASSIC_RECORD_HEADER: usize = 16;
+/// The largest packet a record may plausibly hold: tcpdump's snapshot length limit for any link type.
+const MAX_PACKET: u32 = 262_144;
+
+impl<'a> ClassicPackets<'a> {
+    fn new(file: &'a [u8]) -> Result<Self, RecordingError> {
+        let (rest, parser) = PcapParser::new(file).map_err(|error| unreadable_header("pcap file header", &error))?;
+        let header = parser.header();
+        if link_layer(header.datalink).is_none() {
+            let kind = ErrorKind::UnsupportedLinkType(format!("{:?}", header.datalink));
+            return Err(RecordingError { offset: 0, kind, resumed_at: None });
+        }
+        Ok(ClassicPackets { file, position: file.len() - rest.len(), parser })
+    }
+
+    /// The record at `at`, if its header is plausible: its lengths agree and its time stamp is a valid fraction.
+    fn record_at(&self, at: usize) -> Result<(usize, RawPcapPacket<'a>), ErrorKind> {
+        let header: PcapHeader = self.parser.header();
+        let (rest, record) = self
+            .parser
+            .next_raw_packet(&self.file[at..])
+            .map_err(|error| ErrorKind::Capture(format!("pcap record: {error}")))?;
+        let fraction_limit = match header.ts_resolution {
+            TsResolution::MicroSecond => 1_000_000,
+            TsResolution::NanoSecond => 1_000_000_000,
+        };
+        if record.incl_len > record.orig_len || record.incl_len > MAX_PACKET.max(header.snaplen) {
+            return Err(ErrorKind::Capture(format!(
+                "pcap record: captured length {} exceeds the original length {} or the snapshot length {}",
+                record.incl_len, record.orig_len, header.snaplen
+            )));
+        }
+        if record.ts_frac >= fraction_limit {
+            return Err(ErrorKind::Capture(format!("pcap record: time stamp fraction {} too large", record.ts_frac)));
+        }
+        Ok((self.file.len() - rest.len(), record))
+    }
+
+    fn resumable_at(&self, at: usize) -> bool {
+        match self.record_at(at) {
+            Ok((next, _)) => next == self.file.len() || self.record_at(next).is_ok(),
+            Err(_) => false,
+        }
+    }
+}
+
+impl<'a> Iterator for ClassicPackets<'a> {
+    type Item = Result<Packet<'a>, RecordingError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let at = self.position;
+        if at >= self.file.len() {
+            return None;
+        }
+        let (next, record) = match self.record_at(at) {
+            Ok(found) => found,
+            Err(kind) => {
+                let resume = (at + 1..self.file.len()).find(|&candidate| self.resumable_at(candidate));
+                self.position = resume.unwrap_or(self.file.len());
+                return Some(Err(RecordingError { offset: at, kind, resumed_at: resume }));
+            }
+        };
+        self.position = next;
+        let nanos_per_fraction = match self.parser.header().ts_resolution {
+            TsResolution::MicroSecond => 1_000,
+            TsResolution::NanoSecond => 1,
+        };
+        let time = Duration::from_secs(record.ts_sec.into())
+            + Duration::from_nanos(u64::from(record.ts_frac) * nanos_per_fraction);
+        let data_offset = at + CLASSIC_RECORD_HEADER;
+        Some(Ok(Packet {
+            record: at,
+            next,
+            datalink: self.parser.header().datalink,
+            data: &self.file[data_offset..next],
+            data_offset,
+            time: Some(time),
+        }))
+    }
+}
+
+/// pcapng: blocks that carry their length at both ends; packets refer to interfaces described earlier.
+struct NextGenerationPackets<'a> {
+    file: &'a [u8],
+    position: usize,
+    parser: PcapNgParser,
+}
+
+impl std::fmt::Debug for NextGenerationPackets<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NextGenerationPackets").field("position", &self.position).finish_non_exhaustive()
+    }
+}
+
+/// Block type, block length; the packet blocks' fixed fields before the data.
+const BLOCK_HEADER: usize = 8;
+const ENHANCED_PACKET_FIELDS: usize = 20;
+const SIMPLE_PACKET_FIELDS: usize = 4;
+/// The obsolete Packet Block has the same fixed layout as the Enhanced Packet Block.
+const OBSOLETE_PACKET_FIELDS: usize = 20;
+/// Interface time stamps are in microseconds unless the interface says otherwise.
+const DEFAULT_TIME_RESOLUTION: u8 = 6;
+
+impl NextGenerationPackets<'_> {
+    /// The length of a well-framed block at `at` (lengths at both ends agree), in the section's byte order.
+    fn block_len_at(&self, at: usize) -> Option<usize> {
+        let read_u32 = |offset: usize| -> Option<u32> {
+            let bytes: [u8; 4] = self.file.get(offset..offset.checked_add(4)?)?.try_into().ok()?;
+            Some(match self.parser.section().endianness {
+                Endianness::Big => u32::from_be_bytes(bytes),
+                Endianness::Little => u32::from_le_bytes(bytes),
+            })
+        };
+        let len = usize::try_from(read_u32(at + 4)?).ok()?;
+        (len >= 12 && len % 4 == 0 && read_u32(at.checked_add(len)? - 4)? as usize == len).then_some(len)
+    }
+
+    fn resumable_at(&self, at: usize) -> bool {
+        match self.block_len_at(at) {
+            Some(len) => at + len == self.file.len() || self.block_len_at(at + len).is_some(),
+            None => false,
+        }
+    }
+
+    /// Time stamp `ticks` of interface `interface` as a duration since the epoch (the interface's `if_tsresol`
+    /// option: 10^-n s, or 2^-n s when the top bit is set). `None` for an interface the capture never described.
+    fn capture_time(&self, interface: u32, ticks: u64) -> Option<Duration> {
+        let description = self.parser.interfaces().get(usize::try_from(interface).ok()?)?;
+        let resolution = description
+            .options
+            .iter()
+            .find_map(|option| match option {
+                InterfaceDescriptionOption::IfTsResol(resolution) => Some(*resolution),
+                _ => None,
+            })
+            .unwrap_or(DEFAULT_TIME_RESOLUTION);
+        let exponent = u32::from(resolution & 0x7F);
+        let ticks_per_second: u128 =
+            if resolution & 0x80 == 0 { 10u128.checked_pow(exponent)? } else { 1u128.checked_shl(exponent)? };
+        let nanos = u128::from(ticks) * 1_000_000_000 / ticks_per_second;
+        Some(Duration::from_nanos(u64::try_from(nanos).ok()?))
+    }
+}
+
+impl<'a> Iterator for NextGenerationPackets<'a> {
+    type Item = Result<Packet<'a>, RecordingError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let at = self.position;
+            if at >= self.file.len() {
+                return None;
+            }
+            let (next, packet) = match self.parser.next_block(&self.file[at..]) {
+                Ok((rest, block)) => (self.file.len() - rest.len(), packet_of(&block)),
+                Err(error) => {
+                    // A block whose frame holds is skipped alone; otherwise look for the next well-framed block
+                    // (blocks are 32-bit aligned).
+                    let resume = match self.block_len_at(at) {
+                        Some(len) => Some(at + len),
+                        None => (at + 4..self.file.len()).step_by(4).find(|&candidate| self.resumable_at(candidate)),
+                    };
+                    self.position = resume.unwrap_or(self.file.len());
+                    let kind = ErrorKind::Capture(format!("pcapng block: {error}"));
+                    return Some(Err(RecordingError { offset: at, kind, resumed_at: resume }));
+                }
+            };
+            self.position = next;
+            let Some(packet) = packet else { continue };
+            let Some(description) = self.parser.interfaces().get(packet.interface as usize) else {
+                let kind = ErrorKind::Capture(format!("pcapng packet of undescribed interface {}", packet.interface));
+                return Some(Err(RecordingError { offset: at, kind, resumed_at: Some(next) }));
+            };
+            let datalink = description.linktype;
+            let time = packet.ticks.and_then(|ticks| self.capture_time(packet.interface, ticks));
+            let data_offset = at + BLOCK_HEADER + packet.fields;
+            let data = &self.file[data_offset..data_offset + packet.captured];
+            return Some(Ok(Packet { record: at, next, datalink, data, data_offset, time }));
+        }
+    }
+}
+
+/// Where a pcapng packet block keeps its packet.
+struct PacketBlock {
+    interface: u32,
+    /// Time stamp in the interface's units; simple packet blocks have none.
+    ticks: Option<u64>,
+    /// Bytes of fixed fields between the block header and the packet data.
+    fields: usize,
+    captured: usize,
+}
+
+fn packet_of(block: &Block<'_>) -> Option<PacketBlock> {
+    match block {
+        // pcap-file 2.0 stores the raw 64-bit time stamp as if it were nanoseconds: it is ticks of the interface.
+        Block::EnhancedPacket(packet) => Some(PacketBlock {
+            interface: packet.interface_id,
+            ticks: u64::try_from(packet.timestamp.as_nanos()).ok(),
+            fields: ENHANCED_PACKET_FIELDS,
+            captured: packet.data.len(),
+        }),
+        Block::SimplePacket(packet) => {
+            Some(PacketBlock { interface: 0, ticks: None, fields: SIMPLE_PACKET_FIELDS, captured: packet.data.len() })
+        }
+        Block::Packet(packet) => Some(PacketBlock {
+            interface: packet.interface_id.into(),
+            ticks: Some(packet.timestamp),
+            fields: OBSOLETE_PACKET_FIELDS,
+            captured: packet.data.len(),
+        }),
+        _ => None,
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum LinkLayer {
+    Ethernet,
+    LinuxCooked,
+    Ip,
+    /// BSD loopback: a 4-byte address family in the capturing host's byte order, then IP.
+    Loopback,
+}
+
+fn link_layer(datalink: DataLink) -> Option<LinkLayer> {
+    match datalink {
+        DataLink::ETHERNET => Some(LinkLayer::Ethernet),
+        DataLink::LINUX_SLL => Some(LinkLayer::LinuxCooked),
+        DataLink::RAW | DataLink::IPV4 | DataLink::IPV6 => Some(LinkLayer::Ip),
+        DataLink::NULL | DataLink::LOOP => Some(LinkLayer::Loopback),
+        _ => None,
+    }
+}
+
+/// The UDP payload of `packet`, or `None` for a packet that is not UDP.
+fn udp_payload<'a>(packet: &Packet<'a>) -> Result<Option<Chunk<'a>>, ErrorKind> {
+    let Some(link) = link_layer(packet.datalink) else {
+        return Err(ErrorKind::UnsupportedLinkType(format!("{:?}", packet.datalink)));
+    };
+    let data = packet.data;
+    let sliced = match link {
+        LinkLayer::Ethernet => SlicedPacket::from_ethernet(data),
+        LinkLayer::LinuxCooked => SlicedPacket::from_linux_sll(data),
+        LinkLayer::Ip => SlicedPacket::from_ip(data),
+        LinkLayer::Loopback => SlicedPacket::from_ip(data.get(4..).unwrap_or_default()),
+    }
+    .map_err(|error| ErrorKind::Packet(error.to_string()))?;
+    if sliced.is_ip_payload_fragmented() {
+        return Err(ErrorKind::IpFragment);
+    }
+    let Some(TransportSlice::Udp(udp)) = sliced.transport else { return Ok(None) };
+    let payload = udp.payload();
+    Ok(Some(Chunk {
+        offset: packet.data_offset + offset_within(data, payload),
+        time: packet.time.map(RecorderTime::SinceUnixEpoch),
+        payload,
+    }))
+}
+
+/// Where `part`, a sub-slice of `whole`, begins in it.
+fn offset_within(whole: &[u8], part: &[u8]) -> usize {
+    let offset = (part.as_ptr() as usize).wrapping_sub(whole.as_ptr() as usize);
+    debug_assert!(offset + part.len() <= whole.len(), "not a sub-slice");
+    offset
+}
