@@ -13,6 +13,10 @@ pub mod asterix;
 pub mod framing;
 pub mod geo;
 pub mod plot;
+pub mod problem;
+pub mod radar;
+pub mod residual;
+pub mod solve;
 #[cfg(feature = "sim")]
 pub mod sim;
 

@@ -1,0 +1,400 @@
+//! A bias-estimation problem: radars, aircraft tracks and their plots, in bounded storage.
+//!
+//! Every aircraft is a track: a polyline whose vertices sit at uniformly spaced instants between its first and
+//! last plot. All positions live in one *system frame*, the ENU frame at the centroid of the radar sites, so that
+//! coordinates stay small and well scaled; each radar keeps the exact rigid transform from the system frame to its
+//! own ENU frame. Plots are stored sorted by track, then time, so the plots that touch a vertex (those of its two
+//! adjacent segments) form one contiguous run: that is what makes a coordinate move cost O(plots nearby).
+
+use heapless::Vec;
+use nalgebra::{Matrix3, Vector3};
+
+use crate::geo::{Geodetic, LocalFrame};
+use crate::math::{cos, sin, sqrt};
+use crate::plot::{Altitude, Plot};
+use crate::radar::Radar;
+
+/// Vertex spacing used when the caller has no better idea (s). About two rotations of a slow radar: coarse enough
+/// that each segment holds plots of every radar that sees the aircraft, fine enough for a standard-rate turn.
+pub const DEFAULT_VERTEX_SPACING_S: f64 = 20.0;
+
+/// Fewest plots a track segment may hold: with fewer, a vertex is pinned by too little data.
+pub const MIN_PLOTS_PER_SEGMENT: usize = 3;
+
+/// Height assumed for aircraft that report no altitude (m above the ellipsoid), the centre of a weak prior.
+pub const ASSUMED_HEIGHT_M: f64 = 6000.0;
+
+/// Sigma of the weak prior that ties each vertex's height to its track's prior height (m). It only keeps the
+/// normal matrix regular where the plots leave a height free (one radar, no Mode C); where two radars or an
+/// altitude fix the height it weighs (sigma_data / 10 km)^2 of the data, which moves nothing measurable.
+pub const HEIGHT_PRIOR_SIGMA_M: f64 = 10_000.0;
+
+/// Mode C noise and modelling error assumed for the height residual (1-sigma, m): 25 ft quantisation plus
+/// altimeter error; the weather offset itself is estimated per track.
+pub const DEFAULT_ALTITUDE_SIGMA_M: f64 = 30.0;
+
+/// How residuals are formed and weighted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Weighting {
+    /// Residuals in measurement space, each divided by its noise sigma: range / sigma_r, azimuth / sigma_az,
+    /// height / sigma_h. The least-squares minimum is then the maximum-likelihood estimate.
+    #[default]
+    MaximumLikelihood,
+    /// The source's geometric residual: distance (m) from the track point to the measurement circle, or to the
+    /// measured 3-D point when the plot has an altitude. Every plot counts the same whatever its radar or range.
+    Geometric,
+}
+
+/// Settings of a problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ProblemConfig {
+    pub weighting: Weighting,
+    pub vertex_spacing_s: f64,
+    pub altitude_sigma_m: f64,
+}
+
+impl Default for ProblemConfig {
+    fn default() -> Self {
+        ProblemConfig {
+            weighting: Weighting::MaximumLikelihood,
+            vertex_spacing_s: DEFAULT_VERTEX_SPACING_S,
+            altitude_sigma_m: DEFAULT_ALTITUDE_SIGMA_M,
+        }
+    }
+}
+
+/// Why a problem could not take what it was given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ProblemError {
+    TooManyRadars,
+    TooManyTracks,
+    TooManyVertices,
+    TooManyPlots,
+    /// A plot names a radar index the problem does not have.
+    UnknownRadar,
+    /// A track needs at least `2 * MIN_PLOTS_PER_SEGMENT` plots spanning some time.
+    TrackTooShort,
+    /// A plot carries a NaN or infinite value, or a non-positive range.
+    InvalidPlot,
+    InvalidConfig,
+}
+
+impl core::fmt::Display for ProblemError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ProblemError::TooManyRadars => "more radars than the problem's capacity",
+            ProblemError::TooManyTracks => "more tracks than the problem's capacity",
+            ProblemError::TooManyVertices => "more track vertices than the problem's capacity",
+            ProblemError::TooManyPlots => "more plots than the problem's capacity",
+            ProblemError::UnknownRadar => "plot from a radar the problem does not know",
+            ProblemError::TrackTooShort => "track needs at least two segments of plots spanning some time",
+            ProblemError::InvalidPlot => "plot with a non-finite value or non-positive range",
+            ProblemError::InvalidConfig => "vertex spacing and altitude sigma must be positive and finite",
+        })
+    }
+}
+
+impl core::error::Error for ProblemError {}
+
+/// A radar as the problem sees it: its noise, and where it stands in the system frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RadarGeometry {
+    pub radar: Radar,
+    /// Rotation from system-frame ENU to this radar's ENU.
+    pub rotation: Matrix3<f64>,
+    /// The radar's ENU coordinates of the system origin: `radar_enu = rotation * system + offset`.
+    pub offset: Vector3<f64>,
+}
+
+impl RadarGeometry {
+    /// A system-frame point in this radar's ENU frame.
+    pub fn local(&self, system: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * system + self.offset
+    }
+
+    /// The system-frame point seen at `range`, `azimuth` and `elevation` (rad) from this radar.
+    pub fn system_from_polar(&self, range_m: f64, azimuth_rad: f64, elevation_rad: f64) -> Vector3<f64> {
+        let horizontal = range_m * cos(elevation_rad);
+        let local = Vector3::new(horizontal * sin(azimuth_rad), horizontal * cos(azimuth_rad), range_m * sin(elevation_rad));
+        self.rotation.transpose() * (local - self.offset)
+    }
+
+    /// Elevation (rad) at which a target at slant range `range_m` has height `height_m` above the ellipsoid, on a
+    /// sphere of the earth's local radius; used to place plots before the solvers refine everything.
+    pub fn elevation_for_height(&self, range_m: f64, height_m: f64) -> f64 {
+        let earth_radius = crate::geo::SEMI_MAJOR_AXIS_M * (1.0 - crate::geo::FLATTENING / 2.0);
+        let site_radius = earth_radius + self.radar.site.height_m;
+        let target_radius = earth_radius + height_m;
+        let sin_elevation = (target_radius * target_radius - site_radius * site_radius - range_m * range_m)
+            / (2.0 * range_m * site_radius);
+        libm::asin(sin_elevation.clamp(-1.0, 1.0))
+    }
+}
+
+/// One aircraft's polyline: where its vertices and plots are in the problem's storage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Track {
+    pub first_vertex: usize,
+    pub vertex_count: usize,
+    pub first_plot: usize,
+    pub plot_count: usize,
+    /// Whether any plot carries a pressure altitude, so the track has a weather offset to estimate.
+    pub has_pressure_altitude: bool,
+    /// Centre of the weak height prior on the track's vertices (m above the ellipsoid): the mean altitude of its
+    /// plots, or [`ASSUMED_HEIGHT_M`] when none has one.
+    pub prior_height_m: f64,
+}
+
+impl Track {
+    pub fn vertices(&self) -> core::ops::Range<usize> {
+        self.first_vertex..self.first_vertex + self.vertex_count
+    }
+
+    pub fn plots(&self) -> core::ops::Range<usize> {
+        self.first_plot..self.first_plot + self.plot_count
+    }
+}
+
+/// A stored plot with where it falls on its track: between vertices `vertex` and `vertex + 1`, at `weight` of
+/// the way (the track point is `(1 - weight) p[vertex] + weight p[vertex + 1]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackedPlot {
+    pub plot: Plot,
+    pub track: u16,
+    pub vertex: u16,
+    pub weight: f64,
+    /// Elevation of the measured 3-D point for the geometric residual (plots with an altitude only).
+    pub elevation_rad: f64,
+}
+
+/// Radars, tracks and plots, with capacities `R` radars, `T` tracks, `V` vertices and `P` plots.
+#[derive(Clone, Debug)]
+pub struct Problem<const R: usize, const T: usize, const V: usize, const P: usize> {
+    config: ProblemConfig,
+    frame: LocalFrame,
+    radars: Vec<RadarGeometry, R>,
+    tracks: Vec<Track, T>,
+    plots: Vec<TrackedPlot, P>,
+    /// Per vertex: the time it stands for (s of day).
+    vertex_times: Vec<f64, V>,
+    /// Per vertex: index of the first plot of the segment that starts at it (the track's end for its last vertex).
+    first_plot_of_segment: Vec<u32, V>,
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
+    /// A problem over these radars, with no tracks yet. The system frame is the tangent frame at the sites'
+    /// centroid.
+    pub fn new(radars: &[Radar], config: ProblemConfig) -> Result<Self, ProblemError> {
+        if radars.len() > R || radars.len() > usize::from(u8::MAX) {
+            return Err(ProblemError::TooManyRadars);
+        }
+        if !(config.vertex_spacing_s > 0.0 && config.vertex_spacing_s.is_finite())
+            || !(config.altitude_sigma_m > 0.0 && config.altitude_sigma_m.is_finite())
+        {
+            return Err(ProblemError::InvalidConfig);
+        }
+        let mut centroid = Vector3::zeros();
+        for radar in radars {
+            centroid += radar.site.to_ecef();
+        }
+        centroid /= radars.len().max(1) as f64;
+        let frame = LocalFrame::at(Geodetic { height_m: 0.0, ..Geodetic::from_ecef(&centroid) });
+        let mut geometries = Vec::new();
+        for radar in radars {
+            let (rotation, offset) = frame.transform_to(&LocalFrame::at(radar.site));
+            // Cannot fail: the length was checked above.
+            let _ = geometries.push(RadarGeometry { radar: *radar, rotation, offset });
+        }
+        Ok(Problem {
+            config,
+            frame,
+            radars: geometries,
+            tracks: Vec::new(),
+            plots: Vec::new(),
+            vertex_times: Vec::new(),
+            first_plot_of_segment: Vec::new(),
+        })
+    }
+
+    /// Adds one aircraft's plots (any order, any radars) as a new track and returns its index. On error nothing
+    /// was added.
+    ///
+    /// Vertices are placed from the data: a new segment starts once the current one spans the configured spacing
+    /// and holds at least [`MIN_PLOTS_PER_SEGMENT`] plots, so a gap in coverage becomes one long straight segment
+    /// rather than vertices with nothing to pin them.
+    pub fn add_track(&mut self, plots: &[Plot]) -> Result<usize, ProblemError> {
+        if self.tracks.is_full() {
+            return Err(ProblemError::TooManyTracks);
+        }
+        if self.plots.len() + plots.len() > P {
+            return Err(ProblemError::TooManyPlots);
+        }
+        for plot in plots {
+            if usize::from(plot.radar) >= self.radars.len() {
+                return Err(ProblemError::UnknownRadar);
+            }
+            let altitude_ok = plot.altitude.map_or(true, |a| a.metres().is_finite());
+            let finite = plot.time_s.is_finite() && plot.azimuth_rad.is_finite() && plot.range_m.is_finite();
+            if !finite || plot.range_m <= 0.0 || !altitude_ok {
+                return Err(ProblemError::InvalidPlot);
+            }
+        }
+        if plots.len() < 2 * MIN_PLOTS_PER_SEGMENT {
+            return Err(ProblemError::TrackTooShort);
+        }
+        let track_index = self.tracks.len();
+        let first_plot = self.plots.len();
+        let first_vertex = self.vertex_times.len();
+        for plot in plots {
+            let elevation_rad = match plot.altitude {
+                Some(altitude) => {
+                    self.radars[usize::from(plot.radar)].elevation_for_height(plot.range_m, altitude.metres())
+                }
+                None => 0.0,
+            };
+            // Cannot fail: capacity was checked above. Segment and weight are set once vertices are placed.
+            let _ = self.plots.push(TrackedPlot {
+                plot: *plot,
+                track: track_index as u16,
+                vertex: 0,
+                weight: 0.0,
+                elevation_rad,
+            });
+        }
+        let stored = &mut self.plots[first_plot..];
+        stored.sort_unstable_by(|a, b| a.plot.time_s.total_cmp(&b.plot.time_s));
+        if stored[stored.len() - 1].plot.time_s <= stored[0].plot.time_s {
+            self.plots.truncate(first_plot);
+            return Err(ProblemError::TrackTooShort);
+        }
+
+        // Place vertices: the first at the first plot, the last at the last plot, and in between halfway between
+        // the plot that completes a segment and the next one.
+        let mut times: Vec<f64, V> = Vec::new();
+        let push_time = |times: &mut Vec<f64, V>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
+        let result = (|| {
+            push_time(&mut times, stored[0].plot.time_s)?;
+            let mut in_segment = 0;
+            for i in 0..stored.len() - 1 {
+                in_segment += 1;
+                let remaining = stored.len() - 1 - i;
+                let spans = stored[i].plot.time_s - times[times.len() - 1] >= self.config.vertex_spacing_s;
+                let gap_to_next = stored[i + 1].plot.time_s > stored[i].plot.time_s;
+                if spans && in_segment >= MIN_PLOTS_PER_SEGMENT && remaining >= MIN_PLOTS_PER_SEGMENT && gap_to_next {
+                    push_time(&mut times, 0.5 * (stored[i].plot.time_s + stored[i + 1].plot.time_s))?;
+                    in_segment = 0;
+                }
+            }
+            push_time(&mut times, stored[stored.len() - 1].plot.time_s)
+        })();
+        if result.is_err() || first_vertex + times.len() > V || first_vertex + times.len() > usize::from(u16::MAX) {
+            self.plots.truncate(first_plot);
+            return Err(ProblemError::TooManyVertices);
+        }
+        let segments = times.len() - 1;
+        let mut segment = 0;
+        for tracked in self.plots[first_plot..].iter_mut() {
+            while segment + 1 < segments && tracked.plot.time_s >= times[segment + 1] {
+                segment += 1;
+            }
+            tracked.vertex = (first_vertex + segment) as u16;
+            tracked.weight = ((tracked.plot.time_s - times[segment]) / (times[segment + 1] - times[segment])).clamp(0.0, 1.0);
+        }
+        let mut next_plot = first_plot;
+        for k in 0..times.len() {
+            while next_plot < self.plots.len() && usize::from(self.plots[next_plot].vertex) < first_vertex + k {
+                next_plot += 1;
+            }
+            // Cannot fail: same length as the vertex times, checked above.
+            let _ = self.first_plot_of_segment.push(next_plot as u32);
+            let _ = self.vertex_times.push(times[k]);
+        }
+        let track_plots = &self.plots[first_plot..];
+        let mut altitude_sum = 0.0;
+        let mut altitude_count = 0;
+        for tracked in track_plots {
+            if let Some(altitude) = tracked.plot.altitude {
+                altitude_sum += altitude.metres();
+                altitude_count += 1;
+            }
+        }
+        let has_pressure_altitude =
+            track_plots.iter().any(|p| matches!(p.plot.altitude, Some(Altitude::Pressure { .. })));
+        let _ = self.tracks.push(Track {
+            first_vertex,
+            vertex_count: times.len(),
+            first_plot,
+            plot_count: plots.len(),
+            has_pressure_altitude,
+            prior_height_m: if altitude_count > 0 { altitude_sum / altitude_count as f64 } else { ASSUMED_HEIGHT_M },
+        });
+        Ok(track_index)
+    }
+
+    pub fn config(&self) -> &ProblemConfig {
+        &self.config
+    }
+
+    /// The system frame all track positions are expressed in.
+    pub fn frame(&self) -> &LocalFrame {
+        &self.frame
+    }
+
+    pub fn radars(&self) -> &[RadarGeometry] {
+        &self.radars
+    }
+
+    pub fn tracks(&self) -> &[Track] {
+        &self.tracks
+    }
+
+    pub fn plots(&self) -> &[TrackedPlot] {
+        &self.plots
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.vertex_times.len()
+    }
+
+    pub fn vertex_times(&self) -> &[f64] {
+        &self.vertex_times
+    }
+
+    /// The plots whose residuals depend on vertex `vertex` of `track`: those of the segments on either side.
+    pub fn plots_touching_vertex(&self, track: &Track, vertex: usize) -> core::ops::Range<usize> {
+        let start = if vertex == track.first_vertex {
+            track.first_plot
+        } else {
+            self.first_plot_of_segment[vertex - 1] as usize
+        };
+        let end = if vertex + 1 >= track.first_vertex + track.vertex_count {
+            track.first_plot + track.plot_count
+        } else {
+            self.first_plot_of_segment[vertex + 1] as usize
+        };
+        start..end
+    }
+
+    /// Number of plots of each radar.
+    pub fn plots_per_radar(&self) -> [usize; R] {
+        let mut counts = [0; R];
+        for tracked in self.plots.iter() {
+            counts[usize::from(tracked.plot.radar)] += 1;
+        }
+        counts
+    }
+
+    /// Geodetic height of a system-frame point, and its gradient with respect to that point.
+    pub fn height_and_gradient(&self, system: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        let geodetic = self.frame.geodetic_from_enu(system);
+        (geodetic.height_m, self.frame.ecef_to_enu() * geodetic.up())
+    }
+}
+
+/// Norm of a 3-vector without nalgebra's `ComplexField` dispatch (which is slow in unoptimised builds).
+pub(crate) fn norm(v: &Vector3<f64>) -> f64 {
+    sqrt(v.x * v.x + v.y * v.y + v.z * v.z)
+}

@@ -1,0 +1,131 @@
+//! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
+//! O(plots + vertices), without allocation.
+
+use super::normal::{observable_covariance, NormalEquations};
+use super::report::{finish, SolveReport, Solver, Termination};
+use super::Estimate;
+use crate::problem::Problem;
+
+/// Settings of a Levenberg–Marquardt solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LmConfig {
+    pub max_iterations: usize,
+    /// Converged when an accepted step lowers the cost by less than this fraction of it.
+    pub relative_cost_tolerance: f64,
+    /// Initial Marquardt damping (relative to the normal matrix's diagonal).
+    pub initial_damping: f64,
+}
+
+impl Default for LmConfig {
+    fn default() -> Self {
+        LmConfig { max_iterations: 100, relative_cost_tolerance: 1e-12, initial_damping: 1e-4 }
+    }
+}
+
+/// Damping beyond which no step can lower the cost: the estimate is at the minimum to rounding.
+const MAX_DAMPING: f64 = 1e14;
+
+/// Workspace of the solver: normal equations, the step and the trial estimate, all of fixed size.
+#[derive(Clone, Debug)]
+pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize> {
+    normal: NormalEquations<R, T, V>,
+    step: Estimate<R, T, V>,
+    trial: Estimate<R, T, V>,
+}
+
+impl<const R: usize, const T: usize, const V: usize> Default for LevenbergMarquardt<R, T, V> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V> {
+    pub fn new() -> Self {
+        let empty = Estimate {
+            vertices: heapless::Vec::new(),
+            radar_errors: [Default::default(); R],
+            altitude_offsets_m: [0.0; T],
+        };
+        LevenbergMarquardt { normal: NormalEquations::new(), step: empty.clone(), trial: empty }
+    }
+
+    /// Refines `estimate` (from [`Estimate::from_plots`] or a previous solution) to the cost's minimum.
+    pub fn solve<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        config: &LmConfig,
+    ) -> SolveReport<R> {
+        self.step.clone_from(estimate);
+        self.normal.fixed_bias = self.unobservable_biases(problem, estimate);
+        let mut cost = self.normal.assemble(problem, estimate);
+        let mut termination = if cost.is_finite() { Termination::IterationLimit } else { Termination::Diverged };
+        let mut damping = config.initial_damping;
+        let mut iterations = 0;
+        while termination == Termination::IterationLimit && iterations < config.max_iterations {
+            iterations += 1;
+            let solved = self.normal.solve(problem, damping, &mut self.step);
+            let trial_cost = if solved {
+                add_step(&mut self.trial, estimate, &self.step);
+                self.normal.assemble(problem, &self.trial)
+            } else {
+                f64::INFINITY
+            };
+            if trial_cost < cost {
+                let decrease = cost - trial_cost;
+                core::mem::swap(estimate, &mut self.trial);
+                cost = trial_cost;
+                damping = (damping / 3.0).max(1e-15);
+                if decrease <= config.relative_cost_tolerance * cost {
+                    termination = Termination::Converged;
+                }
+            } else {
+                damping *= 8.0;
+                if damping > MAX_DAMPING {
+                    termination = Termination::Converged;
+                } else {
+                    self.normal.assemble(problem, estimate);
+                }
+            }
+        }
+        if !cost.is_finite() {
+            termination = Termination::Diverged;
+        }
+        finish(problem, estimate, &mut self.normal, Solver::LevenbergMarquardt, termination, iterations)
+    }
+
+    /// Biases that these data cannot determine (or that have no plots), held fixed through the solve.
+    fn unobservable_biases<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+    ) -> [bool; R] {
+        self.normal.assemble(problem, estimate);
+        let raw = self.normal.raw_bias_diagonal();
+        let plots = problem.plots_per_radar();
+        let has_data: [bool; R] = core::array::from_fn(|i| i < problem.radars().len() && plots[i] > 0);
+        let observable = match self.normal.reduce(problem, 0.0) {
+            Some(reduced) => observable_covariance(&reduced.bias, &raw, &has_data).1,
+            None => has_data,
+        };
+        core::array::from_fn(|i| !observable[i])
+    }
+}
+
+/// `trial = base + step`, over every unknown.
+fn add_step<const R: usize, const T: usize, const V: usize>(
+    trial: &mut Estimate<R, T, V>,
+    base: &Estimate<R, T, V>,
+    step: &Estimate<R, T, V>,
+) {
+    trial.clone_from(base);
+    for (vertex, delta) in trial.vertices.iter_mut().zip(step.vertices.iter()) {
+        *vertex += delta;
+    }
+    for (errors, delta) in trial.radar_errors.iter_mut().zip(step.radar_errors.iter()) {
+        errors.azimuth_bias_rad += delta.azimuth_bias_rad;
+    }
+    for (offset, delta) in trial.altitude_offsets_m.iter_mut().zip(step.altitude_offsets_m.iter()) {
+        *offset += delta;
+    }
+}

@@ -1,0 +1,121 @@
+//! Solvers: the estimate being refined, the cost they minimise, and their shared report.
+//!
+//! The unknowns are every track vertex (3 coordinates in the system frame), one azimuth bias per radar and,
+//! for each track with Mode C plots, the offset between pressure altitude and height. The cost is the sum of
+//! squared plot residuals ([`crate::residual`]) plus a weak height prior per vertex
+//! ([`crate::problem::HEIGHT_PRIOR_SIGMA_M`]).
+
+pub mod lm;
+mod normal;
+pub mod report;
+
+use heapless::Vec;
+use nalgebra::Vector3;
+
+use crate::problem::{Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
+use crate::radar::RadarErrors;
+
+pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination};
+
+/// Values of every unknown: track vertices (system frame), radar errors, and per-track altitude offsets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate<const R: usize, const T: usize, const V: usize> {
+    pub vertices: Vec<Vector3<f64>, V>,
+    pub radar_errors: [RadarErrors; R],
+    /// Height minus pressure altitude, per track (m); zero for tracks without Mode C.
+    pub altitude_offsets_m: [f64; T],
+}
+
+impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
+    /// A first estimate from the plots alone: no bias, no offset, and each vertex at the weighted mean of the
+    /// positions its neighbouring plots place it at (Mode C, or the track's prior height, fixes their elevation).
+    pub fn from_plots<const P: usize>(problem: &Problem<R, T, V, P>) -> Self {
+        let mut sums: Vec<(Vector3<f64>, f64), V> = Vec::new();
+        for _ in 0..problem.vertex_count() {
+            let _ = sums.push((Vector3::zeros(), 0.0));
+        }
+        for tracked in problem.plots() {
+            let plot = &tracked.plot;
+            let radar = &problem.radars()[usize::from(plot.radar)];
+            let elevation = match plot.altitude {
+                Some(_) => tracked.elevation_rad,
+                None => {
+                    let track = &problem.tracks()[usize::from(tracked.track)];
+                    radar.elevation_for_height(plot.range_m, track.prior_height_m)
+                }
+            };
+            let position = radar.system_from_polar(plot.range_m, plot.azimuth_rad, elevation);
+            let k = usize::from(tracked.vertex);
+            let (before, after) = (1.0 - tracked.weight, tracked.weight);
+            sums[k].0 += position * before;
+            sums[k].1 += before;
+            sums[k + 1].0 += position * after;
+            sums[k + 1].1 += after;
+        }
+        let mut vertices = Vec::new();
+        for (sum, weight) in sums.iter() {
+            let _ = vertices.push(if *weight > 0.0 { sum / *weight } else { Vector3::zeros() });
+        }
+        // A vertex that only plots at weight zero touch (possible at a segment end) takes its neighbour's place.
+        for track in problem.tracks() {
+            for k in track.vertices() {
+                if sums[k].1 == 0.0 {
+                    let neighbour = if k > track.first_vertex { k - 1 } else { k + 1 };
+                    vertices[k] = vertices[neighbour];
+                }
+            }
+        }
+        Estimate { vertices, radar_errors: [RadarErrors::default(); R], altitude_offsets_m: [0.0; T] }
+    }
+
+    /// The track point at a plot's time.
+    pub fn point_at(&self, tracked: &TrackedPlot) -> Vector3<f64> {
+        let k = usize::from(tracked.vertex);
+        self.vertices[k] * (1.0 - tracked.weight) + self.vertices[k + 1] * tracked.weight
+    }
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
+    /// Squared residual of plot `index` at `estimate`.
+    pub fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
+        let tracked = &self.plots()[index];
+        let point = estimate.point_at(tracked);
+        let bias = estimate.radar_errors[usize::from(tracked.plot.radar)].azimuth_bias_rad;
+        let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
+        self.residual(tracked, &point, bias, offset).squared_norm()
+    }
+
+    /// The height prior's residual for vertex `vertex` of track `track` at `position`, and its gradient.
+    pub fn height_prior_residual(&self, track: usize, position: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        let (height, gradient) = self.height_and_gradient(position);
+        let scale = self.prior_scale();
+        ((height - self.tracks()[track].prior_height_m) * scale, gradient * scale)
+    }
+
+    /// Squared height-prior residual of one vertex.
+    pub fn vertex_prior_cost(&self, track: usize, position: &Vector3<f64>) -> f64 {
+        let residual = self.height_prior_residual(track, position).0;
+        residual * residual
+    }
+
+    /// The whole cost at `estimate`.
+    pub fn cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
+        let plots: f64 = (0..self.plots().len()).map(|j| self.plot_cost(estimate, j)).sum();
+        let mut prior = 0.0;
+        for (t, track) in self.tracks().iter().enumerate() {
+            for k in track.vertices() {
+                prior += self.vertex_prior_cost(t, &estimate.vertices[k]);
+            }
+        }
+        plots + prior
+    }
+
+    /// Converts a height error into the units of the plot residuals: per sigma for maximum likelihood, and in
+    /// metres scaled to a typical 50 m measurement sigma for the geometric residual.
+    fn prior_scale(&self) -> f64 {
+        match self.config().weighting {
+            Weighting::MaximumLikelihood => 1.0 / HEIGHT_PRIOR_SIGMA_M,
+            Weighting::Geometric => crate::radar::DEFAULT_RANGE_SIGMA_M / HEIGHT_PRIOR_SIGMA_M,
+        }
+    }
+}

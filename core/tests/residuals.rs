@@ -1,0 +1,160 @@
+//! Residual derivatives against central finite differences, and the geometric residual against a brute-force
+//! distance to the measurement half-circle.
+
+use azbias_core::geo::Geodetic;
+use azbias_core::plot::{Altitude, Plot};
+use azbias_core::problem::{Problem, ProblemConfig, Weighting};
+use azbias_core::radar::Radar;
+use nalgebra::Vector3;
+
+type Small = Problem<2, 1, 16, 32>;
+
+fn radars() -> [Radar; 2] {
+    [Radar::new(Geodetic::from_degrees(56.74, 60.80, 300.0)), Radar::new(Geodetic::from_degrees(56.10, 61.95, 180.0))]
+}
+
+/// A problem with one track of plots around a point ~80 km from both radars, some with altitudes.
+fn problem(weighting: Weighting) -> Small {
+    let config = ProblemConfig { weighting, ..ProblemConfig::default() };
+    let mut problem = Small::new(&radars(), config).unwrap();
+    let mut plots = heapless::Vec::<Plot, 32>::new();
+    for i in 0..12 {
+        let altitude = match i % 3 {
+            0 => None,
+            1 => Some(Altitude::Pressure { metres: 9000.0 + 10.0 * i as f64 }),
+            _ => Some(Altitude::Geometric { metres: 9100.0 }),
+        };
+        let plot = Plot {
+            radar: (i % 2) as u8,
+            time_s: 1000.0 + 5.0 * i as f64,
+            range_m: 80_000.0 + 300.0 * i as f64,
+            azimuth_rad: if i % 2 == 0 { 2.1 + 0.002 * i as f64 } else { 5.5 - 0.002 * i as f64 },
+            altitude,
+        };
+        plots.push(plot).unwrap();
+    }
+    problem.add_track(&plots).unwrap();
+    problem
+}
+
+fn check_derivatives(weighting: Weighting) {
+    let problem = problem(weighting);
+    let bias = 0.004;
+    let offset = 75.0;
+    for tracked in problem.plots() {
+        let radar = &problem.radars()[usize::from(tracked.plot.radar)];
+        // A point near the plot's measured position, off the circle so no component is at a kink.
+        let point = radar.system_from_polar(tracked.plot.range_m + 420.0, tracked.plot.azimuth_rad + 0.01, 0.1)
+            + Vector3::new(120.0, -80.0, 60.0);
+        let at = problem.residual(tracked, &point, bias, offset);
+        for c in 0..at.len {
+            let scale = at.d_point[c].norm().max(1e-9);
+            for axis in 0..3 {
+                let h = 0.05;
+                let step = Vector3::ith(axis, h);
+                let plus = problem.residual(tracked, &(point + step), bias, offset).values[c];
+                let minus = problem.residual(tracked, &(point - step), bias, offset).values[c];
+                let numeric = (plus - minus) / (2.0 * h);
+                assert!(
+                    (numeric - at.d_point[c][axis]).abs() < 1e-5 * scale,
+                    "{weighting:?} component {c} axis {axis}: analytic {} numeric {numeric}",
+                    at.d_point[c][axis]
+                );
+            }
+            let h = 1e-7;
+            let plus = problem.residual(tracked, &point, bias + h, offset).values[c];
+            let minus = problem.residual(tracked, &point, bias - h, offset).values[c];
+            let numeric = (plus - minus) / (2.0 * h);
+            let tolerance = 1e-5 * at.d_bias[c].abs().max(1.0);
+            assert!((numeric - at.d_bias[c]).abs() < tolerance, "{weighting:?} bias: {} vs {numeric}", at.d_bias[c]);
+            let h = 0.1;
+            let plus = problem.residual(tracked, &point, bias, offset + h).values[c];
+            let minus = problem.residual(tracked, &point, bias, offset - h).values[c];
+            let numeric = (plus - minus) / (2.0 * h);
+            assert!((numeric - at.d_offset[c]).abs() < 1e-8, "{weighting:?} offset: {} vs {numeric}", at.d_offset[c]);
+        }
+    }
+}
+
+#[test]
+fn likelihood_jacobian_matches_finite_differences() {
+    check_derivatives(Weighting::MaximumLikelihood);
+}
+
+#[test]
+fn geometric_jacobian_matches_finite_differences() {
+    check_derivatives(Weighting::Geometric);
+}
+
+/// Distance from `local` (radar ENU) to the half circle of radius `range` in the vertical half-plane at
+/// `azimuth`, by dense sampling of the elevation and golden-section refinement.
+fn brute_force_distance(local: &Vector3<f64>, range: f64, azimuth: f64) -> f64 {
+    let at = |elevation: f64| {
+        let point = Vector3::new(
+            range * elevation.cos() * azimuth.sin(),
+            range * elevation.cos() * azimuth.cos(),
+            range * elevation.sin(),
+        );
+        (point - local).norm()
+    };
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let samples = 20_000;
+    let best = (0..=samples)
+        .map(|i| -half_pi + std::f64::consts::PI * i as f64 / samples as f64)
+        .min_by(|a, b| at(*a).total_cmp(&at(*b)))
+        .unwrap();
+    let (mut lo, mut hi) = ((best - 2e-4).max(-half_pi), (best + 2e-4).min(half_pi));
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..100 {
+        let a = hi - ratio * (hi - lo);
+        let b = lo + ratio * (hi - lo);
+        if at(a) < at(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    at(0.5 * (lo + hi))
+}
+
+#[test]
+fn geometric_residual_is_the_distance_to_the_half_circle() {
+    let mut problem = Small::new(&radars(), ProblemConfig { weighting: Weighting::Geometric, ..Default::default() })
+        .unwrap();
+    let plots: Vec<Plot> = (0..6)
+        .map(|i| Plot { radar: 0, time_s: i as f64, range_m: 90_000.0, azimuth_rad: 1.0 + 0.5 * i as f64, altitude: None })
+        .collect();
+    problem.add_track(&plots).unwrap();
+    let radar = problem.radars()[0];
+    let bias = 0.003;
+    for tracked in problem.plots() {
+        let corrected = tracked.plot.azimuth_rad - bias;
+        // Points in front, beside, above and behind the radar relative to this plot's azimuth.
+        for (range, azimuth_offset, elevation) in
+            [(91_000.0, 0.01, 0.05), (70_000.0, 0.4, 0.6), (95_000.0, 1.4, -0.2), (60_000.0, 3.0, 0.3), (88_000.0, 2.0, 1.2)]
+        {
+            let system = radar.system_from_polar(range, corrected + azimuth_offset, elevation);
+            let local = radar.local(&system);
+            let rho = problem.residual(tracked, &system, bias, 0.0).squared_norm().sqrt();
+            let expected = brute_force_distance(&local, tracked.plot.range_m, corrected);
+            assert!((rho - expected).abs() < 1e-4, "rho {rho} vs brute force {expected}");
+        }
+    }
+}
+
+#[test]
+fn geometric_residual_tells_azimuth_from_its_reciprocal() {
+    let mut problem = Small::new(&radars(), ProblemConfig { weighting: Weighting::Geometric, ..Default::default() })
+        .unwrap();
+    let plots: Vec<Plot> =
+        (0..6).map(|i| Plot { radar: 0, time_s: i as f64, range_m: 90_000.0, azimuth_rad: 1.0, altitude: None }).collect();
+    problem.add_track(&plots).unwrap();
+    let radar = problem.radars()[0];
+    let tracked = &problem.plots()[0];
+    let on_circle = radar.system_from_polar(90_000.0, 1.0, 0.1);
+    let reciprocal = radar.system_from_polar(90_000.0, 1.0 + std::f64::consts::PI, 0.1);
+    assert!(problem.residual(tracked, &on_circle, 0.0, 0.0).squared_norm().sqrt() < 1e-6);
+    // The plain formula gives 0 here; the half circle puts it ~ r * sqrt(2 - 2 sin 0.1) away.
+    let rho = problem.residual(tracked, &reciprocal, 0.0, 0.0).squared_norm().sqrt();
+    assert!(rho > 80_000.0, "{rho}");
+}
