@@ -23,7 +23,7 @@
 //! - [`TargetReport`] summarises a CAT048 or CAT001 record in plain units for the estimator:
 //!   `TargetReport::from_cat048(&record)`, `TargetReport::from_cat001(&record, time_reference)`.
 //! - Item values shared by several categories live in [`item`]: [`DataSource`], [`TimeOfDay`],
-//!   [`PolarPosition`], [`Mode3A`], [`FlightLevel`], [`AircraftAddress`], [`Callsign`], ...; they keep the wire
+//!   [`PolarPosition`], [`OctalCode`], [`FlightLevel`], [`AircraftAddress`], [`Callsign`], ...; they keep the wire
 //!   integers (exact round trips) and convert to plain units (`seconds()`, `range_m()`, `azimuth_deg()`, ...).
 //!
 //! # Writing
@@ -33,3 +33,22 @@
 //! # Errors
 //! One small `Copy` enum, [`Error`], says why bytes were rejected (truncated block, LEN mismatch, FSPEC past the
 //! end, unknown category, undefined item, ...).
+
+mod block;
+pub mod cat001;
+pub mod cat002;
+pub mod cat034;
+pub mod cat048;
+mod error;
+pub mod item;
+mod report;
+mod uap;
+
+pub use block::{blocks, Block, BlockWriter, Blocks, Record, Records, HEADER_LEN};
+pub use error::Error;
+pub use item::{
+    AircraftAddress, Callsign, CartesianPosition, DataSource, FlightLevel, OctalCode,
+    PolarPosition, PolarVelocity, TimeOfDay, TruncatedTimeOfDay,
+};
+pub use report::TargetReport;
+pub use uap::{EncodeRecord, ItemId, RawRecord, Uap, MAX_ITEMS};
