@@ -452,10 +452,7 @@ fn landing_touches_down_at_runway_height() {
     assert!(h(touchdown_s - 1.0) > 230.0 && h(touchdown_s - 1.0) < 231.0);
     assert!((h(flight.start_s()) - 230.0 - 70.0 * deg(3.0).tan() * 183.0).abs() < 1e-6);
     assert!(flight.state(touchdown_s - 100.0).vertical_rate_mps < -3.0);
-    assert_eq!(
-        flight.state(touchdown_s).vertical_rate_mps.abs() < 1e-9,
-        true
-    );
+    assert!(flight.state(touchdown_s).vertical_rate_mps.abs() < 1e-9);
     // Touchdown within a few metres of the aim point, 3 km east along the runway from its western end.
     let runway = LocalFrame::at(Geodetic::from_degrees(56.7380, 60.7650, 230.0));
     let touchdown = runway.enu_from_ecef(&flight.position_ecef(touchdown_s));
@@ -542,4 +539,20 @@ fn coverage_limits_drop_plots() {
     let plots = run(&scenario, 13);
     let first = plots.iter().find(|plot| plot.plot.radar == 0).unwrap();
     assert!(first.true_time_s > scenario.flights()[0].start_s() + 35.0);
+}
+
+#[test]
+fn flights_are_continuous_and_fly_at_their_state_speed() {
+    let scenario = Big::mixed(&TestOptions::default(), 3).unwrap();
+    for flight in scenario.flights() {
+        let mut t = flight.start_s();
+        while t + 0.5 <= flight.end_s() {
+            let step = flight.position_ecef(t + 0.5) - flight.position_ecef(t);
+            let state = flight.state(t + 0.25);
+            let speed = (state.speed_mps.powi(2) + state.vertical_rate_mps.powi(2)).sqrt();
+            // Through every segment boundary too: the mean speed over 0.5 s is the state's speed at mid-step.
+            assert!((step.norm() / 0.5 - speed).abs() < 0.5, "at {t}: {} vs {speed}", step.norm() / 0.5);
+            t += 0.5;
+        }
+    }
 }
