@@ -17,14 +17,26 @@ pub(super) struct FinalFraming;
 impl Framing for FinalFraming {
     fn frame_at(&self, bytes: &[u8]) -> Result<Frame, ErrorKind> {
         let Some(header) = bytes_at::<HEADER>(bytes, 0) else {
-            return Err(ErrorKind::Truncated { what: "FINAL header", needed: HEADER, available: bytes.len() });
+            return Err(ErrorKind::Truncated {
+                what: "FINAL header",
+                needed: HEADER,
+                available: bytes.len(),
+            });
         };
         let len = usize::from(u16::from_be_bytes([header[0], header[1]]));
         if len < MIN_RECORD {
-            return Err(ErrorKind::LengthTooShort { what: "FINAL record", length: len, minimum: MIN_RECORD });
+            return Err(ErrorKind::LengthTooShort {
+                what: "FINAL record",
+                length: len,
+                minimum: MIN_RECORD,
+            });
         }
         let Some(found) = bytes_at::<4>(bytes, len - TRAILER.len()) else {
-            return Err(ErrorKind::Truncated { what: "FINAL record", needed: len, available: bytes.len() });
+            return Err(ErrorKind::Truncated {
+                what: "FINAL record",
+                needed: len,
+                available: bytes.len(),
+            });
         };
         if found != TRAILER {
             return Err(ErrorKind::FinalTrailer { found });
@@ -42,7 +54,9 @@ impl Framing for FinalFraming {
 mod tests {
     use super::*;
 
-    const RECORD: [u8; 16] = [0x00, 0x10, 0x00, 0x01, 0x0E, 0x00, 0x01, 0x00, 0x02, 0x00, 0x04, 0xF0, 0xA5, 0xA5, 0xA5, 0xA5];
+    const RECORD: [u8; 16] = [
+        0x00, 0x10, 0x00, 0x01, 0x0E, 0x00, 0x01, 0x00, 0x02, 0x00, 0x04, 0xF0, 0xA5, 0xA5, 0xA5, 0xA5,
+    ];
 
     #[test]
     fn record_time_and_payload() {
@@ -55,6 +69,11 @@ mod tests {
     fn bad_trailer() {
         let mut record = RECORD;
         record[15] = 0;
-        assert_eq!(FinalFraming.frame_at(&record), Err(ErrorKind::FinalTrailer { found: [0xA5, 0xA5, 0xA5, 0] }));
+        assert_eq!(
+            FinalFraming.frame_at(&record),
+            Err(ErrorKind::FinalTrailer {
+                found: [0xA5, 0xA5, 0xA5, 0]
+            })
+        );
     }
 }

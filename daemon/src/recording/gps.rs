@@ -17,7 +17,11 @@ impl Framing for GpsFraming {
     fn frame_at(&self, bytes: &[u8]) -> Result<Frame, ErrorKind> {
         let block = block_len(bytes)?;
         let Some(trailer) = bytes.get(block..block + TRAILER) else {
-            return Err(ErrorKind::Truncated { what: "GPS trailer", needed: TRAILER, available: bytes.len() - block });
+            return Err(ErrorKind::Truncated {
+                what: "GPS trailer",
+                needed: TRAILER,
+                available: bytes.len() - block,
+            });
         };
         let ticks = be_uint([trailer[6], trailer[7], trailer[8]]);
         Ok(Frame {
@@ -29,7 +33,10 @@ impl Framing for GpsFraming {
 }
 
 pub(super) fn looks_like_gps(bytes: &[u8]) -> bool {
-    bytes.len() > FILE_HEADER && FramedStream::new(bytes, GpsFraming).starting_at(FILE_HEADER).starts_well()
+    bytes.len() > FILE_HEADER
+        && FramedStream::new(bytes, GpsFraming)
+            .starting_at(FILE_HEADER)
+            .starts_well()
 }
 
 /// The file header, then a [`FramedStream`] of blocks with trailers.
@@ -53,8 +60,16 @@ impl<'a> Iterator for GpsReader<'a> {
 
     fn next(&mut self) -> Option<Self::Item> {
         if let Some(available) = self.short_header.take() {
-            let kind = ErrorKind::Truncated { what: "GPS file header", needed: FILE_HEADER, available };
-            return Some(Err(RecordingError { offset: 0, kind, resumed_at: None }));
+            let kind = ErrorKind::Truncated {
+                what: "GPS file header",
+                needed: FILE_HEADER,
+                available,
+            };
+            return Some(Err(RecordingError {
+                offset: 0,
+                kind,
+                resumed_at: None,
+            }));
         }
         self.frames.next()
     }
@@ -66,9 +81,14 @@ mod tests {
 
     #[test]
     fn block_and_trailer_time() {
-        let bytes = [0x02, 0x00, 0x04, 0xF0, 0x11, 0xD2, 0x8F, 0x0A, 0x00, 0x00, 0x00, 0x01, 0x17, 0x00];
+        let bytes = [
+            0x02, 0x00, 0x04, 0xF0, 0x11, 0xD2, 0x8F, 0x0A, 0x00, 0x00, 0x00, 0x01, 0x17, 0x00,
+        ];
         let frame = GpsFraming.frame_at(&bytes).unwrap();
         assert_eq!((frame.len, frame.payload), (14, 0..4));
-        assert_eq!(frame.time, Some(RecorderTime::OfDay(Duration::from_secs_f64(279.0 / 128.0))));
+        assert_eq!(
+            frame.time,
+            Some(RecorderTime::OfDay(Duration::from_secs_f64(279.0 / 128.0)))
+        );
     }
 }

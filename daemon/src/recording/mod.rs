@@ -116,9 +116,17 @@ pub struct RecordingError {
 #[non_exhaustive]
 pub enum ErrorKind {
     #[error("{what} needs {needed} bytes, only {available} left")]
-    Truncated { what: &'static str, needed: usize, available: usize },
+    Truncated {
+        what: &'static str,
+        needed: usize,
+        available: usize,
+    },
     #[error("{what} length {length} is less than the minimum {minimum}")]
-    LengthTooShort { what: &'static str, length: usize, minimum: usize },
+    LengthTooShort {
+        what: &'static str,
+        length: usize,
+        minimum: usize,
+    },
     #[error("FINAL trailer is {found:02X?}, expected [A5, A5, A5, A5]")]
     FinalTrailer { found: [u8; 4] },
     #[error("ORADIS byte count {count} is too small for the data block of {block_len} bytes it carries")]

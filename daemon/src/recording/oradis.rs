@@ -16,18 +16,33 @@ pub(super) struct OradisFraming;
 impl Framing for OradisFraming {
     fn frame_at(&self, bytes: &[u8]) -> Result<Frame, ErrorKind> {
         let Some(header) = bytes_at::<HEADER>(bytes, 0) else {
-            return Err(ErrorKind::Truncated { what: "ORADIS header", needed: HEADER, available: bytes.len() });
+            return Err(ErrorKind::Truncated {
+                what: "ORADIS header",
+                needed: HEADER,
+                available: bytes.len(),
+            });
         };
         let count = usize::from(u16::from_be_bytes([header[0], header[1]]));
         if count > bytes.len() {
-            return Err(ErrorKind::Truncated { what: "ORADIS frame", needed: count, available: bytes.len() });
+            return Err(ErrorKind::Truncated {
+                what: "ORADIS frame",
+                needed: count,
+                available: bytes.len(),
+            });
         }
         if count < HEADER {
-            return Err(ErrorKind::LengthTooShort { what: "ORADIS frame", length: count, minimum: HEADER });
+            return Err(ErrorKind::LengthTooShort {
+                what: "ORADIS frame",
+                length: count,
+                minimum: HEADER,
+            });
         }
         let carried = &bytes[HEADER..count];
         // The first block must fit the count; blocks after it, if any, are the codec's to check.
-        block_len(carried).map_err(|_| ErrorKind::OradisCount { count, block_len: leading_block_len(carried) })?;
+        block_len(carried).map_err(|_| ErrorKind::OradisCount {
+            count,
+            block_len: leading_block_len(carried),
+        })?;
         let millis = be_uint([header[2], header[3], header[4], header[5]]);
         Ok(Frame {
             len: count,
@@ -58,6 +73,9 @@ mod tests {
     #[test]
     fn count_too_small_for_block() {
         let bytes = [0x00, 0x09, 0, 0, 0, 0, 0x02, 0x00, 0x04, 0xF0];
-        assert_eq!(OradisFraming.frame_at(&bytes), Err(ErrorKind::OradisCount { count: 9, block_len: 4 }));
+        assert_eq!(
+            OradisFraming.frame_at(&bytes),
+            Err(ErrorKind::OradisCount { count: 9, block_len: 4 })
+        );
     }
 }

@@ -26,8 +26,12 @@ pub(super) enum Payload {
 }
 
 /// Classic pcap magic numbers, as the first four bytes appear in the file (both byte orders, µs and ns).
-const CLASSIC_MAGICS: [[u8; 4]; 4] =
-    [[0xD4, 0xC3, 0xB2, 0xA1], [0xA1, 0xB2, 0xC3, 0xD4], [0x4D, 0x3C, 0xB2, 0xA1], [0xA1, 0xB2, 0x3C, 0x4D]];
+const CLASSIC_MAGICS: [[u8; 4]; 4] = [
+    [0xD4, 0xC3, 0xB2, 0xA1],
+    [0xA1, 0xB2, 0xC3, 0xD4],
+    [0x4D, 0x3C, 0xB2, 0xA1],
+    [0xA1, 0xB2, 0x3C, 0x4D],
+];
 /// The pcapng section header block type (a palindrome, so the same in both byte orders).
 const SECTION_HEADER: [u8; 4] = [0x0A, 0x0D, 0x0D, 0x0A];
 
@@ -42,8 +46,15 @@ pub(super) fn detect(bytes: &[u8]) -> Option<Format> {
     } else {
         return None;
     };
-    let mut datagrams = if classic { Datagrams::classic(bytes) } else { Datagrams::next_generation(bytes) };
-    let first_payload = datagrams.find_map(Result::ok).map(|chunk| chunk.payload).unwrap_or_default();
+    let mut datagrams = if classic {
+        Datagrams::classic(bytes)
+    } else {
+        Datagrams::next_generation(bytes)
+    };
+    let first_payload = datagrams
+        .find_map(Result::ok)
+        .map(|chunk| chunk.payload)
+        .unwrap_or_default();
     let oradis = FramedStream::new(first_payload, OradisFraming).starts_well()
         && !FramedStream::new(first_payload, super::raw::RawFraming).starts_well();
     Some(match (classic, oradis) {
@@ -64,11 +75,19 @@ pub(super) struct Capture<'a> {
 
 impl<'a> Capture<'a> {
     pub fn classic(bytes: &'a [u8], payload: Payload) -> Self {
-        Capture { datagrams: Datagrams::classic(bytes), payload, oradis_frames: None }
+        Capture {
+            datagrams: Datagrams::classic(bytes),
+            payload,
+            oradis_frames: None,
+        }
     }
 
     pub fn next_generation(bytes: &'a [u8], payload: Payload) -> Self {
-        Capture { datagrams: Datagrams::next_generation(bytes), payload, oradis_frames: None }
+        Capture {
+            datagrams: Datagrams::next_generation(bytes),
+            payload,
+            oradis_frames: None,
+        }
     }
 }
 
@@ -138,7 +157,11 @@ impl<'a> Iterator for Datagrams<'a> {
                 Ok(Some(chunk)) => return Some(Ok(chunk)),
                 Ok(None) => continue,
                 Err(kind) => {
-                    return Some(Err(RecordingError { offset: packet.record, kind, resumed_at: Some(packet.next) }))
+                    return Some(Err(RecordingError {
+                        offset: packet.record,
+                        kind,
+                        resumed_at: Some(packet.next),
+                    }))
                 }
             }
         }
@@ -159,7 +182,11 @@ struct Packet<'a> {
 }
 
 fn unreadable_header(what: &str, error: &pcap_file::PcapError) -> RecordingError {
-    RecordingError { offset: 0, kind: ErrorKind::Capture(format!("{what}: {error}")), resumed_at: None }
+    RecordingError {
+        offset: 0,
+        kind: ErrorKind::Capture(format!("{what}: {error}")),
+        resumed_at: None,
+    }
 }
 
 /// Classic pcap: a 24-byte file header, then records of a 16-byte header and the packet.
@@ -180,9 +207,17 @@ impl<'a> ClassicPackets<'a> {
         let header = parser.header();
         if link_layer(header.datalink).is_none() {
             let kind = ErrorKind::UnsupportedLinkType(format!("{:?}", header.datalink));
-            return Err(RecordingError { offset: 0, kind, resumed_at: None });
+            return Err(RecordingError {
+                offset: 0,
+                kind,
+                resumed_at: None,
+            });
         }
-        Ok(ClassicPackets { file, position: file.len() - rest.len(), parser })
+        Ok(ClassicPackets {
+            file,
+            position: file.len() - rest.len(),
+            parser,
+        })
     }
 
     /// The record at `at`, if its header is plausible: its lengths agree and its time stamp is a valid fraction.
@@ -203,7 +238,10 @@ impl<'a> ClassicPackets<'a> {
             )));
         }
         if record.ts_frac >= fraction_limit {
-            return Err(ErrorKind::Capture(format!("pcap record: time stamp fraction {} too large", record.ts_frac)));
+            return Err(ErrorKind::Capture(format!(
+                "pcap record: time stamp fraction {} too large",
+                record.ts_frac
+            )));
         }
         Ok((self.file.len() - rest.len(), record))
     }
@@ -229,7 +267,11 @@ impl<'a> Iterator for ClassicPackets<'a> {
             Err(kind) => {
                 let resume = (at + 1..self.file.len()).find(|&candidate| self.resumable_at(candidate));
                 self.position = resume.unwrap_or(self.file.len());
-                return Some(Err(RecordingError { offset: at, kind, resumed_at: resume }));
+                return Some(Err(RecordingError {
+                    offset: at,
+                    kind,
+                    resumed_at: resume,
+                }));
             }
         };
         self.position = next;
@@ -260,7 +302,9 @@ struct NextGenerationPackets<'a> {
 
 impl std::fmt::Debug for NextGenerationPackets<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("NextGenerationPackets").field("position", &self.position).finish_non_exhaustive()
+        f.debug_struct("NextGenerationPackets")
+            .field("position", &self.position)
+            .finish_non_exhaustive()
     }
 }
 
@@ -307,8 +351,11 @@ impl NextGenerationPackets<'_> {
             })
             .unwrap_or(DEFAULT_TIME_RESOLUTION);
         let exponent = u32::from(resolution & 0x7F);
-        let ticks_per_second: u128 =
-            if resolution & 0x80 == 0 { 10u128.checked_pow(exponent)? } else { 1u128.checked_shl(exponent)? };
+        let ticks_per_second: u128 = if resolution & 0x80 == 0 {
+            10u128.checked_pow(exponent)?
+        } else {
+            1u128.checked_shl(exponent)?
+        };
         let nanos = u128::from(ticks) * 1_000_000_000 / ticks_per_second;
         Some(Duration::from_nanos(u64::try_from(nanos).ok()?))
     }
@@ -330,24 +377,43 @@ impl<'a> Iterator for NextGenerationPackets<'a> {
                     // (blocks are 32-bit aligned).
                     let resume = match self.block_len_at(at) {
                         Some(len) => Some(at + len),
-                        None => (at + 4..self.file.len()).step_by(4).find(|&candidate| self.resumable_at(candidate)),
+                        None => (at + 4..self.file.len())
+                            .step_by(4)
+                            .find(|&candidate| self.resumable_at(candidate)),
                     };
                     self.position = resume.unwrap_or(self.file.len());
                     let kind = ErrorKind::Capture(format!("pcapng block: {error}"));
-                    return Some(Err(RecordingError { offset: at, kind, resumed_at: resume }));
+                    return Some(Err(RecordingError {
+                        offset: at,
+                        kind,
+                        resumed_at: resume,
+                    }));
                 }
             };
             self.position = next;
             let Some(packet) = packet else { continue };
             let Some(description) = self.parser.interfaces().get(packet.interface as usize) else {
                 let kind = ErrorKind::Capture(format!("pcapng packet of undescribed interface {}", packet.interface));
-                return Some(Err(RecordingError { offset: at, kind, resumed_at: Some(next) }));
+                return Some(Err(RecordingError {
+                    offset: at,
+                    kind,
+                    resumed_at: Some(next),
+                }));
             };
             let datalink = description.linktype;
-            let time = packet.ticks.and_then(|ticks| self.capture_time(packet.interface, ticks));
+            let time = packet
+                .ticks
+                .and_then(|ticks| self.capture_time(packet.interface, ticks));
             let data_offset = at + BLOCK_HEADER + packet.fields;
             let data = &self.file[data_offset..data_offset + packet.captured];
-            return Some(Ok(Packet { record: at, next, datalink, data, data_offset, time }));
+            return Some(Ok(Packet {
+                record: at,
+                next,
+                datalink,
+                data,
+                data_offset,
+                time,
+            }));
         }
     }
 }
@@ -371,9 +437,12 @@ fn packet_of(block: &Block<'_>) -> Option<PacketBlock> {
             fields: ENHANCED_PACKET_FIELDS,
             captured: packet.data.len(),
         }),
-        Block::SimplePacket(packet) => {
-            Some(PacketBlock { interface: 0, ticks: None, fields: SIMPLE_PACKET_FIELDS, captured: packet.data.len() })
-        }
+        Block::SimplePacket(packet) => Some(PacketBlock {
+            interface: 0,
+            ticks: None,
+            fields: SIMPLE_PACKET_FIELDS,
+            captured: packet.data.len(),
+        }),
         Block::Packet(packet) => Some(PacketBlock {
             interface: packet.interface_id.into(),
             ticks: Some(packet.timestamp),
@@ -419,7 +488,9 @@ fn udp_payload<'a>(packet: &Packet<'a>) -> Result<Option<Chunk<'a>>, ErrorKind> 
     if sliced.is_ip_payload_fragmented() {
         return Err(ErrorKind::IpFragment);
     }
-    let Some(TransportSlice::Udp(udp)) = sliced.transport else { return Ok(None) };
+    let Some(TransportSlice::Udp(udp)) = sliced.transport else {
+        return Ok(None);
+    };
     let payload = udp.payload();
     Ok(Some(Chunk {
         offset: packet.data_offset + offset_within(data, payload),

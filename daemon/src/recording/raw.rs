@@ -10,6 +10,10 @@ pub(super) struct RawFraming;
 impl Framing for RawFraming {
     fn frame_at(&self, bytes: &[u8]) -> Result<Frame, ErrorKind> {
         let len = block_len(bytes)?;
-        Ok(Frame { len, payload: 0..len, time: None })
+        Ok(Frame {
+            len,
+            payload: 0..len,
+            time: None,
+        })
     }
 }

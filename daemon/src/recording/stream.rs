@@ -39,7 +39,12 @@ impl<'a, F: Framing> FramedStream<'a, F> {
 
     /// A stream over `bytes`, a part of the file starting at file offset `base` (a UDP payload, say).
     pub fn within(bytes: &'a [u8], base: usize, framing: F) -> Self {
-        FramedStream { bytes, base, position: 0, framing }
+        FramedStream {
+            bytes,
+            base,
+            position: 0,
+            framing,
+        }
     }
 
     /// Skips a file header that carries no frames.
@@ -66,7 +71,9 @@ impl<'a, F: Framing> FramedStream<'a, F> {
 
     /// Whether a frame starts at `at` that ends the bytes or is followed by another well-formed frame.
     fn resumable_at(&self, at: usize) -> bool {
-        let Ok(frame) = self.framing.frame_at(&self.bytes[at..]) else { return false };
+        let Ok(frame) = self.framing.frame_at(&self.bytes[at..]) else {
+            return false;
+        };
         let next = at + frame.len;
         next == self.bytes.len() || self.framing.frame_at(&self.bytes[next..]).is_ok()
     }
@@ -82,7 +89,11 @@ impl<'a, F: Framing> Iterator for FramedStream<'a, F> {
             Ok(frame) => {
                 self.position += frame.len;
                 let payload = &rest[frame.payload.clone()];
-                Some(Ok(Chunk { offset: self.base + start + frame.payload.start, time: frame.time, payload }))
+                Some(Ok(Chunk {
+                    offset: self.base + start + frame.payload.start,
+                    time: frame.time,
+                    payload,
+                }))
             }
             Err(kind) => {
                 let resume = (start + 1..self.bytes.len()).find(|&at| self.resumable_at(at));
@@ -102,14 +113,26 @@ pub(super) fn block_len(bytes: &[u8]) -> Result<usize, ErrorKind> {
     /// CAT, LEN and at least one FSPEC octet.
     const MIN_BLOCK: usize = 4;
     let Some([_cat, high, low]) = super::bytes_at::<3>(bytes, 0) else {
-        return Err(ErrorKind::Truncated { what: "data block header", needed: 3, available: bytes.len() });
+        return Err(ErrorKind::Truncated {
+            what: "data block header",
+            needed: 3,
+            available: bytes.len(),
+        });
     };
     let len = usize::from(u16::from_be_bytes([high, low]));
     if len < MIN_BLOCK {
-        return Err(ErrorKind::LengthTooShort { what: "data block", length: len, minimum: MIN_BLOCK });
+        return Err(ErrorKind::LengthTooShort {
+            what: "data block",
+            length: len,
+            minimum: MIN_BLOCK,
+        });
     }
     if len > bytes.len() {
-        return Err(ErrorKind::Truncated { what: "data block", needed: len, available: bytes.len() });
+        return Err(ErrorKind::Truncated {
+            what: "data block",
+            needed: len,
+            available: bytes.len(),
+        });
     }
     Ok(len)
 }
@@ -138,7 +161,14 @@ mod tests {
         assert_eq!(items.len(), 2);
         let error = items[1].as_ref().unwrap_err();
         assert_eq!(error.offset, 5);
-        assert!(matches!(error.kind, ErrorKind::Truncated { needed: 9, available: 4, .. }));
+        assert!(matches!(
+            error.kind,
+            ErrorKind::Truncated {
+                needed: 9,
+                available: 4,
+                ..
+            }
+        ));
         assert_eq!(error.resumed_at, None);
     }
 }
