@@ -380,11 +380,20 @@ impl<'a> RecordLine<'a> {
     }
 
     fn fill_cat034(&mut self, record: &cat034::Record<'_>) {
-        self.source(record.data_source());
-        self.tod_s = record.time_of_day().map(|time| time.seconds());
-        self.msg_type = record.message_type().map(|message| message.0);
+        self.service_message(
+            record.data_source(),
+            record.time_of_day(),
+            record.message_type().map(|message| message.0),
+        );
         self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
         self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
+    }
+
+    /// What CAT034 and CAT002 service messages have in common besides sector and rotation period.
+    fn service_message(&mut self, source: Option<DataSource>, time: Option<TimeOfDay>, message_type: Option<u8>) {
+        self.source(source);
+        self.tod_s = time.map(|time| time.seconds());
+        self.msg_type = message_type;
     }
 
     fn fill_cat001(&mut self, record: &cat001::Record<'_>, time_reference: Option<TimeOfDay>) {
@@ -408,9 +417,11 @@ impl<'a> RecordLine<'a> {
     }
 
     fn fill_cat002(&mut self, record: &cat002::Record<'_>) {
-        self.source(record.data_source());
-        self.tod_s = record.time_of_day().map(|time| time.seconds());
-        self.msg_type = record.message_type().map(|message| message.0);
+        self.service_message(
+            record.data_source(),
+            record.time_of_day(),
+            record.message_type().map(|message| message.0),
+        );
         self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
         self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
     }

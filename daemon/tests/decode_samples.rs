@@ -168,6 +168,44 @@ fn assert_close(ours: f64, reference: f64, what: &str, index: usize) {
     );
 }
 
+/// How a printed field is read: the integer it starts with, or the scaled value in parentheses.
+#[derive(Clone, Copy)]
+enum Reading {
+    Raw,
+    Scaled,
+}
+
+/// The numeric values `decode` prints for a category: (JSON key, reference item, reference field, reading).
+fn numeric_values(category: u8) -> Vec<(&'static str, &'static str, &'static str, Reading)> {
+    let mut values = vec![
+        ("rho_nm", "040", "RHO", Reading::Scaled),
+        ("theta_deg", "040", "THETA", Reading::Scaled),
+        ("x_nm", "042", "X component", Reading::Scaled),
+        ("y_nm", "042", "Y component", Reading::Scaled),
+        ("heading_deg", "200", "Calculated heading", Reading::Scaled),
+        ("height_ft", "110", "3D_Height", Reading::Scaled),
+    ];
+    values.extend(match category {
+        48 => vec![
+            ("tod_s", "140", "Time Of Day", Reading::Scaled),
+            ("fl", "090", "FlightLevel", Reading::Scaled),
+            ("track_number", "161", "Track Number", Reading::Raw),
+        ],
+        1 => vec![
+            ("truncated_tod_s", "141", "Time", Reading::Scaled),
+            ("fl", "090", "Mode-C reply code", Reading::Scaled),
+            ("track_number", "161", "Track Plot Number", Reading::Raw),
+        ],
+        _ => vec![
+            ("tod_s", "030", "Time of day", Reading::Scaled),
+            ("msg_type", "000", "Message Type", Reading::Raw),
+            ("sector_deg", "020", "Antenna azimuth", Reading::Scaled),
+            ("rotation_period_s", "041", "Antenna rotation speed", Reading::Scaled),
+        ],
+    });
+    values
+}
+
 /// Compares one decoded record with the reference's: bytes, every item's bytes, and every value we print.
 fn compare(index: usize, ours: &Value, reference: &ReferenceRecord) {
     let context = format!("record {index} ({ours})");
@@ -199,80 +237,13 @@ fn compare(index: usize, ours: &Value, reference: &ReferenceRecord) {
         source.raw("System Identification Code"),
         "{context}"
     );
-
-    let time = match reference.category {
-        48 => reference.item("140").map(|item| item.scaled("Time Of Day")),
-        34 | 2 => reference.item("030").map(|item| item.scaled("Time of day")),
-        _ => None,
-    };
-    if let Some(seconds) = time {
-        assert_close(number(ours, "tod_s"), seconds, "tod_s", index);
+    for (key, item, field, reading) in numeric_values(reference.category) {
+        let expected = reference.item(item).map(|item| match reading {
+            Reading::Raw => item.raw(field) as f64,
+            Reading::Scaled => item.scaled(field),
+        });
+        compare_optional(index, ours, key, expected);
     }
-    if let Some(truncated) = reference.item("141") {
-        assert_close(
-            number(ours, "truncated_tod_s"),
-            truncated.scaled("Time"),
-            "truncated_tod_s",
-            index,
-        );
-    }
-    compare_optional(
-        index,
-        ours,
-        "rho_nm",
-        reference.item("040").map(|item| item.scaled("RHO")),
-    );
-    compare_optional(
-        index,
-        ours,
-        "theta_deg",
-        reference.item("040").map(|item| item.scaled("THETA")),
-    );
-    let flight_level = match reference.category {
-        48 => reference.item("090").map(|item| item.scaled("FlightLevel")),
-        1 => reference.item("090").map(|item| item.scaled("Mode-C reply code")),
-        _ => None,
-    };
-    compare_optional(index, ours, "fl", flight_level);
-    let track_number = match reference.category {
-        48 => reference.item("161").map(|item| item.raw("Track Number")),
-        1 => reference.item("161").map(|item| item.raw("Track Plot Number")),
-        _ => None,
-    };
-    compare_optional(index, ours, "track_number", track_number.map(|number| number as f64));
-    if matches!(reference.category, 34 | 2) {
-        compare_optional(
-            index,
-            ours,
-            "msg_type",
-            reference.item("000").map(|item| item.raw("Message Type") as f64),
-        );
-        compare_optional(
-            index,
-            ours,
-            "sector_deg",
-            reference.item("020").map(|item| item.scaled("Antenna azimuth")),
-        );
-    }
-
-    compare_optional(
-        index,
-        ours,
-        "x_nm",
-        reference.item("042").map(|item| item.scaled("X component")),
-    );
-    compare_optional(
-        index,
-        ours,
-        "y_nm",
-        reference.item("042").map(|item| item.scaled("Y component")),
-    );
-    compare_optional(
-        index,
-        ours,
-        "heading_deg",
-        reference.item("200").map(|item| item.scaled("Calculated heading")),
-    );
     // The CAT001 reference scales ground speed by an approximate 0.22 kt; the wire LSB is 2^-14 NM/s.
     let ground_speed_lsb = ours
         .get("ground_speed_kt")
@@ -282,16 +253,6 @@ fn compare(index: usize, ours: &Value, reference: &ReferenceRecord) {
         .item("200")
         .map(|item| item.raw("Calculated groundspeed") as f64);
     assert_eq!(ground_speed_lsb, reference_speed, "{context}: ground speed in LSB");
-    compare_optional(
-        index,
-        ours,
-        "height_ft",
-        reference.item("110").map(|item| item.scaled("3D_Height")),
-    );
-    if matches!(reference.category, 34 | 2) {
-        let period = reference.item("041").map(|item| item.scaled("Antenna rotation speed"));
-        compare_optional(index, ours, "rotation_period_s", period);
-    }
 
     let mode3a = reference
         .item("070")
