@@ -16,6 +16,8 @@ pub mod plot;
 pub mod problem;
 pub mod radar;
 pub mod residual;
+#[cfg(feature = "sim")]
+pub mod scenario;
 pub mod solve;
 #[cfg(feature = "sim")]
 pub mod sim;

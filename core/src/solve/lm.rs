@@ -18,7 +18,7 @@ pub struct LmConfig {
 
 impl Default for LmConfig {
     fn default() -> Self {
-        LmConfig { max_iterations: 100, relative_cost_tolerance: 1e-12, initial_damping: 1e-4 }
+        LmConfig { max_iterations: 500, relative_cost_tolerance: 1e-12, initial_damping: 1e-4 }
     }
 }
 

@@ -5,6 +5,7 @@
 //! squared plot residuals ([`crate::residual`]) plus a weak height prior per vertex
 //! ([`crate::problem::HEIGHT_PRIOR_SIGMA_M`]).
 
+pub mod hooke_jeeves;
 pub mod lm;
 mod normal;
 pub mod report;

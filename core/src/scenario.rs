@@ -1,0 +1,73 @@
+//! Problems from simulated scenarios: what the demo, the tests, the benchmarks and the Cortex-M run solve.
+
+use heapless::Vec;
+use rand_core::RngCore;
+
+use crate::plot::Plot;
+use crate::problem::{Problem, ProblemConfig, ProblemError};
+use crate::radar::Radar;
+use crate::sim::{Scenario, SimError};
+
+/// Why a scenario could not become a problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScenarioError {
+    Sim(SimError),
+    Problem(ProblemError),
+}
+
+impl core::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ScenarioError::Sim(e) => write!(f, "simulation: {e}"),
+            ScenarioError::Problem(e) => write!(f, "problem: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for ScenarioError {}
+
+/// The scenario's radars as the estimator knows them: sites and noise sigmas, no biases.
+pub fn radars<const R: usize, const F: usize, const S: usize>(scenario: &Scenario<R, F, S>) -> Vec<Radar, R> {
+    scenario
+        .radars()
+        .iter()
+        .map(|sim| Radar { site: sim.site, range_sigma_m: sim.sigma_range_m, azimuth_sigma_rad: sim.sigma_azimuth_rad })
+        .collect()
+}
+
+/// Simulates `scenario` and gathers each aircraft's plots into one track (association by truth: this is the
+/// estimator's problem, not the daemon's). False plots are left out. Aircraft with too few plots are skipped.
+///
+/// To stay within one aircraft's plots of scratch memory, the scenario is run once per aircraft from a clone of
+/// `rng`, so every pass draws the same plots.
+pub fn build_problem<const R: usize, const F: usize, const S: usize, const T: usize, const V: usize, const P: usize, G>(
+    scenario: &Scenario<R, F, S>,
+    rng: &G,
+    config: ProblemConfig,
+) -> Result<Problem<R, T, V, P>, ScenarioError>
+where
+    G: RngCore + Clone,
+{
+    let mut problem = Problem::new(&radars(scenario), config).map_err(ScenarioError::Problem)?;
+    let mut plots: Vec<Plot, P> = Vec::new();
+    for aircraft in 0..scenario.flights().len() {
+        plots.clear();
+        let mut overflow = false;
+        // What the simulator dropped (misses, coverage) is its business; the tracks take what it emitted.
+        let _summary = scenario
+            .run(&mut rng.clone(), |sim| {
+                if sim.aircraft == Some(aircraft) && plots.push(sim.plot).is_err() {
+                    overflow = true;
+                }
+            })
+            .map_err(ScenarioError::Sim)?;
+        if overflow {
+            return Err(ScenarioError::Problem(ProblemError::TooManyPlots));
+        }
+        match problem.add_track(&plots) {
+            Ok(_) | Err(ProblemError::TrackTooShort) => {}
+            Err(e) => return Err(ScenarioError::Problem(e)),
+        }
+    }
+    Ok(problem)
+}

@@ -1,0 +1,368 @@
+//! Hooke–Jeeves pattern search with Monte-Carlo perturbations, the source's method, made O(plots) per sweep.
+//!
+//! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A
+//! vertex coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
+//! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates
+//! just those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not
+//! O(plots x unknowns). After a successful sweep the pattern move jumps along the direction of progress; when a
+//! sweep finds nothing, the steps are halved. Before each reduction a few random perturbations drawn from the
+//! caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow valleys
+//! where single-coordinate moves all fail. Seed in, same answer out.
+
+use heapless::Vec;
+use rand_core::RngCore;
+
+use super::normal::NormalEquations;
+use super::report::{finish, SolveReport, Solver, Termination};
+use super::Estimate;
+use crate::problem::Problem;
+
+/// Settings of a Hooke–Jeeves solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HookeJeevesConfig {
+    /// First step of vertex coordinates (m).
+    pub position_step_m: f64,
+    /// First step of azimuth biases (rad).
+    pub bias_step_rad: f64,
+    /// First step of altitude offsets (m).
+    pub offset_step_m: f64,
+    /// Stop once the steps have shrunk by this factor.
+    pub step_reduction_limit: f64,
+    pub max_sweeps: usize,
+    /// Random perturbations tried before each step reduction.
+    pub random_trials: usize,
+}
+
+impl Default for HookeJeevesConfig {
+    fn default() -> Self {
+        HookeJeevesConfig {
+            position_step_m: 200.0,
+            bias_step_rad: 0.1f64.to_radians(),
+            offset_step_m: 50.0,
+            step_reduction_limit: 1e-7,
+            max_sweeps: 20_000,
+            random_trials: 8,
+        }
+    }
+}
+
+/// Which unknown a move changes.
+#[derive(Clone, Copy, Debug)]
+enum Unknown {
+    Vertex { track: usize, vertex: usize, axis: usize },
+    Bias { radar: usize },
+    Offset { track: usize },
+}
+
+/// Workspace: per-plot and per-vertex cost caches, trial buffers and the normal equations used for the final
+/// uncertainty, all of fixed size.
+#[derive(Clone, Debug)]
+pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: usize> {
+    plot_costs: Vec<f64, P>,
+    trial_costs: Vec<f64, P>,
+    prior_costs: Vec<f64, V>,
+    trial_prior: f64,
+    base: Estimate<R, T, V>,
+    trial: Estimate<R, T, V>,
+    normal: NormalEquations<R, T, V>,
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> Default for HookeJeeves<R, T, V, P> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves<R, T, V, P> {
+    pub fn new() -> Self {
+        let empty = Estimate {
+            vertices: Vec::new(),
+            radar_errors: [Default::default(); R],
+            altitude_offsets_m: [0.0; T],
+        };
+        HookeJeeves {
+            plot_costs: Vec::new(),
+            trial_costs: Vec::new(),
+            prior_costs: Vec::new(),
+            trial_prior: 0.0,
+            base: empty.clone(),
+            trial: empty,
+            normal: NormalEquations::new(),
+        }
+    }
+
+    /// Minimises the cost from `estimate`, leaving the best point found in it.
+    pub fn solve<G: RngCore>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        config: &HookeJeevesConfig,
+        rng: &mut G,
+    ) -> SolveReport<R> {
+        let plots_per_radar = problem.plots_per_radar();
+        let active_bias: [bool; R] = core::array::from_fn(|i| plots_per_radar[i] > 0);
+        let mut scale = 1.0;
+        let mut cost = self.refresh(problem, estimate);
+        let mut termination = if cost.is_finite() { Termination::IterationLimit } else { Termination::Diverged };
+        let mut sweeps = 0;
+        while termination == Termination::IterationLimit && sweeps < config.max_sweeps {
+            sweeps += 1;
+            let steps = Steps::scaled(config, scale);
+            self.base.clone_from(estimate);
+            let base_cost = cost;
+            cost = self.explore(problem, estimate, cost, &steps, &active_bias);
+            if cost < base_cost {
+                // Pattern moves: keep jumping along (new - base) while exploring around the jump pays.
+                let mut best_cost = cost;
+                loop {
+                    pattern_point(&mut self.trial, estimate, &self.base);
+                    let mut trial = core::mem::replace(&mut self.trial, self.base.clone());
+                    let jumped_cost = self.refresh(problem, &trial);
+                    let explored = self.explore(problem, &mut trial, jumped_cost, &steps, &active_bias);
+                    if explored < best_cost {
+                        self.base.clone_from(estimate);
+                        estimate.clone_from(&trial);
+                        best_cost = explored;
+                        self.trial = trial;
+                    } else {
+                        self.trial = trial;
+                        break;
+                    }
+                }
+                cost = self.refresh(problem, estimate);
+                continue;
+            }
+            cost = self.random_search(problem, estimate, cost, &steps, &active_bias, config.random_trials, rng);
+            if cost < base_cost {
+                continue;
+            }
+            scale *= 0.5;
+            if scale < config.step_reduction_limit {
+                termination = Termination::Converged;
+            }
+        }
+        if !cost.is_finite() {
+            termination = Termination::Diverged;
+        }
+        finish(problem, estimate, &mut self.normal, Solver::HookeJeeves, termination, sweeps)
+    }
+
+    /// Recomputes the cost caches at `estimate`; returns the whole cost.
+    fn refresh(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
+        self.plot_costs.clear();
+        self.trial_costs.clear();
+        for j in 0..problem.plots().len() {
+            let _ = self.plot_costs.push(problem.plot_cost(estimate, j));
+            let _ = self.trial_costs.push(0.0);
+        }
+        self.prior_costs.clear();
+        for (t, track) in problem.tracks().iter().enumerate() {
+            for k in track.vertices() {
+                let _ = self.prior_costs.push(problem.vertex_prior_cost(t, &estimate.vertices[k]));
+            }
+        }
+        self.plot_costs.iter().sum::<f64>() + self.prior_costs.iter().sum::<f64>()
+    }
+
+    /// One exploratory sweep over every unknown; returns the new cost.
+    fn explore(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        mut cost: f64,
+        steps: &Steps,
+        active_bias: &[bool; R],
+    ) -> f64 {
+        for (t, track) in problem.tracks().iter().enumerate() {
+            for vertex in track.vertices() {
+                for axis in 0..3 {
+                    cost += self.try_move(problem, estimate, Unknown::Vertex { track: t, vertex, axis }, steps.position_m);
+                }
+            }
+            if track.has_pressure_altitude {
+                cost += self.try_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
+            }
+        }
+        for radar in 0..problem.radars().len() {
+            if active_bias[radar] {
+                cost += self.try_move(problem, estimate, Unknown::Bias { radar }, steps.bias_rad);
+            }
+        }
+        cost
+    }
+
+    /// Tries `+step` then `-step` on one unknown, keeps the first that lowers the cost; returns the change in
+    /// cost (zero or negative).
+    fn try_move(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        unknown: Unknown,
+        step: f64,
+    ) -> f64 {
+        let original = value(estimate, unknown);
+        for signed_step in [step, -step] {
+            set_value(estimate, unknown, original + signed_step);
+            let change = self.change_in_cost(problem, estimate, unknown);
+            if change < 0.0 {
+                self.commit(problem, unknown);
+                return change;
+            }
+        }
+        set_value(estimate, unknown, original);
+        0.0
+    }
+
+    /// Cost change of the plots (and prior) that `unknown` touches, with their new costs left in the trial cache.
+    fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
+        let mut change = 0.0;
+        let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
+        for_each_touched(problem, unknown, |j| {
+            let new = problem.plot_cost(estimate, j);
+            trial_costs[j] = new;
+            change += new - plot_costs[j];
+        });
+        if let Unknown::Vertex { track, vertex, .. } = unknown {
+            self.trial_prior = problem.vertex_prior_cost(track, &estimate.vertices[vertex]);
+            change += self.trial_prior - self.prior_costs[vertex];
+        }
+        change
+    }
+
+    /// Takes the trial costs of the move just evaluated into the cache.
+    fn commit(&mut self, problem: &Problem<R, T, V, P>, unknown: Unknown) {
+        let (plot_costs, trial_costs) = (&mut self.plot_costs, &self.trial_costs);
+        for_each_touched(problem, unknown, |j| plot_costs[j] = trial_costs[j]);
+        if let Unknown::Vertex { vertex, .. } = unknown {
+            self.prior_costs[vertex] = self.trial_prior;
+        }
+    }
+
+    /// Monte-Carlo search: `trials` random points around `estimate`, every unknown moved by a uniform draw within
+    /// its current step; the best that lowers the cost is kept. Returns the (possibly lower) cost.
+    #[allow(clippy::too_many_arguments)]
+    fn random_search<G: RngCore>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        cost: f64,
+        steps: &Steps,
+        active_bias: &[bool; R],
+        trials: usize,
+        rng: &mut G,
+    ) -> f64 {
+        let mut best_cost = cost;
+        for _ in 0..trials {
+            self.trial.clone_from(estimate);
+            for vertex in self.trial.vertices.iter_mut() {
+                for axis in 0..3 {
+                    vertex[axis] += steps.position_m * symmetric_unit(rng);
+                }
+            }
+            for (radar, errors) in self.trial.radar_errors.iter_mut().enumerate() {
+                if active_bias[radar] {
+                    errors.azimuth_bias_rad += steps.bias_rad * symmetric_unit(rng);
+                }
+            }
+            for (track, offset) in problem.tracks().iter().zip(self.trial.altitude_offsets_m.iter_mut()) {
+                if track.has_pressure_altitude {
+                    *offset += steps.offset_m * symmetric_unit(rng);
+                }
+            }
+            let trial_cost = problem.cost(&self.trial);
+            if trial_cost < best_cost {
+                best_cost = trial_cost;
+                estimate.clone_from(&self.trial);
+            }
+        }
+        if best_cost < cost {
+            self.refresh(problem, estimate)
+        } else {
+            cost
+        }
+    }
+}
+
+/// Calls `f` with the index of every plot whose residual `unknown` changes.
+fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usize>(
+    problem: &Problem<R, T, V, P>,
+    unknown: Unknown,
+    mut f: impl FnMut(usize),
+) {
+    match unknown {
+        Unknown::Vertex { track, vertex, .. } => {
+            problem.plots_touching_vertex(&problem.tracks()[track], vertex).for_each(f);
+        }
+        Unknown::Bias { radar } => {
+            for (j, tracked) in problem.plots().iter().enumerate() {
+                if usize::from(tracked.plot.radar) == radar {
+                    f(j);
+                }
+            }
+        }
+        Unknown::Offset { track } => {
+            for j in problem.tracks()[track].plots() {
+                if problem.plots()[j].plot.altitude.is_some() {
+                    f(j);
+                }
+            }
+        }
+    }
+}
+
+/// The current step of each kind of unknown.
+#[derive(Clone, Copy, Debug)]
+struct Steps {
+    position_m: f64,
+    bias_rad: f64,
+    offset_m: f64,
+}
+
+impl Steps {
+    fn scaled(config: &HookeJeevesConfig, scale: f64) -> Self {
+        Steps {
+            position_m: config.position_step_m * scale,
+            bias_rad: config.bias_step_rad * scale,
+            offset_m: config.offset_step_m * scale,
+        }
+    }
+}
+
+fn value<const R: usize, const T: usize, const V: usize>(estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
+    match unknown {
+        Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis],
+        Unknown::Bias { radar } => estimate.radar_errors[radar].azimuth_bias_rad,
+        Unknown::Offset { track } => estimate.altitude_offsets_m[track],
+    }
+}
+
+fn set_value<const R: usize, const T: usize, const V: usize>(estimate: &mut Estimate<R, T, V>, unknown: Unknown, to: f64) {
+    match unknown {
+        Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis] = to,
+        Unknown::Bias { radar } => estimate.radar_errors[radar].azimuth_bias_rad = to,
+        Unknown::Offset { track } => estimate.altitude_offsets_m[track] = to,
+    }
+}
+
+/// `pattern = current + (current - base)`: the Hooke–Jeeves pattern move.
+fn pattern_point<const R: usize, const T: usize, const V: usize>(
+    pattern: &mut Estimate<R, T, V>,
+    current: &Estimate<R, T, V>,
+    base: &Estimate<R, T, V>,
+) {
+    pattern.clone_from(current);
+    for (p, b) in pattern.vertices.iter_mut().zip(base.vertices.iter()) {
+        *p += *p - b;
+    }
+    for (p, b) in pattern.radar_errors.iter_mut().zip(base.radar_errors.iter()) {
+        p.azimuth_bias_rad += p.azimuth_bias_rad - b.azimuth_bias_rad;
+    }
+    for (p, b) in pattern.altitude_offsets_m.iter_mut().zip(base.altitude_offsets_m.iter()) {
+        *p += *p - b;
+    }
+}
+
+/// A uniform draw in [-1, 1) from 53 random bits.
+fn symmetric_unit<G: RngCore>(rng: &mut G) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0
+}

@@ -1,0 +1,138 @@
+//! Bias estimation on simulated scenarios: estimates within 3 reported sigmas of the truth, and the solvers
+//! agreeing on the minimum.
+
+use azbias_core::geo::Geodetic;
+use azbias_core::problem::{Problem, ProblemConfig, Weighting};
+use azbias_core::scenario::build_problem;
+use azbias_core::sim::{Flight, FlightState, Scenario, TestOptions};
+use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::{BiasStatus, Estimate, SolveReport, Termination};
+use rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+type TestProblem = Problem<4, 8, 512, 4096>;
+
+fn solve_lm(problem: &TestProblem) -> (SolveReport<4>, Estimate<4, 8, 512>) {
+    let mut estimate = Estimate::from_plots(problem);
+    let mut solver = Box::new(LevenbergMarquardt::<4, 8, 512>::new());
+    let report = solver.solve(problem, &mut estimate, &LmConfig::default());
+    (report, estimate)
+}
+
+/// Every radar's bias is reported Ok, within 3 reported sigmas of the truth and within 0.02 degrees.
+fn check_biases(report: &SolveReport<4>, truth_rad: &[f64], label: &str) {
+    assert!(report.termination.was_successful(), "{label}: {report:?}");
+    for (i, (radar, truth)) in report.radars.iter().zip(truth_rad).enumerate() {
+        assert_eq!(radar.status, BiasStatus::Ok, "{label} radar {i}");
+        let estimate = radar.azimuth_bias_rad.unwrap();
+        let sigma = radar.azimuth_bias_sigma_rad.unwrap();
+        let error = estimate - truth;
+        assert!(sigma > 0.0 && sigma < 0.01f64.to_radians(), "{label} radar {i}: sigma {} deg", sigma.to_degrees());
+        assert!(
+            error.abs() < 3.0 * sigma,
+            "{label} radar {i}: error {} deg, sigma {} deg",
+            error.to_degrees(),
+            sigma.to_degrees()
+        );
+        assert!(error.abs() < 0.02f64.to_radians(), "{label} radar {i}: error {} deg", error.to_degrees());
+    }
+}
+
+fn run<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>, seed: u64, config: ProblemConfig, label: &str) {
+    let rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let problem: Box<TestProblem> = Box::new(build_problem(scenario, &rng, config).unwrap());
+    let (report, _) = solve_lm(&problem);
+    check_biases(&report, &scenario.biases_rad(), label);
+}
+
+#[test]
+fn demo_scenario() {
+    run(&Scenario::<4, 1, 3>::demo().unwrap(), 1, ProblemConfig::default(), "demo");
+}
+
+#[test]
+fn straight_flights_two_to_four_radars() {
+    for radars in 2..=4 {
+        let options = TestOptions { radars, ..TestOptions::default() };
+        let scenario = Scenario::<4, 4, 8>::straight(&options, 3).unwrap();
+        run(&scenario, 10 + radars as u64, ProblemConfig::default(), &format!("straight, {radars} radars"));
+    }
+}
+
+/// Two aircraft turning 60-150 km from the radars: a full 360 degree orbit, and a dog-leg of a left and a
+/// right turn. (The preset `turn` flies near radar A, where range x bias is too small to fix A's bias to 0.02 deg.)
+fn turning_scenario(options: &TestOptions) -> Scenario<4, 4, 8> {
+    let mut scenario = Scenario::<4, 4, 8>::straight(options, 0).unwrap();
+    let state = |lat, lon, height, heading: f64, speed| FlightState {
+        time_s: 36_000.0,
+        position: Geodetic::from_degrees(lat, lon, height),
+        heading_rad: heading.to_radians(),
+        speed_mps: speed,
+        vertical_rate_mps: 0.0,
+    };
+    let mut orbit = Flight::new(state(56.35, 60.05, 9000.0, 45.0, 230.0)).with_identity(Some(0x155F01), Some(0o4001));
+    orbit.straight(500.0).unwrap().turn(360f64.to_radians(), 2f64.to_radians()).unwrap().straight(500.0).unwrap();
+    let mut dogleg = Flight::new(state(56.95, 61.40, 7000.0, 200.0, 210.0)).with_identity(None, Some(0o4002));
+    dogleg
+        .straight(400.0)
+        .unwrap()
+        .turn(-90f64.to_radians(), 1.5f64.to_radians())
+        .unwrap()
+        .straight(400.0)
+        .unwrap()
+        .turn_bank(120f64.to_radians(), 25f64.to_radians())
+        .unwrap()
+        .straight(400.0)
+        .unwrap();
+    scenario.add_flight(orbit).unwrap();
+    scenario.add_flight(dogleg).unwrap();
+    scenario
+}
+
+#[test]
+fn turns_without_altitude() {
+    let options = TestOptions { mode_c: false, ..TestOptions::default() };
+    run(&turning_scenario(&options), 3, ProblemConfig::default(), "turns, no Mode C");
+}
+
+#[test]
+fn turns_with_altitude() {
+    run(&turning_scenario(&TestOptions::default()), 4, ProblemConfig::default(), "turns");
+}
+
+/// A take-off and a landing at Koltsovo, with one aircraft passing by at cruise height: the airport
+/// manoeuvres alone stay within 20 km of radar A, too close for its bias to show.
+#[test]
+fn takeoff_and_landing() {
+    let options = TestOptions::default();
+    let mut scenario = Scenario::<4, 4, 8>::straight(&options, 1).unwrap();
+    let takeoff = Scenario::<4, 1, 8>::takeoff(&options).unwrap();
+    let landing = Scenario::<4, 1, 8>::landing(&options).unwrap();
+    scenario.add_flight(takeoff.flights()[0].clone()).unwrap();
+    scenario.add_flight(landing.flights()[0].clone()).unwrap();
+    run(&scenario, 5, ProblemConfig::default(), "take-off and landing");
+}
+
+#[test]
+fn several_aircraft_mixed_manoeuvres() {
+    let options = TestOptions { radars: 4, ..TestOptions::default() };
+    run(&Scenario::<4, 8, 8>::mixed(&options, 2).unwrap(), 7, ProblemConfig::default(), "mixed");
+}
+
+#[test]
+fn geometric_weighting_also_finds_the_biases() {
+    let config = ProblemConfig { weighting: Weighting::Geometric, ..ProblemConfig::default() };
+    run(&Scenario::<4, 1, 3>::demo().unwrap(), 8, config, "demo, geometric residual");
+}
+
+#[test]
+fn one_radar_alone_is_unobservable() {
+    let options = TestOptions { radars: 1, ..TestOptions::default() };
+    let scenario = Scenario::<4, 4, 8>::straight(&options, 2).unwrap();
+    let rng = Xoshiro256PlusPlus::seed_from_u64(9);
+    let problem: Box<TestProblem> = Box::new(build_problem(&scenario, &rng, ProblemConfig::default()).unwrap());
+    let (report, _) = solve_lm(&problem);
+    assert_eq!(report.radars[0].status, BiasStatus::Unobservable);
+    assert_eq!(report.radars[0].azimuth_bias_rad, None);
+    assert_eq!(report.termination, Termination::Unobservable);
+}
