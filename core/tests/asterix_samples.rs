@@ -1,9 +1,7 @@
 //! Decodes the sample recordings in ../shared/samples and compares with the reference dumps printed by
 //! CroatiaControl's decoder (cat_034_048.txt, cat_001_002.txt).
 
-use azbias_core::asterix::{
-    blocks, cat001, cat002, cat034, cat048, Error, Record, TargetReport, TimeOfDay,
-};
+use azbias_core::asterix::{blocks, cat001, cat002, cat034, cat048, Error, Record, TargetReport, TimeOfDay};
 use std::path::Path;
 
 /// The bytes of a sample file, or `None` (with a message) when the samples are not checked out beside the
@@ -58,8 +56,7 @@ fn udp_payloads(pcap: &[u8]) -> Vec<&[u8]> {
     let mut payloads = Vec::new();
     let mut offset = GLOBAL_HEADER;
     while offset + RECORD_HEADER <= pcap.len() {
-        let captured =
-            u32::from_le_bytes(pcap[offset + 8..offset + 12].try_into().unwrap()) as usize;
+        let captured = u32::from_le_bytes(pcap[offset + 8..offset + 12].try_into().unwrap()) as usize;
         let frame = &pcap[offset + RECORD_HEADER..offset + RECORD_HEADER + captured];
         let ip = &frame[ETHERNET..];
         let ip_header = usize::from(ip[0] & 0x0f) * 4;
@@ -99,10 +96,7 @@ fn cat048_raw_is_the_dumped_dlh65a_record() {
     assert_eq!(record.mode3a().unwrap().to_string(), "1000");
     assert_eq!(record.flight_level().unwrap().flight_level(), 330.0);
     assert_eq!(record.aircraft_address().unwrap().to_string(), "3C660C");
-    assert_eq!(
-        record.aircraft_identification().unwrap().to_string(),
-        "DLH65A"
-    );
+    assert_eq!(record.aircraft_identification().unwrap().to_string(), "DLH65A");
     let registers = record.bds_registers().unwrap();
     let register = cat048::BdsRegister::from_bytes(registers.elements().next().unwrap());
     assert_eq!(register.address, 0x40);
@@ -112,21 +106,11 @@ fn cat048_raw_is_the_dumped_dlh65a_record() {
     assert!((velocity.heading_deg() - 124.002_685_5).abs() < 1e-6);
     let status = record.track_status().unwrap();
     assert_eq!(
-        (
-            status.tentative(),
-            status.sensor_type(),
-            status.0.octets().len()
-        ),
+        (status.tentative(), status.sensor_type(), status.0.octets().len()),
         (false, 2, 2)
     );
     let communications = record.communications().unwrap();
-    assert_eq!(
-        (
-            communications.capability(),
-            communications.bds10_bits37_40()
-        ),
-        (1, 5)
-    );
+    assert_eq!((communications.capability(), communications.bds10_bits37_40()), (1, 5));
 
     let report = TargetReport::from_cat048(&record).unwrap();
     assert_eq!(report.time_of_day_s, Some(27_354.601_562_5));
@@ -151,10 +135,7 @@ fn cat034_raw_is_a_sector_crossing_with_status_and_mode() {
     };
     assert_eq!(record.len(), 13);
     assert_eq!(record.data_source().unwrap().sic, 14);
-    assert_eq!(
-        record.message_type(),
-        Some(cat034::MessageType::SECTOR_CROSSING)
-    );
+    assert_eq!(record.message_type(), Some(cat034::MessageType::SECTOR_CROSSING));
     assert_eq!(record.sector().unwrap().azimuth_deg(), 90.0);
     let status = record.system_status().unwrap();
     assert_eq!(
@@ -254,18 +235,12 @@ fn check_cat001(record: &cat001::Record<'_>, time_reference: Option<TimeOfDay>) 
     let report = TargetReport::from_cat001(record, time_reference).unwrap();
     if record.track_number() == Some(3762) {
         // The first record of the dump.
-        assert_eq!(
-            record.measured_position().unwrap().range_nm(),
-            236.992_187_5
-        );
+        assert_eq!(record.measured_position().unwrap().range_nm(), 236.992_187_5);
         assert!((report.azimuth_deg - 34.562_988_3).abs() < 1e-6);
         assert_eq!(record.mode3a().unwrap().to_string(), "1464");
         assert_eq!(report.flight_level, Some(370.0));
         assert_eq!(record.truncated_time().unwrap().raw, 32_781);
-        assert_eq!(
-            record.track_quality().unwrap().values().collect::<Vec<_>>(),
-            [7]
-        );
+        assert_eq!(record.track_quality().unwrap().values().collect::<Vec<_>>(), [7]);
         assert!(record.track_status().unwrap().secondary());
     }
     if let Some(reference) = time_reference {
@@ -278,10 +253,7 @@ fn check_cat001(record: &cat001::Record<'_>, time_reference: Option<TimeOfDay>) 
 }
 
 fn check_cat002(record: &cat002::Record<'_>) -> TimeOfDay {
-    assert_eq!(
-        record.message_type(),
-        Some(cat002::MessageType::SECTOR_CROSSING)
-    );
+    assert_eq!(record.message_type(), Some(cat002::MessageType::SECTOR_CROSSING));
     assert_eq!(record.sector().unwrap().azimuth_deg(), 112.5);
     let time = record.time_of_day().unwrap();
     assert_eq!(time.seconds(), 45_826.179_687_5);

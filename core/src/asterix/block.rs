@@ -154,6 +154,7 @@ pub enum Record<'a> {
 
 impl<'a> Record<'a> {
     /// Checks the record of `category` at the start of `bytes`.
+    #[inline]
     pub fn new_checked(category: u8, bytes: &'a [u8]) -> Result<Self, Error> {
         Ok(match category {
             cat001::CATEGORY => Record::Cat001(cat001::Record::new_checked(bytes)?),
@@ -186,6 +187,7 @@ pub struct Records<'a> {
 impl<'a> Iterator for Records<'a> {
     type Item = Result<Record<'a>, Error>;
 
+    #[inline]
     fn next(&mut self) -> Option<Self::Item> {
         if self.rest.is_empty() {
             return None;

@@ -1,8 +1,8 @@
 //! CAT001 monoradar plots and tracks, edition 1.4: two UAPs, chosen by the TYP bit of I001/020.
 
 use super::item::{
-    CartesianPosition, DataSource, Extended, FlightLevel, FxSequence, OctalCode, PolarPosition,
-    PolarVelocity, TruncatedTimeOfDay,
+    CartesianPosition, DataSource, Extended, FlightLevel, FxSequence, OctalCode, PolarPosition, PolarVelocity,
+    TruncatedTimeOfDay,
 };
 use super::uap::{data, special, Format, ItemId, RawRecord, Uap, FX};
 use super::Error;
@@ -99,9 +99,7 @@ impl<'a> Record<'a> {
             return Err(Error::MissingTargetDescriptor);
         }
         let descriptor_at = fspec_len + if first & DATA_SOURCE_BIT != 0 { 2 } else { 0 };
-        let descriptor = *bytes
-            .get(descriptor_at)
-            .ok_or(Error::TruncatedItem { frn: 2 })?;
+        let descriptor = *bytes.get(descriptor_at).ok_or(Error::TruncatedItem { frn: 2 })?;
         let uap = if descriptor & TYP_TRACK != 0 {
             &TRACK_UAP
         } else {
@@ -183,8 +181,7 @@ impl<'a> Record<'a> {
     }
     /// I001/170 track status.
     pub fn track_status(&self) -> Option<TrackStatus> {
-        self.item(170)
-            .map(|bytes| TrackStatus(Extended::from_checked(bytes)))
+        self.item(170).map(|bytes| TrackStatus(Extended::from_checked(bytes)))
     }
     /// I001/210 track quality (7-bit values).
     pub fn track_quality(&self) -> Option<FxSequence<'a>> {

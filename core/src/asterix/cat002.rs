@@ -2,8 +2,8 @@
 //! edition 1.2.
 
 use super::item::{
-    encode_by_bytes, CollimationError, DataSource, FxSequence, PolarWindow, Repetitive,
-    RotationPeriod, Sector, TimeOfDay,
+    encode_by_bytes, CollimationError, DataSource, FxSequence, PolarWindow, Repetitive, RotationPeriod, Sector,
+    TimeOfDay,
 };
 use super::uap::{data, special, typed_record, Format, ItemId, Uap};
 
@@ -100,9 +100,7 @@ impl PlotCount {
         }
     }
     pub fn to_bytes(&self) -> [u8; 2] {
-        let word = u16::from(self.antenna_2) << 15
-            | u16::from(self.kind & 0x1f) << 10
-            | (self.count & 0x03ff);
+        let word = u16::from(self.antenna_2) << 15 | u16::from(self.kind & 0x1f) << 10 | (self.count & 0x03ff);
         word.to_be_bytes()
     }
 }

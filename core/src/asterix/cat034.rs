@@ -1,12 +1,12 @@
 //! CAT034 monoradar service messages (north marker, sector crossing, filters, jamming strobes), edition 1.29.
 
 use super::item::{
-    encode_by_bytes, sign_extend, CollimationError, DataSource, PolarWindow, Repetitive,
-    RotationPeriod, Sector, TimeOfDay,
+    encode_by_bytes, sign_extend, CollimationError, DataSource, PolarWindow, Repetitive, RotationPeriod, Sector,
+    TimeOfDay,
 };
 use super::uap::{
-    compound_subfield, data, encode_octet_compound, fspec_len, octet_compound_len, presence,
-    special, typed_record, write_fspec, EncodeItem, Format, ItemId, Uap,
+    compound_subfield, data, encode_octet_compound, fspec_len, octet_compound_len, presence, special, typed_record,
+    write_fspec, EncodeItem, Format, ItemId, Uap,
 };
 
 pub const CATEGORY: u8 = 34;
@@ -124,8 +124,7 @@ impl SystemStatus {
             common: octet(0),
             psr: octet(3),
             ssr: octet(4),
-            mode_s: compound_subfield(item, SYSTEM_STATUS, 5)
-                .and_then(|bytes| bytes.try_into().ok()),
+            mode_s: compound_subfield(item, SYSTEM_STATUS, 5).and_then(|bytes| bytes.try_into().ok()),
         }
     }
     /// NOGO: operational use of the system is inhibited.

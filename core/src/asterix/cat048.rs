@@ -1,13 +1,12 @@
 //! CAT048 monoradar target reports, UAP of edition 1.32 (the same FRN order since edition 1.27).
 
 use super::item::{
-    encode_by_bytes, sign_extend, AircraftAddress, Callsign, CartesianPosition, DataSource,
-    Extended, FlightLevel, FxSequence, OctalCode, PolarPosition, PolarVelocity, Repetitive,
-    TimeOfDay,
+    encode_by_bytes, sign_extend, AircraftAddress, Callsign, CartesianPosition, DataSource, Extended, FlightLevel,
+    FxSequence, OctalCode, PolarPosition, PolarVelocity, Repetitive, TimeOfDay,
 };
 use super::uap::{
-    compound_subfield, data, encode_octet_compound, octet_compound_len, special, typed_record,
-    EncodeItem, Format, ItemId, Uap,
+    compound_subfield, data, encode_octet_compound, octet_compound_len, special, typed_record, EncodeItem, Format,
+    ItemId, Uap,
 };
 
 pub const CATEGORY: u8 = 48;
@@ -15,10 +14,7 @@ pub const CATEGORY: u8 = 48;
 /// Subfields of I048/130, each one octet: SRL SRR SAM PRL PAM RPD APD.
 const PLOT_CHARACTERISTICS: &[Option<Format>] = &[Some(Format::Fixed(1)); 7];
 /// Subfields of I048/120: CAL (2 octets), RDS (REP x 6 octets).
-const RADIAL_DOPPLER: &[Option<Format>] = &[
-    Some(Format::Fixed(2)),
-    Some(Format::Repetitive { element_len: 6 }),
-];
+const RADIAL_DOPPLER: &[Option<Format>] = &[Some(Format::Fixed(2)), Some(Format::Repetitive { element_len: 6 })];
 
 /// The UAP, FRN 1 to 28.
 pub static UAP: Uap = Uap {
@@ -275,8 +271,7 @@ impl PlotCharacteristics {
     pub const AZIMUTH_DIFFERENCE_DEG_PER_LSB: f64 = 360.0 / 16384.0;
 
     fn from_checked(item: &[u8]) -> Self {
-        let subfield =
-            |index| compound_subfield(item, PLOT_CHARACTERISTICS, index).map(|bytes| bytes[0]);
+        let subfield = |index| compound_subfield(item, PLOT_CHARACTERISTICS, index).map(|bytes| bytes[0]);
         PlotCharacteristics {
             ssr_runlength: subfield(0),
             ssr_replies: subfield(1),
@@ -323,9 +318,7 @@ impl BdsRegister {
 
     pub fn from_bytes(bytes: [u8; 8]) -> Self {
         BdsRegister {
-            data: [
-                bytes[0], bytes[1], bytes[2], bytes[3], bytes[4], bytes[5], bytes[6],
-            ],
+            data: [bytes[0], bytes[1], bytes[2], bytes[3], bytes[4], bytes[5], bytes[6]],
             address: bytes[7],
         }
     }
@@ -361,12 +354,7 @@ impl TrackQuality {
         }
     }
     pub fn to_bytes(&self) -> [u8; 4] {
-        [
-            self.sigma_x,
-            self.sigma_y,
-            self.sigma_ground_speed,
-            self.sigma_heading,
-        ]
+        [self.sigma_x, self.sigma_y, self.sigma_ground_speed, self.sigma_heading]
     }
     pub fn sigma_x_nm(&self) -> f64 {
         f64::from(self.sigma_x) / 128.0
@@ -440,16 +428,12 @@ impl<'a> RadialDoppler<'a> {
     }
     /// RDS: the raw Doppler speeds.
     pub fn raw_speeds(&self) -> impl Iterator<Item = RawDoppler> + 'a {
-        let elements =
-            compound_subfield(self.bytes, RADIAL_DOPPLER, 1).and_then(|rds| rds.get(1..));
-        elements
-            .unwrap_or_default()
-            .chunks_exact(6)
-            .map(|element| RawDoppler {
-                speed: u16::from_be_bytes([element[0], element[1]]),
-                ambiguity: u16::from_be_bytes([element[2], element[3]]),
-                frequency_mhz: u16::from_be_bytes([element[4], element[5]]),
-            })
+        let elements = compound_subfield(self.bytes, RADIAL_DOPPLER, 1).and_then(|rds| rds.get(1..));
+        elements.unwrap_or_default().chunks_exact(6).map(|element| RawDoppler {
+            speed: u16::from_be_bytes([element[0], element[1]]),
+            ambiguity: u16::from_be_bytes([element[2], element[3]]),
+            frequency_mhz: u16::from_be_bytes([element[4], element[5]]),
+        })
     }
 }
 

@@ -41,14 +41,8 @@ pub enum Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Error::TruncatedBlock {
-                declared,
-                available,
-            } => {
-                write!(
-                    f,
-                    "truncated data block: LEN {declared}, {available} bytes available"
-                )
+            Error::TruncatedBlock { declared, available } => {
+                write!(f, "truncated data block: LEN {declared}, {available} bytes available")
             }
             Error::BlockLengthTooSmall { declared } => {
                 write!(f, "block LEN {declared} is shorter than its header")
@@ -64,15 +58,10 @@ impl fmt::Display for Error {
             Error::InvalidItem { frn } => {
                 write!(f, "item FRN {frn} has an invalid value or structure")
             }
-            Error::MissingTargetDescriptor => {
-                f.write_str("CAT001 record without I001/020: UAP cannot be chosen")
-            }
+            Error::MissingTargetDescriptor => f.write_str("CAT001 record without I001/020: UAP cannot be chosen"),
             Error::MissingItem { item } => write!(f, "record lacks item {item:03}"),
             Error::BufferTooSmall { needed, available } => {
-                write!(
-                    f,
-                    "buffer too small: {needed} bytes needed, {available} available"
-                )
+                write!(f, "buffer too small: {needed} bytes needed, {available} available")
             }
             Error::ValueOutOfRange => f.write_str("value does not fit its ASTERIX field"),
             Error::CategoryMismatch { block, record } => {

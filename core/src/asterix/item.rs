@@ -209,15 +209,7 @@ impl<const FRACTION_BITS: u32> CartesianPosition<FRACTION_BITS> {
         f64::from(self.y) * Self::NM_PER_LSB
     }
     pub fn from_nm(x_nm: f64, y_nm: f64) -> Result<Self, Error> {
-        let to_lsb = |nm| {
-            quantise(
-                nm,
-                Self::NM_PER_LSB,
-                i64::from(i16::MIN),
-                i64::from(i16::MAX),
-            )
-            .map(|v| v as i16)
-        };
+        let to_lsb = |nm| quantise(nm, Self::NM_PER_LSB, i64::from(i16::MIN), i64::from(i16::MAX)).map(|v| v as i16);
         Ok(CartesianPosition {
             x: to_lsb(x_nm)?,
             y: to_lsb(y_nm)?,
@@ -255,9 +247,7 @@ impl OctalCode {
     }
     pub fn to_bytes(&self) -> [u8; 2] {
         let [high, low] = (self.code & Self::CODE_MASK).to_be_bytes();
-        let flags = flag(self.not_validated, V_BIT)
-            | flag(self.garbled, G_BIT)
-            | flag(self.not_from_reply, L_BIT);
+        let flags = flag(self.not_validated, V_BIT) | flag(self.garbled, G_BIT) | flag(self.not_from_reply, L_BIT);
         [high | flags, low]
     }
     /// A validated code from the reply, from its octal digits as written (e.g. `0o7000`).
@@ -307,10 +297,7 @@ impl FlightLevel {
     }
     pub fn to_bytes(&self) -> [u8; 2] {
         let [high, low] = ((self.quarters as u16) & 0x3fff).to_be_bytes();
-        [
-            high | flag(self.not_validated, V_BIT) | flag(self.garbled, G_BIT),
-            low,
-        ]
+        [high | flag(self.not_validated, V_BIT) | flag(self.garbled, G_BIT), low]
     }
     /// Flight level (hundreds of feet).
     pub fn flight_level(&self) -> f64 {
@@ -369,10 +356,7 @@ impl Callsign {
 
     /// The 8 six-bit codes.
     fn codes(&self) -> [u8; Self::LEN] {
-        let bits = self
-            .packed
-            .iter()
-            .fold(0u64, |bits, &byte| bits << 8 | u64::from(byte));
+        let bits = self.packed.iter().fold(0u64, |bits, &byte| bits << 8 | u64::from(byte));
         core::array::from_fn(|index| (bits >> (42 - 6 * index)) as u8 & 0x3f)
     }
 
@@ -412,10 +396,7 @@ impl fmt::Display for Callsign {
     /// The characters without trailing spaces.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let ascii = self.ascii();
-        let len = ascii
-            .iter()
-            .rposition(|&c| c != b' ')
-            .map_or(0, |last| last + 1);
+        let len = ascii.iter().rposition(|&c| c != b' ').map_or(0, |last| last + 1);
         ascii[..len]
             .iter()
             .try_for_each(|&c| fmt::Write::write_char(f, char::from(c)))
@@ -477,9 +458,7 @@ impl<'a> FxSequence<'a> {
     /// `bytes` must be exactly one FX chain: every octet but the last has FX set.
     pub fn new_checked(bytes: &'a [u8]) -> Result<Self, Error> {
         match bytes.split_last() {
-            Some((last, init)) if last & 1 == 0 && init.iter().all(|octet| octet & 1 != 0) => {
-                Ok(FxSequence { bytes })
-            }
+            Some((last, init)) if last & 1 == 0 && init.iter().all(|octet| octet & 1 != 0) => Ok(FxSequence { bytes }),
             _ => Err(Error::ValueOutOfRange),
         }
     }
@@ -567,12 +546,11 @@ impl<const RHO_FRACTION_BITS: u32> PolarWindow<RHO_FRACTION_BITS> {
     }
     pub fn to_bytes(&self) -> [u8; 8] {
         let mut bytes = [0; 8];
-        for (chunk, word) in bytes.chunks_exact_mut(2).zip([
-            self.rho_start,
-            self.rho_end,
-            self.theta_start,
-            self.theta_end,
-        ]) {
+        for (chunk, word) in
+            bytes
+                .chunks_exact_mut(2)
+                .zip([self.rho_start, self.rho_end, self.theta_start, self.theta_end])
+        {
             chunk.copy_from_slice(&word.to_be_bytes());
         }
         bytes
@@ -613,9 +591,7 @@ impl<'a, const N: usize> Repetitive<'a, N> {
     /// `bytes` must be the whole item: REP, then REP elements.
     pub fn new_checked(bytes: &'a [u8]) -> Result<Self, Error> {
         match bytes.split_first() {
-            Some((&count, elements)) if elements.len() == usize::from(count) * N => {
-                Ok(Repetitive { bytes })
-            }
+            Some((&count, elements)) if elements.len() == usize::from(count) * N => Ok(Repetitive { bytes }),
             _ => Err(Error::ValueOutOfRange),
         }
     }
@@ -663,10 +639,7 @@ impl<const N: usize> Extended<N> {
         let mut octets = [0; N];
         let len = bytes.len().min(N);
         octets[..len].copy_from_slice(&bytes[..len]);
-        Extended {
-            octets,
-            len: len as u8,
-        }
+        Extended { octets, len: len as u8 }
     }
 
     /// From the octets' data bits (bit 1 of each is replaced by FX); at least 1 and at most `N` octets.

@@ -47,8 +47,8 @@ mod uap;
 pub use block::{blocks, Block, BlockWriter, Blocks, Record, Records, HEADER_LEN};
 pub use error::Error;
 pub use item::{
-    AircraftAddress, Callsign, CartesianPosition, DataSource, FlightLevel, OctalCode,
-    PolarPosition, PolarVelocity, TimeOfDay, TruncatedTimeOfDay,
+    AircraftAddress, Callsign, CartesianPosition, DataSource, FlightLevel, OctalCode, PolarPosition, PolarVelocity,
+    TimeOfDay, TruncatedTimeOfDay,
 };
 pub use report::TargetReport;
 pub use uap::{EncodeRecord, ItemId, RawRecord, Uap, MAX_ITEMS};

@@ -27,12 +27,8 @@ pub struct TargetReport {
 impl TargetReport {
     /// Needs I048/010 and I048/040; every other item is optional.
     pub fn from_cat048(record: &cat048::Record<'_>) -> Result<Self, Error> {
-        let source = record
-            .data_source()
-            .ok_or(Error::MissingItem { item: 10 })?;
-        let position = record
-            .measured_position()
-            .ok_or(Error::MissingItem { item: 40 })?;
+        let source = record.data_source().ok_or(Error::MissingItem { item: 10 })?;
+        let position = record.measured_position().ok_or(Error::MissingItem { item: 40 })?;
         Ok(TargetReport {
             source,
             time_of_day_s: record.time_of_day().map(|time| time.seconds()),
@@ -49,16 +45,9 @@ impl TargetReport {
 
     /// Needs I001/010 and I001/040. CAT001 sends only the low 16 bits of the time (I001/141); they are resolved
     /// against `time_reference` (the last CAT002 time of day, or the recording's clock), else the time is `None`.
-    pub fn from_cat001(
-        record: &cat001::Record<'_>,
-        time_reference: Option<TimeOfDay>,
-    ) -> Result<Self, Error> {
-        let source = record
-            .data_source()
-            .ok_or(Error::MissingItem { item: 10 })?;
-        let position = record
-            .measured_position()
-            .ok_or(Error::MissingItem { item: 40 })?;
+    pub fn from_cat001(record: &cat001::Record<'_>, time_reference: Option<TimeOfDay>) -> Result<Self, Error> {
+        let source = record.data_source().ok_or(Error::MissingItem { item: 10 })?;
+        let position = record.measured_position().ok_or(Error::MissingItem { item: 40 })?;
         let time = record
             .truncated_time()
             .zip(time_reference)

@@ -129,6 +129,7 @@ impl ItemFault {
 }
 
 /// Length of the octet chain at the start of `bytes` whose octets have FX set except the last.
+#[inline]
 fn fx_chain_len(bytes: &[u8], max_octets: u8) -> Result<usize, ItemFault> {
     let end = bytes
         .iter()
@@ -141,6 +142,7 @@ fn fx_chain_len(bytes: &[u8], max_octets: u8) -> Result<usize, ItemFault> {
 }
 
 /// Length of the item of `format` at the start of `bytes`.
+#[inline]
 fn item_len(format: Format, bytes: &[u8], uap: &Uap) -> Result<usize, ItemFault> {
     let len = match format {
         Format::Fixed(len) => usize::from(len),
@@ -183,11 +185,7 @@ fn for_each_subfield(
                 continue;
             }
             let index = octet_index * FRNS_PER_FSPEC_OCTET + bit;
-            let format = subfields
-                .get(index)
-                .copied()
-                .flatten()
-                .ok_or(ItemFault::Invalid)?;
+            let format = subfields.get(index).copied().flatten().ok_or(ItemFault::Invalid)?;
             // Subfields are never random-field sequences, so no UAP is needed to size them.
             let len = item_len(format, &bytes[offset..], &NO_UAP)?;
             visit(index, offset..offset + len);
@@ -234,11 +232,7 @@ fn random_fields_len(
             return Err(ItemFault::Invalid);
         }
         let start = offset + 1;
-        let len = item_len(
-            entry.format,
-            bytes.get(start..).ok_or(ItemFault::Truncated)?,
-            uap,
-        )?;
+        let len = item_len(entry.format, bytes.get(start..).ok_or(ItemFault::Truncated)?, uap)?;
         visit(frn, start, start + len)?;
         offset = start + len;
     }
@@ -250,9 +244,13 @@ fn random_fields_len(
 pub struct RawRecord<'a> {
     bytes: &'a [u8],
     uap: &'static Uap,
-    /// Bit FRN - 1 set for every present item (including items carried in a random-field sequence).
-    present: u32,
-    starts: [u16; MAX_ITEMS],
+    /// Bit FRN - 1 set for every item the FSPEC announces.
+    announced: u32,
+    /// Bit FRN - 1 set for every item carried inside the random-field sequence (CAT001, CAT002).
+    in_random_fields: u32,
+    fspec_len: u8,
+    /// Where each announced item ends (index FRN - 1); it starts where the announced item before it ends. Only
+    /// ends are kept so that the view stays small: records are decoded by the million.
     ends: [u16; MAX_ITEMS],
 }
 
@@ -261,7 +259,8 @@ impl fmt::Debug for RawRecord<'_> {
         f.debug_struct("RawRecord")
             .field("category", &self.uap.category)
             .field("bytes", &self.bytes)
-            .field("present", &format_args!("{:#x}", self.present))
+            .field("announced", &format_args!("{:#x}", self.announced))
+            .field("in_random_fields", &format_args!("{:#x}", self.in_random_fields))
             .finish()
     }
 }
@@ -269,15 +268,11 @@ impl fmt::Debug for RawRecord<'_> {
 impl<'a> RawRecord<'a> {
     /// Walks the record at the start of `bytes` (the rest of a data block) against `uap`. The record's length
     /// is `record.len()`; the next record starts there.
+    #[inline]
     pub fn parse(bytes: &'a [u8], uap: &'static Uap) -> Result<Self, Error> {
         let (announced, fspec_len) = read_fspec(bytes, uap.max_fspec_octets())?;
-        let mut record = RawRecord {
-            bytes,
-            uap,
-            present: 0,
-            starts: [0; MAX_ITEMS],
-            ends: [0; MAX_ITEMS],
-        };
+        let mut in_random_fields = 0u32;
+        let mut ends = [0u16; MAX_ITEMS];
         let mut offset = fspec_len;
         let mut remaining = announced;
         while remaining != 0 {
@@ -286,35 +281,32 @@ impl<'a> RawRecord<'a> {
             let frn = index as u8 + 1;
             let entry = uap.entry(frn).ok_or(Error::UndefinedItem { frn })?;
             let rest = &bytes[offset..];
-            let len = if let Format::RandomFieldSequencing = entry.format {
-                random_fields_len(rest, uap, |field_frn, start, end| {
-                    record.mark_present(field_frn, offset + start, offset + end)
-                })
-            } else {
-                item_len(entry.format, rest, uap)
+            let len = match entry.format {
+                Format::Fixed(len) if usize::from(len) <= rest.len() => Ok(usize::from(len)),
+                Format::RandomFieldSequencing => random_fields_len(rest, uap, |field_frn, _, _| {
+                    let bit = 1 << (field_frn - 1);
+                    // An item may be sent once, either announced by the FSPEC or in the random-field sequence.
+                    if (announced | in_random_fields) & bit != 0 {
+                        return Err(ItemFault::Invalid);
+                    }
+                    in_random_fields |= bit;
+                    Ok(())
+                }),
+                format => item_len(format, rest, uap),
             }
             .map_err(|fault| fault.at(frn))?;
-            record
-                .mark_present(frn, offset, offset + len)
-                .map_err(|fault| fault.at(frn))?;
             offset += len;
+            // Offsets fit: a block, and so a record, is at most 65 535 bytes long.
+            ends[index] = offset as u16;
         }
-        record.bytes = &bytes[..offset];
-        Ok(record)
-    }
-
-    fn mark_present(&mut self, frn: u8, start: usize, end: usize) -> Result<(), ItemFault> {
-        let index = usize::from(frn - 1);
-        let bit = 1 << index;
-        // An item may be announced once, either in the FSPEC or in the random-field sequence.
-        if self.present & bit != 0 {
-            return Err(ItemFault::Invalid);
-        }
-        self.present |= bit;
-        // Offsets fit: a block, and so a record, is at most 65 535 bytes long.
-        self.starts[index] = start as u16;
-        self.ends[index] = end as u16;
-        Ok(())
+        Ok(RawRecord {
+            bytes: &bytes[..offset],
+            uap,
+            announced,
+            in_random_fields,
+            fspec_len: fspec_len as u8,
+            ends,
+        })
     }
 
     /// The record's bytes, FSPEC included.
@@ -336,17 +328,48 @@ impl<'a> RawRecord<'a> {
     }
 
     pub fn is_present(&self, frn: u8) -> bool {
-        frn != 0 && usize::from(frn) <= MAX_ITEMS && self.present & (1 << (frn - 1)) != 0
+        frn != 0 && usize::from(frn) <= MAX_ITEMS && (self.announced | self.in_random_fields) & (1 << (frn - 1)) != 0
     }
 
     /// The bytes of the item at `frn` (its whole encoding: FX octets, REP or LEN included), if present.
+    #[inline]
     pub fn item(&self, frn: u8) -> Option<&'a [u8]> {
-        if !self.is_present(frn) {
-            return None;
+        let index = usize::from(frn.checked_sub(1)?);
+        let bit = 1u32.checked_shl(index as u32)?;
+        if self.announced & bit != 0 {
+            self.announced_item(index)
+        } else if self.in_random_fields & bit != 0 {
+            self.random_field(frn)
+        } else {
+            None
         }
-        let index = usize::from(frn - 1);
-        self.bytes
-            .get(usize::from(self.starts[index])..usize::from(self.ends[index]))
+    }
+
+    /// An item the FSPEC announced (index FRN - 1).
+    #[inline]
+    fn announced_item(&self, index: usize) -> Option<&'a [u8]> {
+        let before = self.announced & ((1 << index) - 1);
+        let start = match before {
+            0 => usize::from(self.fspec_len),
+            _ => usize::from(self.ends[(u32::BITS - 1 - before.leading_zeros()) as usize]),
+        };
+        self.bytes.get(start..usize::from(*self.ends.get(index)?))
+    }
+
+    /// An item carried in the random-field sequence: found by walking it again (CAT001/CAT002 only, and rare).
+    #[cold]
+    fn random_field(&self, frn: u8) -> Option<&'a [u8]> {
+        let sequence_frn = self.uap.frn_of(ItemId::RandomFieldSequencing)?;
+        let sequence = self.announced_item(usize::from(sequence_frn - 1))?;
+        let mut found = None;
+        let walk = random_fields_len(sequence, self.uap, |field_frn, start, end| {
+            if field_frn == frn {
+                found = Some(start..end);
+            }
+            Ok(())
+        });
+        walk.ok()?;
+        sequence.get(found?)
     }
 
     /// The bytes of item `id`, if the UAP has it and it is present.
@@ -355,6 +378,7 @@ impl<'a> RawRecord<'a> {
     }
 
     /// A fixed-length item as an array (`None` if absent).
+    #[inline]
     pub(crate) fn fixed<const N: usize>(&self, frn: u8) -> Option<[u8; N]> {
         self.item(frn)?.try_into().ok()
     }
@@ -366,6 +390,7 @@ impl<'a> RawRecord<'a> {
 }
 
 /// Reads the FSPEC at the start of `bytes`: the bitmap of announced FRNs (bit FRN - 1) and its length.
+#[inline]
 fn read_fspec(bytes: &[u8], max_octets: usize) -> Result<(u32, usize), Error> {
     let mut announced = 0u32;
     for (index, &octet) in bytes.iter().enumerate() {
@@ -429,21 +454,12 @@ pub(crate) type ItemsToEncode<'r> = [Option<&'r dyn EncodeItem>; MAX_ITEMS];
 
 /// Bytes a record of these items takes.
 pub(crate) fn encoded_record_len(items: &ItemsToEncode<'_>) -> usize {
-    fspec_len(presence(items))
-        + items
-            .iter()
-            .flatten()
-            .map(|item| item.encoded_len())
-            .sum::<usize>()
+    fspec_len(presence(items)) + items.iter().flatten().map(|item| item.encoded_len()).sum::<usize>()
 }
 
 /// Writes a record of these items into `buf` and checks that it walks cleanly against `uap` (items given as
 /// bytes are only trusted once they have been sized by their structure). Returns the record's length.
-pub(crate) fn encode_record(
-    uap: &'static Uap,
-    items: &ItemsToEncode<'_>,
-    buf: &mut [u8],
-) -> Result<usize, Error> {
+pub(crate) fn encode_record(uap: &'static Uap, items: &ItemsToEncode<'_>, buf: &mut [u8]) -> Result<usize, Error> {
     let needed = encoded_record_len(items);
     if needed > usize::from(u16::MAX) {
         return Err(Error::ValueOutOfRange);
@@ -469,10 +485,9 @@ pub(crate) fn encode_record(
     let written = RawRecord::parse(&buf[..needed], uap)?;
     // An item given as bytes must end where its own structure says it ends.
     if let Some(index) = (0..MAX_ITEMS).find(|&index| written.ends[index] != ends[index]) {
-        return Err(Error::InvalidItem {
-            frn: index as u8 + 1,
-        });
+        return Err(Error::InvalidItem { frn: index as u8 + 1 });
     }
+
     Ok(needed)
 }
 
@@ -541,6 +556,7 @@ macro_rules! typed_record {
 
         impl<'a> Record<'a> {
             /// Checks the record at the start of `bytes` (the rest of a data block); `len()` says where it ends.
+            #[inline]
             pub fn new_checked(bytes: &'a [u8]) -> Result<Self, $crate::asterix::Error> {
                 $crate::asterix::RawRecord::parse(bytes, &$uap).map(Record)
             }
@@ -554,6 +570,7 @@ macro_rules! typed_record {
             }
             $(
                 $(#[$meta])*
+                #[inline]
                 pub fn $name(&self) -> Option<$ty> {
                     $crate::asterix::uap::decode_item!($kind, self.0, $frn, $ty)
                 }
