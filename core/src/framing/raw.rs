@@ -2,7 +2,9 @@
 //!
 //! Nothing marks where a block starts, so after garbage (a line hit, a receiver started mid-block) the deframer
 //! resynchronises: a position is taken as a block start only when its CAT is one decoded here, its LEN is
-//! plausible, and every record of the block walks cleanly. Otherwise it moves on by one byte.
+//! plausible, and every record of the block walks cleanly. Otherwise it moves on by one byte. Records carry so
+//! little redundancy that the tail of a cut block and the head of the next can pass for a block, so after
+//! garbage a block is also held until the header after it looks plausible too.
 
 use super::{DeframerStats, Feed};
 use crate::asterix::{cat001, cat002, cat034, cat048, Block, HEADER_LEN};
@@ -21,6 +23,8 @@ pub struct RawDeframer<const N: usize> {
     /// Bytes not yet delivered or skipped are `buf[start..end]`.
     start: usize,
     end: usize,
+    /// Bytes were skipped since the last block delivered.
+    resynchronising: bool,
     stats: DeframerStats,
 }
 
@@ -36,6 +40,7 @@ impl<const N: usize> RawDeframer<N> {
             buf: [0; N],
             start: 0,
             end: 0,
+            resynchronising: false,
             stats: DeframerStats::default(),
         }
     }
@@ -71,23 +76,39 @@ impl<const N: usize> RawDeframer<N> {
     fn next_block(&mut self) -> Option<core::ops::Range<usize>> {
         while self.end - self.start >= HEADER_LEN {
             let candidate = &self.buf[self.start..self.end];
-            let len = usize::from(u16::from_be_bytes([candidate[1], candidate[2]]));
-            let plausible = is_decoded_category(candidate[0]) && len >= HEADER_LEN + MIN_RECORD_LEN;
-            if plausible && len > N {
-                self.stats.overruns += 1;
-            } else if plausible && len > candidate.len() {
-                return None;
-            } else if plausible && records_decode(&candidate[..len]) {
-                self.stats.frames += 1;
-                let block = self.start..self.start + len;
-                self.start += len;
-                return Some(block);
+            match plausible_len(candidate) {
+                Some(len) if len > N => self.stats.overruns += 1,
+                Some(len) if len > candidate.len() => return None,
+                Some(len) if records_decode(&candidate[..len]) => {
+                    // The next header confirms a block found after garbage (unless it could never fit).
+                    let next_header = candidate.get(len..len + HEADER_LEN);
+                    let confirmed = match next_header {
+                        _ if !self.resynchronising || len + HEADER_LEN > N => true,
+                        None => return None,
+                        Some(next) => plausible_len(next).is_some(),
+                    };
+                    if confirmed {
+                        self.stats.frames += 1;
+                        self.resynchronising = false;
+                        let block = self.start..self.start + len;
+                        self.start += len;
+                        return Some(block);
+                    }
+                }
+                _ => {}
             }
             self.start += 1;
             self.stats.discarded_bytes += 1;
+            self.resynchronising = true;
         }
         None
     }
+}
+
+/// LEN of the block header at the start of `bytes`, if its category is decoded here and LEN can hold a record.
+fn plausible_len(bytes: &[u8]) -> Option<usize> {
+    let len = usize::from(u16::from_be_bytes([*bytes.get(1)?, *bytes.get(2)?]));
+    (is_decoded_category(bytes[0]) && len >= HEADER_LEN + MIN_RECORD_LEN).then_some(len)
 }
 
 fn is_decoded_category(category: u8) -> bool {
