@@ -78,13 +78,15 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
     }
 }
 
-fn write_records(
+/// Writes every record of a recording as a JSON line to `out` and its errors to stderr, counting the records in
+/// `written` (kept up to date even when writing fails midway, e.g. on a closed pipe).
+pub fn write_records(
     out: &mut impl Write,
     bytes: &[u8],
     format: Format,
     path: &Path,
     raw: bool,
-    records: &mut u64,
+    written: &mut u64,
 ) -> io::Result<()> {
     let mut result = Ok(());
     decode_recording(bytes, format, |decoded| {
@@ -93,7 +95,7 @@ fn write_records(
         }
         match decoded {
             Decoded::Record(record) => {
-                *records += 1;
+                *written += 1;
                 result = serde_json::to_writer(&mut *out, &RecordLine::new(&record, raw))
                     .map_err(io::Error::from)
                     .and_then(|()| out.write_all(b"\n"));
