@@ -12,6 +12,8 @@
 pub mod asterix;
 pub mod framing;
 pub mod geo;
+#[cfg(feature = "sim")]
+pub mod paper;
 pub mod plot;
 pub mod problem;
 pub mod radar;

@@ -1,0 +1,57 @@
+//! The paper-size problem (4 radars, about 2000 plots, about 600 unknowns) with the capacities it needs, shared
+//! by the host example, the benchmarks and the Cortex-M run so that all of them solve exactly the same thing.
+
+use rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::problem::{Problem, ProblemConfig};
+use crate::scenario::{build_problem, ScenarioError};
+use crate::sim::PaperScenario;
+
+/// Capacities of the paper-size problem: 4 radars, 3 tracks, 200 vertices, 2048 plots.
+pub type PaperProblem = Problem<4, 3, 200, 2048>;
+
+/// Vertex spacing that gives the paper's ~600 unknowns on [`PaperScenario::paper_size`].
+pub const PAPER_VERTEX_SPACING_S: f64 = 12.5;
+
+/// The paper-size problem simulated with noise seed `seed`.
+pub fn paper_problem(seed: u64) -> Result<PaperProblem, ScenarioError> {
+    let scenario = PaperScenario::paper_size().map_err(ScenarioError::Sim)?;
+    let config = ProblemConfig { vertex_spacing_s: PAPER_VERTEX_SPACING_S, ..ProblemConfig::default() };
+    build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(seed), config)
+}
+
+/// Solves the paper-size problem with both solvers and writes one line per solver and radar:
+/// `<solver> radar <i> bias_deg <value> sigma_deg <value>`, then each solver's termination and cost. The
+/// Cortex-M run and the host example print this same text, and CI compares the two.
+pub fn write_paper_results<W: core::fmt::Write>(out: &mut W, seed: u64) -> core::fmt::Result {
+    use crate::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
+    use crate::solve::lm::{LevenbergMarquardt, LmConfig};
+    use crate::solve::{Estimate, SolveReport};
+
+    let problem = match paper_problem(seed) {
+        Ok(problem) => problem,
+        Err(e) => return writeln!(out, "error {e}"),
+    };
+    writeln!(out, "problem plots {} vertices {} radars {}", problem.plots().len(), problem.vertex_count(), 4)?;
+    let write_report = |out: &mut W, name: &str, report: &SolveReport<4>| -> core::fmt::Result {
+        for (i, radar) in report.radars.iter().enumerate() {
+            match (radar.azimuth_bias_rad, radar.azimuth_bias_sigma_rad) {
+                (Some(bias), Some(sigma)) => {
+                    writeln!(out, "{name} radar {i} bias_deg {:.6} sigma_deg {:.6}", bias.to_degrees(), sigma.to_degrees())?
+                }
+                _ => writeln!(out, "{name} radar {i} {:?}", radar.status)?,
+            }
+        }
+        writeln!(out, "{name} {:?} iterations {} cost {:.6}", report.termination, report.iterations, report.cost)
+    };
+
+    let mut estimate = Estimate::from_plots(&problem);
+    let report = LevenbergMarquardt::new().solve(&problem, &mut estimate, &LmConfig::default());
+    write_report(out, "lm", &report)?;
+
+    let mut estimate = Estimate::from_plots(&problem);
+    let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5eed);
+    let report = HookeJeeves::new().solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut search_rng);
+    write_report(out, "hj", &report)
+}

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Builds the bare-metal proof, runs it under QEMU (Cortex-M4F, mps2-an386, semihosting), and checks that its
+# biases equal the host's for the same seed, line by line, to the printed precision.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$here/../.."
+
+(cd "$here" && cargo build --release)
+elf="$here/target/thumbv7em-none-eabihf/release/azbias-cortex-m"
+target_out="$(mktemp)"
+host_out="$(mktemp)"
+trap 'rm -f "$target_out" "$host_out"' EXIT
+
+timeout 1800 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
+    -semihosting-config enable=on,target=native -kernel "$elf" >"$target_out"
+(cd "$root" && cargo run --quiet --release -p azbias-core --features sim --example paper_size 1) >"$host_out"
+
+echo "--- Cortex-M4 (QEMU) ---"
+cat "$target_out"
+if ! diff <(grep -v '^memory ' "$target_out") "$host_out"; then
+    echo "FAIL: Cortex-M results differ from the host's" >&2
+    exit 1
+fi
+echo "Cortex-M results equal the host's (seed 1)"
