@@ -76,13 +76,13 @@ impl<T: AsRef<[u8]>> Block<T> {
     pub fn records_bytes(&self) -> &[u8] {
         &self.buffer.as_ref()[field::RECORDS..usize::from(self.length())]
     }
+}
 
-    /// The records, decoded by the block's category.
-    pub fn records(&self) -> Records<'_> {
-        Records {
-            category: self.category(),
-            rest: self.records_bytes(),
-        }
+impl<'a> Block<&'a [u8]> {
+    /// The records, decoded by the block's category; they borrow the bytes, not the view.
+    pub fn records(&self) -> Records<'a> {
+        let bytes: &'a [u8] = self.buffer;
+        Records::new(self.category(), &bytes[field::RECORDS..usize::from(self.length())])
     }
 }
 
@@ -182,6 +182,13 @@ impl<'a> Record<'a> {
 pub struct Records<'a> {
     category: u8,
     rest: &'a [u8],
+}
+
+impl<'a> Records<'a> {
+    /// The records of `category` in `bytes` (the records part of a block).
+    pub fn new(category: u8, bytes: &'a [u8]) -> Self {
+        Records { category, rest: bytes }
+    }
 }
 
 impl<'a> Iterator for Records<'a> {
