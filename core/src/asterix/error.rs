@@ -6,7 +6,8 @@ use core::fmt;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Error {
-    /// Fewer than the 3 bytes of a block header (CAT, LEN), or LEN says the block is longer than the bytes.
+    /// Fewer than the 3 bytes of a block header (CAT, LEN; `declared` is then 0), or LEN says the block is
+    /// longer than the bytes.
     TruncatedBlock { declared: u16, available: usize },
     /// LEN is smaller than the block header itself.
     BlockLengthTooSmall { declared: u16 },
