@@ -9,7 +9,9 @@ use libfuzzer_sys::fuzz_target;
 const CAPACITY: usize = 512;
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&chunk_len, line)) = data.split_first() else { return };
+    let Some((&chunk_len, line)) = data.split_first() else {
+        return;
+    };
     let mut deframer = HdlcDeframer::<CAPACITY>::new();
     let mut frames = 0;
     for chunk in line.chunks(usize::from(chunk_len).max(1)) {

@@ -8,7 +8,9 @@ use azbias_core::framing::Feed;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&chunk_len, stream)) = data.split_first() else { return };
+    let Some((&chunk_len, stream)) = data.split_first() else {
+        return;
+    };
     let mut deframer = RawDeframer::<1024>::new();
     for chunk in stream.chunks(usize::from(chunk_len).max(1)) {
         let mut window = chunk;
