@@ -53,6 +53,70 @@ impl Geodetic {
     /// The geodetic coordinates of an ECEF position, by Vermeille's closed form (J. Geodesy 76, 2002), exact for
     /// any point farther than about 43 km from the earth's centre.
     pub fn from_ecef(position: &Vector3<f64>) -> Self {
+        let foot = Vermeille::new(position);
+        Geodetic {
+            latitude_rad: 2.0 * atan2(position.z, foot.d + foot.d_z),
+            longitude_rad: atan2(position.y, position.x),
+            height_m: foot.height_m(),
+        }
+    }
+
+    /// Height above the ellipsoid of an ECEF position and the ellipsoid normal through it (the gradient of that
+    /// height), for points within a few tens of km of the surface (aircraft), without a trigonometric call: the
+    /// estimator's height residual needs both for every Mode C plot, and this is its hot path.
+    ///
+    /// Bowring's method (Survey Review 23, 1976): from the parametric latitude `beta`,
+    /// `tan(lat) = (z + e'^2 b sin^3 beta) / (p - e^2 a cos^3 beta)`, then `tan(beta) = (1 - f) tan(lat)`. One step
+    /// is good to about 0.1 mm at aircraft heights; [`BOWRING_STEPS`] steps are exact to rounding there. Within
+    /// 1 m of the polar axis it falls back to the closed form.
+    pub fn height_and_up_from_ecef(position: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        let (x, y, z) = (position.x, position.y, position.z);
+        let horizontal = sqrt(x * x + y * y);
+        if horizontal < 1.0 {
+            let geodetic = Geodetic::from_ecef(position);
+            return (geodetic.height_m, geodetic.up());
+        }
+        let e2 = ECCENTRICITY_SQUARED;
+        let semi_minor = SEMI_MAJOR_AXIS_M * (1.0 - FLATTENING);
+        let second_eccentricity_squared = e2 / (1.0 - e2);
+        let mut tan_beta = z / (horizontal * (1.0 - FLATTENING));
+        let mut tan_lat = 0.0;
+        for _ in 0..BOWRING_STEPS {
+            let cos_beta = 1.0 / sqrt(1.0 + tan_beta * tan_beta);
+            let sin_beta = tan_beta * cos_beta;
+            tan_lat = (z + second_eccentricity_squared * semi_minor * sin_beta * sin_beta * sin_beta)
+                / (horizontal - e2 * SEMI_MAJOR_AXIS_M * cos_beta * cos_beta * cos_beta);
+            tan_beta = (1.0 - FLATTENING) * tan_lat;
+        }
+        let cos_lat = 1.0 / sqrt(1.0 + tan_lat * tan_lat);
+        let sin_lat = tan_lat * cos_lat;
+        // h = p cos(lat) + z sin(lat) - a sqrt(1 - e^2 sin^2(lat)): well conditioned at every latitude.
+        let height = horizontal * cos_lat + z * sin_lat - SEMI_MAJOR_AXIS_M * sqrt(1.0 - e2 * sin_lat * sin_lat);
+        let up = Vector3::new(cos_lat * x / horizontal, cos_lat * y / horizontal, sin_lat);
+        (height, up)
+    }
+
+    /// The unit normal of the ellipsoid here (local "up"), which is also the gradient of geodetic height with
+    /// respect to the ECEF position.
+    pub fn up(&self) -> Vector3<f64> {
+        let cos_lat = cos(self.latitude_rad);
+        Vector3::new(cos_lat * cos(self.longitude_rad), cos_lat * sin(self.longitude_rad), sin(self.latitude_rad))
+    }
+}
+
+/// Bowring steps of [`Geodetic::height_and_up_from_ecef`].
+pub const BOWRING_STEPS: usize = 2;
+
+/// The intermediate quantities of Vermeille's closed-form inverse.
+struct Vermeille {
+    k: f64,
+    /// Vermeille's D: `latitude = atan2(z, d)`.
+    d: f64,
+    d_z: f64,
+}
+
+impl Vermeille {
+    fn new(position: &Vector3<f64>) -> Self {
         let (x, y, z) = (position.x, position.y, position.z);
         let a2 = SEMI_MAJOR_AXIS_M * SEMI_MAJOR_AXIS_M;
         let e2 = ECCENTRICITY_SQUARED;
@@ -68,19 +132,11 @@ impl Geodetic {
         let w = e2 * (u + v - q) / (2.0 * v);
         let k = sqrt(u + v + w * w) - w;
         let d = k * horizontal / (k + e2);
-        let d_z = sqrt(d * d + z * z);
-        Geodetic {
-            latitude_rad: 2.0 * atan2(z, d + d_z),
-            longitude_rad: atan2(y, x),
-            height_m: (k + e2 - 1.0) / k * d_z,
-        }
+        Vermeille { k, d, d_z: sqrt(d * d + z * z) }
     }
 
-    /// The unit normal of the ellipsoid here (local "up"), which is also the gradient of geodetic height with
-    /// respect to the ECEF position.
-    pub fn up(&self) -> Vector3<f64> {
-        let cos_lat = cos(self.latitude_rad);
-        Vector3::new(cos_lat * cos(self.longitude_rad), cos_lat * sin(self.longitude_rad), sin(self.latitude_rad))
+    fn height_m(&self) -> f64 {
+        (self.k + ECCENTRICITY_SQUARED - 1.0) / self.k * self.d_z
     }
 }
 

@@ -389,8 +389,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// Geodetic height of a system-frame point, and its gradient with respect to that point.
     pub fn height_and_gradient(&self, system: &Vector3<f64>) -> (f64, Vector3<f64>) {
-        let geodetic = self.frame.geodetic_from_enu(system);
-        (geodetic.height_m, self.frame.ecef_to_enu() * geodetic.up())
+        let (height, up) = Geodetic::height_and_up_from_ecef(&self.frame.ecef_from_enu(system));
+        (height, self.frame.ecef_to_enu() * up)
     }
 }
 

@@ -74,3 +74,38 @@ fn transform_between_frames_is_the_ecef_path() {
     let via_ecef = b.enu_from_ecef(&a.ecef_from_enu(&point_in_a));
     assert!((direct - via_ecef).norm() < 1e-6);
 }
+
+#[test]
+fn height_and_up_agree_with_the_full_inverse() {
+    for (geodetic, ecef) in reference_points() {
+        let (height, up) = Geodetic::height_and_up_from_ecef(&ecef);
+        assert!((height - geodetic.height_m).abs() < 1e-4, "{geodetic:?}: {height}");
+        if geodetic.latitude_deg().abs() < 90.0 {
+            assert!((up - geodetic.up()).norm() < 1e-10, "{geodetic:?}: {up}");
+        }
+    }
+}
+
+#[test]
+fn fast_height_agrees_with_the_closed_form_at_aircraft_heights() {
+    for lat in (-88..=88).step_by(4) {
+        for height in [-500.0, 0.0, 3000.0, 12_000.0, 40_000.0] {
+            let geodetic = Geodetic::from_degrees(lat as f64 + 0.3, 60.8, height);
+            let (fast, up) = Geodetic::height_and_up_from_ecef(&geodetic.to_ecef());
+            assert!((fast - height).abs() < 1e-6, "{geodetic:?}: {fast}");
+            assert!((up - geodetic.up()).norm() < 1e-12, "{geodetic:?}");
+        }
+    }
+}
+
+#[test]
+fn up_is_the_gradient_of_height() {
+    let position = Geodetic::from_degrees(56.2, 61.9, 11_000.0).to_ecef();
+    let (_, up) = Geodetic::height_and_up_from_ecef(&position);
+    for axis in 0..3 {
+        let step = Vector3::ith(axis, 1.0);
+        let plus = Geodetic::height_and_up_from_ecef(&(position + step)).0;
+        let minus = Geodetic::height_and_up_from_ecef(&(position - step)).0;
+        assert!(((plus - minus) / 2.0 - up[axis]).abs() < 1e-6, "axis {axis}");
+    }
+}

@@ -39,7 +39,7 @@ impl Default for HookeJeevesConfig {
             position_step_m: 200.0,
             bias_step_rad: 0.1f64.to_radians(),
             offset_step_m: 50.0,
-            step_reduction_limit: 1e-7,
+            step_reduction_limit: 1e-6,
             max_sweeps: 20_000,
             random_trials: 8,
         }
@@ -144,7 +144,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         if !cost.is_finite() {
             termination = Termination::Diverged;
         }
-        finish(problem, estimate, &mut self.normal, Solver::HookeJeeves, termination, sweeps)
+        let cost = self.normal.assemble(problem, estimate);
+        finish(problem, estimate, &mut self.normal, cost, Solver::HookeJeeves, termination, sweeps)
     }
 
     /// Recomputes the cost caches at `estimate`; returns the whole cost.

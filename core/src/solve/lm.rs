@@ -1,7 +1,7 @@
 //! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
 //! O(plots + vertices), without allocation.
 
-use super::normal::{observable_covariance, NormalEquations};
+use super::normal::NormalEquations;
 use super::report::{finish, SolveReport, Solver, Termination};
 use super::Estimate;
 use crate::problem::Problem;
@@ -50,6 +50,9 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
     }
 
     /// Refines `estimate` (from [`Estimate::from_plots`] or a previous solution) to the cost's minimum.
+    ///
+    /// Biases without plots are held fixed. An unobservable bias needs no special case here: the damping keeps
+    /// its pivot definite and its gradient is zero, so it stays where it is, and the report marks it.
     pub fn solve<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -57,8 +60,11 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         config: &LmConfig,
     ) -> SolveReport<R> {
         self.step.clone_from(estimate);
-        self.normal.fixed_bias = self.unobservable_biases(problem, estimate);
+        let plots = problem.plots_per_radar();
+        self.normal.fixed_bias = core::array::from_fn(|i| plots[i] == 0);
         let mut cost = self.normal.assemble(problem, estimate);
+        // Whether `normal` holds the system at `estimate`, not yet consumed by a solve.
+        let mut assembled_at_estimate = true;
         let mut termination = if cost.is_finite() { Termination::IterationLimit } else { Termination::Diverged };
         let mut damping = config.initial_damping;
         let mut iterations = 0;
@@ -75,40 +81,29 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
                 let decrease = cost - trial_cost;
                 core::mem::swap(estimate, &mut self.trial);
                 cost = trial_cost;
+                assembled_at_estimate = true;
                 damping = (damping / 3.0).max(1e-15);
                 if decrease <= config.relative_cost_tolerance * cost {
                     termination = Termination::Converged;
                 }
             } else {
                 damping *= 8.0;
+                assembled_at_estimate = false;
                 if damping > MAX_DAMPING {
                     termination = Termination::Converged;
                 } else {
                     self.normal.assemble(problem, estimate);
+                    assembled_at_estimate = true;
                 }
             }
         }
         if !cost.is_finite() {
             termination = Termination::Diverged;
         }
-        finish(problem, estimate, &mut self.normal, Solver::LevenbergMarquardt, termination, iterations)
-    }
-
-    /// Biases that these data cannot determine (or that have no plots), held fixed through the solve.
-    fn unobservable_biases<const P: usize>(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
-    ) -> [bool; R] {
-        self.normal.assemble(problem, estimate);
-        let raw = self.normal.raw_bias_diagonal();
-        let plots = problem.plots_per_radar();
-        let has_data: [bool; R] = core::array::from_fn(|i| i < problem.radars().len() && plots[i] > 0);
-        let observable = match self.normal.reduce(problem, 0.0) {
-            Some(reduced) => observable_covariance(&reduced.bias, &raw, &has_data).1,
-            None => has_data,
-        };
-        core::array::from_fn(|i| !observable[i])
+        if !assembled_at_estimate {
+            cost = self.normal.assemble(problem, estimate);
+        }
+        finish(problem, estimate, &mut self.normal, cost, Solver::LevenbergMarquardt, termination, iterations)
     }
 }
 

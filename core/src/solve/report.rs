@@ -76,17 +76,18 @@ pub struct SolveReport<const R: usize> {
     pub radars: Vec<RadarEstimate, R>,
 }
 
-/// Builds the report at the solver's final estimate: covariance from the normal matrix there, scaled by the
-/// residual variance, and residual statistics per radar.
+/// Builds the report at the solver's final estimate from `normal`, which must hold the system assembled there,
+/// and the `cost` there: covariance from the normal matrix, scaled by the residual variance, and residual
+/// statistics per radar.
 pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
     estimate: &Estimate<R, T, V>,
     normal: &mut NormalEquations<R, T, V>,
+    cost: f64,
     solver: Solver,
     termination: Termination,
     iterations: usize,
 ) -> SolveReport<R> {
-    let cost = normal.assemble(problem, estimate);
     let raw = normal.raw_bias_diagonal();
     let plots_per_radar = problem.plots_per_radar();
     let has_data: [bool; R] = core::array::from_fn(|i| i < problem.radars().len() && plots_per_radar[i] > 0);
