@@ -6,7 +6,9 @@ use clap::{Parser, Subcommand};
 
 mod decode;
 mod demo;
+mod feed;
 mod recording;
+mod simulate;
 
 #[derive(Debug, Parser)]
 #[command(name = "azbias", version, about = "Finds radars' azimuth biases from their plots of shared aircraft")]
@@ -21,11 +23,14 @@ enum Command {
     Demo(demo::DemoArgs),
     /// Print the records of ASTERIX recordings (raw, pcap, pcapng, FINAL, GPS, ORADIS) as JSON lines.
     Decode(decode::DecodeArgs),
+    /// Simulate a scenario as a radar feed: to a recording, UDP or a serial port, with its truth and a config.
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
         Command::Decode(args) => decode::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     }
 }
