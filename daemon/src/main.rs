@@ -4,11 +4,16 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod associate;
+mod config;
 mod decode;
 mod demo;
 mod feed;
 mod recording;
+mod report;
+mod run;
 mod simulate;
+mod station;
 
 #[derive(Debug, Parser)]
 #[command(name = "azbias", version, about = "Finds radars' azimuth biases from their plots of shared aircraft")]
@@ -25,6 +30,10 @@ enum Command {
     Decode(decode::DecodeArgs),
     /// Simulate a scenario as a radar feed: to a recording, UDP or a serial port, with its truth and a config.
     Simulate(simulate::SimulateArgs),
+    /// The station daemon: live feeds, periodic solves, bias reports (stops cleanly on SIGINT/SIGTERM).
+    Run(run::RunArgs),
+    /// Check a configuration file and explain each problem.
+    Validate(config::ValidateArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,5 +41,7 @@ fn main() -> ExitCode {
         Command::Demo(args) => demo::run(&args),
         Command::Decode(args) => decode::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Validate(args) => config::run_validate(&args),
     }
 }

@@ -1,0 +1,197 @@
+//! Bias reports: one JSON object per line, the same from `azbias run` and `azbias estimate`.
+//!
+//! The schema is documented (and stable) in docs/report-schema.md. The fields the issue fixes come first, in its
+//! order: `time_utc`, `window` (`start_tod_s`, `end_tod_s`), `radars` (`name`, `sac`, `sic`, `azimuth_bias_deg`,
+//! `azimuth_bias_sigma_deg`, `plots`, `status`), `aircraft`, `plots`, `solver`, `converged`, `solve_ms`. The others
+//! are extras a reader may ignore. Every field is always present; values that do not exist are `null` (never
+//! omitted), so a reader can tell "not estimated" from "missing".
+
+use std::collections::BTreeMap;
+use std::time::SystemTime;
+
+use serde::{Deserialize, Serialize};
+
+/// One solve's report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// When the report was made, RFC 3339 UTC with milliseconds (`2024-05-01T10:30:00.000Z`).
+    pub time_utc: String,
+    pub window: Window,
+    /// Every configured radar, in configuration order.
+    pub radars: Vec<RadarReport>,
+    /// Aircraft (tracks) in the solve.
+    pub aircraft: usize,
+    /// Plots in the solve.
+    pub plots: usize,
+    /// `"lm"` or `"hooke-jeeves"`; `"none"` when there was nothing to solve.
+    pub solver: String,
+    /// Whether the solver converged (false also when nothing was solved).
+    pub converged: bool,
+    /// Wall time of association, problem assembly and solve (ms).
+    pub solve_ms: f64,
+    /// Extras: how the solver ended (`converged`, `iteration_limit`, `diverged`, `unobservable`, `no_aircraft`).
+    pub termination: String,
+    pub iterations: usize,
+    /// Cost per degree of freedom; about 1 when the configured sigmas are right.
+    pub residual_variance: Option<f64>,
+    /// How the window's plots were used.
+    pub association: AssociationSummary,
+    /// Counts since the station started (or since its checkpoint was made).
+    pub counters: Counters,
+}
+
+/// The plot-time window of a solve, seconds of day (UTC). `end_tod_s < start_tod_s` when it spans midnight.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Window {
+    pub start_tod_s: f64,
+    pub end_tod_s: f64,
+}
+
+/// One radar's line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RadarReport {
+    pub name: String,
+    pub sac: u8,
+    pub sic: u8,
+    /// `measured - true` azimuth (deg), combined over successive windows; `null` unless `status` is `ok`.
+    pub azimuth_bias_deg: Option<f64>,
+    /// Its 1-sigma (deg); `null` unless `status` is `ok`.
+    pub azimuth_bias_sigma_deg: Option<f64>,
+    /// Plots of this radar in the solve.
+    pub plots: usize,
+    pub status: Status,
+    /// Extras: this window's own estimate, before combining with earlier windows (`null` unless `ok`).
+    pub window_azimuth_bias_deg: Option<f64>,
+    pub window_azimuth_bias_sigma_deg: Option<f64>,
+    /// RMS azimuth residual after bias correction (deg) and RMS range residual (m), over its plots in the solve.
+    pub azimuth_residual_rms_deg: Option<f64>,
+    pub range_residual_rms_m: Option<f64>,
+}
+
+/// Whether a radar's bias could be estimated in this window.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Ok,
+    /// It has plots in the solve, but none that another radar's plots tie down.
+    Unobservable,
+    /// No plot of it is in the solve.
+    NoData,
+}
+
+/// What happened to the plots of one window.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AssociationSummary {
+    /// Plots in the window.
+    pub window_plots: usize,
+    /// Tracks built, and those seen by at least two radars (the candidates for the solve).
+    pub tracks: usize,
+    pub shared_tracks: usize,
+    /// Plots with neither Mode S address nor Mode 3/A code: left out.
+    pub unidentified: usize,
+    /// Plots in tracks only one radar saw, or too short to solve: left out.
+    pub single_radar: usize,
+    /// Plots of shared tracks left out because the problem was full (aircraft, plot or vertex capacity).
+    pub over_capacity: usize,
+}
+
+/// What the station took in and dropped, since it started.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counters {
+    pub payloads: u64,
+    pub blocks: u64,
+    pub records: u64,
+    /// Target reports that became plots in the buffer.
+    pub plots: u64,
+    /// Plots from a SAC/SIC not in the configuration.
+    pub unknown_radar: u64,
+    /// Plots already received (redundant feeds).
+    pub duplicates: u64,
+    /// Target reports without a time of day (CAT001 without I001/141 or a time reference).
+    pub no_time: u64,
+    /// Target reports with a range or azimuth that cannot be a plot (zero range, non-finite).
+    pub invalid: u64,
+    /// Plots dropped because the buffer was full (`estimator.max_plots`), oldest first.
+    pub dropped_full: u64,
+    /// Plots older than the window when they arrived.
+    pub dropped_late: u64,
+    /// CAT034/CAT002 service messages and CAT048/CAT001 records that are not target reports.
+    pub service_messages: u64,
+    /// Decode errors by kind (`truncated_block`, `unknown_category`, ...), each ending the rest of its block or
+    /// payload.
+    pub decode_errors: BTreeMap<String, u64>,
+    /// Solves that failed to run (problem could not be built), by reason.
+    pub solve_errors: BTreeMap<String, u64>,
+}
+
+impl Counters {
+    pub fn decode_error(&mut self, kind: &str) {
+        *self.decode_errors.entry(kind.to_owned()).or_default() += 1;
+    }
+
+    /// Decode errors of every kind.
+    pub fn decode_error_total(&self) -> u64 {
+        self.decode_errors.values().sum()
+    }
+}
+
+impl Report {
+    /// The report as one JSON line, without the newline.
+    pub fn to_json_line(&self) -> String {
+        // A struct of plain fields with string keys always serialises.
+        serde_json::to_string(self).unwrap_or_else(|error| format!("{{\"error\":\"{error}\"}}"))
+    }
+}
+
+/// RFC 3339 UTC text of a wall-clock time, to the millisecond.
+pub fn format_utc(time: SystemTime) -> String {
+    humantime::format_rfc3339_millis(time).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schema_field_names_and_nulls() {
+        let report = Report {
+            time_utc: format_utc(SystemTime::UNIX_EPOCH),
+            window: Window { start_tod_s: 86_000.0, end_tod_s: 100.0 },
+            radars: vec![RadarReport {
+                name: "R1".into(),
+                sac: 0,
+                sic: 1,
+                azimuth_bias_deg: None,
+                azimuth_bias_sigma_deg: None,
+                plots: 0,
+                status: Status::NoData,
+                window_azimuth_bias_deg: None,
+                window_azimuth_bias_sigma_deg: None,
+                azimuth_residual_rms_deg: None,
+                range_residual_rms_m: None,
+            }],
+            aircraft: 0,
+            plots: 0,
+            solver: "lm".into(),
+            converged: false,
+            solve_ms: 0.5,
+            termination: "no_aircraft".into(),
+            iterations: 0,
+            residual_variance: None,
+            association: AssociationSummary::default(),
+            counters: Counters::default(),
+        };
+        let value: serde_json::Value = serde_json::from_str(&report.to_json_line()).unwrap();
+        assert_eq!(value["time_utc"], "1970-01-01T00:00:00.000Z");
+        assert_eq!(value["window"]["start_tod_s"], 86_000.0);
+        let radar = &value["radars"][0];
+        for key in ["name", "sac", "sic", "azimuth_bias_deg", "azimuth_bias_sigma_deg", "plots", "status"] {
+            assert!(radar.get(key).is_some(), "{key}");
+        }
+        assert!(radar["azimuth_bias_deg"].is_null());
+        assert_eq!(radar["status"], "no_data");
+        for key in ["aircraft", "plots", "solver", "converged", "solve_ms"] {
+            assert!(value.get(key).is_some(), "{key}");
+        }
+    }
+}
