@@ -212,6 +212,8 @@ impl Associator {
         Associator { config, radars }
     }
 
+    /// The radars, placed in the system frame.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub fn radars(&self) -> &[RadarGeometry] {
         &self.radars
     }

@@ -99,18 +99,6 @@ pub enum FeedConfig {
     Serial(SerialFeed),
 }
 
-impl FeedConfig {
-    /// The feed's `name`, or a description of it (`udp 0.0.0.0:8600`, `serial /dev/ttyUSB0`).
-    pub fn label(&self) -> String {
-        match self {
-            FeedConfig::Udp(feed) => feed.name.clone().unwrap_or_else(|| format!("udp {}", feed.address)),
-            FeedConfig::Serial(feed) => {
-                feed.name.clone().unwrap_or_else(|| format!("serial {}", feed.path.display()))
-            }
-        }
-    }
-}
-
 /// `kind = "udp"`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UdpFeed {
@@ -689,8 +677,8 @@ pub fn run_validate(args: &ValidateArgs) -> std::process::ExitCode {
         }
         Err(error) => {
             eprintln!("{error}");
-            if let ConfigError::Invalid { problems, .. } = &error {
-                eprintln!("{}: {} problem(s)", args.config.display(), problems.len());
+            if !error.problems().is_empty() {
+                eprintln!("{}: {} problem(s)", args.config.display(), error.problems().len());
             }
             std::process::ExitCode::FAILURE
         }

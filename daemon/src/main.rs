@@ -5,15 +5,18 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod associate;
+mod checkpoint;
 mod config;
 mod decode;
 mod demo;
+mod estimate;
 mod feed;
 mod recording;
 mod report;
 mod run;
 mod simulate;
 mod station;
+mod svg;
 
 #[derive(Debug, Parser)]
 #[command(name = "azbias", version, about = "Finds radars' azimuth biases from their plots of shared aircraft")]
@@ -34,6 +37,8 @@ enum Command {
     Run(run::RunArgs),
     /// Check a configuration file and explain each problem.
     Validate(config::ValidateArgs),
+    /// Estimate the biases from recordings with the station's pipeline; prints the report (JSON) to stdout.
+    Estimate(estimate::EstimateArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,5 +48,6 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Validate(args) => config::run_validate(&args),
+        Command::Estimate(args) => estimate::run(&args),
     }
 }

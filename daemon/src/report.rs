@@ -120,6 +120,8 @@ pub struct Counters {
     /// Decode errors by kind (`truncated_block`, `unknown_category`, ...), each ending the rest of its block or
     /// payload.
     pub decode_errors: BTreeMap<String, u64>,
+    /// Plots by source (feed index in the configuration, or recording number).
+    pub plots_by_source: BTreeMap<u16, u64>,
     /// Solves that failed to run (problem could not be built), by reason.
     pub solve_errors: BTreeMap<String, u64>,
 }

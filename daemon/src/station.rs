@@ -21,7 +21,7 @@
 //! its new plots add (successive windows share most of their plots).
 //!
 //! Memory is bounded whatever the input: the plot buffer holds at most `estimator.max_plots` (oldest dropped and
-//! counted), the duplicate memory [`DUPLICATE_MEMORY`] keys, per-source tables at most [`MAX_SOURCES`] entries.
+//! counted), the duplicate memory [`DUPLICATE_MEMORY`] keys, the list of unknown SAC/SIC pairs at most [`MAX_SOURCES`] entries.
 
 use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
 use std::time::{Instant, SystemTime};
@@ -50,7 +50,7 @@ pub const MAX_VERTICES: usize = 4096;
 pub const MAX_SOLVE_PLOTS: usize = 16384;
 /// Recent plot keys remembered to recognise duplicates from redundant feeds (a few minutes of busy traffic).
 pub const DUPLICATE_MEMORY: usize = 1 << 16;
-/// Feed sources with their own counters; higher source numbers share the last entry.
+/// Unknown SAC/SIC pairs listed by [`Station::unknown_sources`], and sources counted apart.
 pub const MAX_SOURCES: usize = 256;
 
 const SECONDS_PER_DAY: f64 = 86_400.0;
@@ -77,8 +77,9 @@ impl Now {
     }
 }
 
-/// Where a payload came from: the index of the feed in the configuration (recordings use 0, or the file's
-/// number). Only for counters.
+/// Where a payload came from: the index of the feed in the configuration (recordings: the file's number). Plots
+/// do not depend on it; it is counted in `counters.plots_by_source` (sources from [`MAX_SOURCES`] - 1 on share
+/// one entry).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Source(pub u16);
 
@@ -92,14 +93,6 @@ pub struct Ingested {
     pub dropped: usize,
     /// Decode errors (each loses the rest of its block or payload).
     pub errors: usize,
-}
-
-/// Counters per source.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SourceCounters {
-    pub payloads: u64,
-    pub plots: u64,
-    pub errors: u64,
 }
 
 /// One radar's combined bias estimate: a scalar Kalman filter over successive windows.
@@ -203,7 +196,6 @@ pub struct Station {
     cat002_time: HashMap<u8, TimeOfDay>,
     filters: Vec<Option<BiasFilter>>,
     counters: Counters,
-    sources: BTreeMap<Source, SourceCounters>,
     unknown_sources: BTreeMap<(u8, u8), u64>,
     last_solution: Option<Solution>,
 }
@@ -248,7 +240,6 @@ impl Station {
             cat002_time: HashMap::new(),
             filters,
             counters: Counters::default(),
-            sources: BTreeMap::new(),
             unknown_sources: BTreeMap::new(),
             last_solution: None,
         }
@@ -262,11 +253,6 @@ impl Station {
         &self.counters
     }
 
-    /// Counters per source (feed index).
-    pub fn source_counters(&self) -> &BTreeMap<Source, SourceCounters> {
-        &self.sources
-    }
-
     /// Plots from SAC/SIC pairs not in the configuration, by pair (at most [`MAX_SOURCES`] pairs listed).
     pub fn unknown_sources(&self) -> &BTreeMap<(u8, u8), u64> {
         &self.unknown_sources
@@ -278,6 +264,7 @@ impl Station {
     }
 
     /// The combined bias estimate per radar (configuration order).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub fn filters(&self) -> &[Option<BiasFilter>] {
         &self.filters
     }
@@ -287,12 +274,17 @@ impl Station {
         self.last_solution.as_ref()
     }
 
+    /// Counts an error found before the station saw the bytes (a recording's framing, a feed's deframer) under
+    /// `kind` in `counters.decode_errors`.
+    pub fn count_error(&mut self, kind: &str) {
+        self.counters.decode_error(kind);
+    }
+
     /// Decodes one payload (one or more ASTERIX data blocks) from `source` and buffers its plots.
     pub fn ingest(&mut self, payload: &[u8], source: Source) -> Ingested {
         let mut ingested = Ingested::default();
         self.counters.payloads += 1;
-        let slot = if usize::from(source.0) < MAX_SOURCES { source } else { Source(MAX_SOURCES as u16 - 1) };
-        let before = (self.counters.plots, self.counters.decode_error_total());
+        let plots_before = self.counters.plots;
         for block in asterix::blocks(payload) {
             let block = match block {
                 Ok(block) => block,
@@ -323,10 +315,8 @@ impl Station {
                 }
             }
         }
-        let counters = self.sources.entry(slot).or_default();
-        counters.payloads += 1;
-        counters.plots += self.counters.plots - before.0;
-        counters.errors += self.counters.decode_error_total() - before.1;
+        let slot = source.0.min(MAX_SOURCES as u16 - 1);
+        *self.counters.plots_by_source.entry(slot).or_default() += self.counters.plots - plots_before;
         ingested
     }
 
@@ -529,6 +519,9 @@ impl Station {
             }
         };
 
+        // The span the window's plots really cover: a window longer than the data holds no more information.
+        let covered_s = window.iter().map(|plot| plot.time_s).fold(end_s, f64::min);
+        let window_s = (end_s - covered_s).clamp(f64::MIN_POSITIVE, window_s);
         let drift = self.config.estimator.bias_drift_deg_per_sqrt_h.to_radians();
         let drift_rad2_per_s = drift * drift / 3600.0;
         let mut radars = Vec::with_capacity(self.radars.len());
@@ -581,7 +574,10 @@ impl Station {
         }
         Report {
             time_utc: report::format_utc(now.utc),
-            window: Window { start_tod_s: start_s.rem_euclid(SECONDS_PER_DAY), end_tod_s: end_s.rem_euclid(SECONDS_PER_DAY) },
+            window: Window {
+                start_tod_s: start_s.max(covered_s).rem_euclid(SECONDS_PER_DAY),
+                end_tod_s: end_s.rem_euclid(SECONDS_PER_DAY),
+            },
             radars,
             aircraft,
             plots,

@@ -1,0 +1,176 @@
+//! Checkpoints: the station's state (buffered plots, combined bias estimates, schedule, counters) saved so that a
+//! restart goes on where it stopped.
+//!
+//! File layout (all integers little-endian):
+//!
+//! | bytes | field |
+//! | --- | --- |
+//! | 0..8 | magic `AZBIASCK` |
+//! | 8..10 | format version, [`FORMAT_VERSION`] |
+//! | 10..12 | reserved, zero |
+//! | 12..20 | payload length in bytes |
+//! | 20..24 | CRC-32 (IEEE) of the payload |
+//! | 24.. | payload: postcard encoding of [`Body`] |
+//!
+//! A checkpoint is written to a temporary file beside the target, flushed to disk, and renamed over it, so a
+//! crash leaves either the old checkpoint or the new one, never half of one. Reading checks magic, version, length
+//! and checksum before decoding; any failure is a [`CheckpointError`] that the caller reports and then ignores
+//! (the station starts empty: a damaged checkpoint costs one window of plots, never the daemon).
+
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, SystemTime};
+
+use serde::{Deserialize, Serialize};
+
+use crate::station::{Station, StationState};
+
+pub const MAGIC: [u8; 8] = *b"AZBIASCK";
+/// Bumped whenever [`Body`] or anything in it changes shape; older versions are refused, not misread.
+pub const FORMAT_VERSION: u16 = 1;
+const HEADER_LEN: usize = 24;
+
+/// What a checkpoint holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Body {
+    /// Wall-clock time of writing, ms since the Unix epoch.
+    pub saved_unix_ms: u64,
+    pub state: StationState,
+}
+
+/// Why a checkpoint could not be written or read.
+#[derive(Debug)]
+pub enum CheckpointError {
+    Io { path: PathBuf, error: std::io::Error },
+    /// Not a checkpoint (wrong magic) or shorter than its header.
+    NotACheckpoint { path: PathBuf },
+    UnsupportedVersion { path: PathBuf, version: u16 },
+    /// The header says the payload is longer or shorter than what the file holds.
+    WrongLength { path: PathBuf, declared: u64, actual: usize },
+    ChecksumMismatch { path: PathBuf, stored: u32, computed: u32 },
+    Decode { path: PathBuf, error: postcard::Error },
+    Encode { error: postcard::Error },
+}
+
+impl fmt::Display for CheckpointError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CheckpointError::Io { path, error } => write!(f, "{}: {error}", path.display()),
+            CheckpointError::NotACheckpoint { path } => write!(f, "{}: not an azbias checkpoint", path.display()),
+            CheckpointError::UnsupportedVersion { path, version } => write!(
+                f,
+                "{}: checkpoint format version {version}, this azbias reads version {FORMAT_VERSION}",
+                path.display()
+            ),
+            CheckpointError::WrongLength { path, declared, actual } => write!(
+                f,
+                "{}: damaged checkpoint: header says {declared} payload bytes, file has {actual}",
+                path.display()
+            ),
+            CheckpointError::ChecksumMismatch { path, stored, computed } => write!(
+                f,
+                "{}: damaged checkpoint: CRC-32 {computed:08x}, header says {stored:08x}",
+                path.display()
+            ),
+            CheckpointError::Decode { path, error } => write!(f, "{}: damaged checkpoint: {error}", path.display()),
+            CheckpointError::Encode { error } => write!(f, "encoding the checkpoint: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for CheckpointError {}
+
+/// The checkpoint file's bytes for `body`.
+pub fn encode(body: &Body) -> Result<Vec<u8>, CheckpointError> {
+    let payload = postcard::to_stdvec(body).map_err(|error| CheckpointError::Encode { error })?;
+    let mut bytes = Vec::with_capacity(HEADER_LEN + payload.len());
+    bytes.extend_from_slice(&MAGIC);
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&[0, 0]);
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    bytes.extend_from_slice(&payload);
+    Ok(bytes)
+}
+
+/// Checks and decodes a checkpoint file's bytes; `path` names it in errors.
+pub fn decode(bytes: &[u8], path: &Path) -> Result<Body, CheckpointError> {
+    let path = path.to_owned();
+    if bytes.len() < HEADER_LEN || bytes[..8] != MAGIC {
+        return Err(CheckpointError::NotACheckpoint { path });
+    }
+    let version = u16::from_le_bytes([bytes[8], bytes[9]]);
+    if version != FORMAT_VERSION {
+        return Err(CheckpointError::UnsupportedVersion { path, version });
+    }
+    let mut length = [0u8; 8];
+    length.copy_from_slice(&bytes[12..20]);
+    let declared = u64::from_le_bytes(length);
+    let payload = &bytes[HEADER_LEN..];
+    if declared != payload.len() as u64 {
+        return Err(CheckpointError::WrongLength { path, declared, actual: payload.len() });
+    }
+    let stored = u32::from_le_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+    let computed = crc32fast::hash(payload);
+    if stored != computed {
+        return Err(CheckpointError::ChecksumMismatch { path, stored, computed });
+    }
+    postcard::from_bytes(payload).map_err(|error| CheckpointError::Decode { path, error })
+}
+
+/// Writes the station's state to `path` atomically (temporary file, flush, rename).
+pub fn save(path: &Path, station: &Station, now: SystemTime) -> Result<(), CheckpointError> {
+    let saved_unix_ms = now.duration_since(SystemTime::UNIX_EPOCH).unwrap_or_default().as_millis() as u64;
+    let bytes = encode(&Body { saved_unix_ms, state: station.state() })?;
+    let io = |error| CheckpointError::Io { path: path.to_owned(), error };
+    let directory = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "checkpoint".into());
+    let temporary = directory.join(format!(".{file_name}.tmp.{}", std::process::id()));
+    let written = (|| {
+        let mut file = std::fs::File::create(&temporary)?;
+        file.write_all(&bytes)?;
+        file.sync_all()?;
+        std::fs::rename(&temporary, path)?;
+        // Make the rename itself durable; not every file system lets a directory be opened, so best effort.
+        if let Ok(dir) = std::fs::File::open(directory) {
+            let _ = dir.sync_all();
+        }
+        Ok(())
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    written.map_err(io)
+}
+
+/// Reads and checks a checkpoint.
+pub fn load(path: &Path) -> Result<Body, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(|error| CheckpointError::Io { path: path.to_owned(), error })?;
+    decode(&bytes, path)
+}
+
+/// What [`restore`] did.
+#[derive(Debug)]
+pub enum Restored {
+    /// No checkpoint file: the station starts empty.
+    Missing,
+    /// Restored; `plots` were buffered again (none if the checkpoint was older than a window).
+    Restored { plots: usize, age: Duration },
+    /// The file was there but unusable: report it; the station starts empty.
+    Ignored(CheckpointError),
+}
+
+/// Restores a (fresh) station from the checkpoint at `path`, if there is a usable one.
+pub fn restore(station: &mut Station, path: &Path, now: SystemTime) -> Restored {
+    match load(path) {
+        Ok(body) => {
+            let saved = SystemTime::UNIX_EPOCH + Duration::from_millis(body.saved_unix_ms);
+            let age = now.duration_since(saved).unwrap_or_default();
+            station.restore(body.state, age.as_secs_f64());
+            Restored::Restored { plots: station.buffered_plots(), age }
+        }
+        Err(CheckpointError::Io { error, .. }) if error.kind() == std::io::ErrorKind::NotFound => Restored::Missing,
+        Err(error) => Restored::Ignored(error),
+    }
+}
