@@ -23,7 +23,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime};
 
 use crate::config::{Config, FeedConfig, SerialFraming};
 use crate::feed::{self, FeedSpec, Feeds, Framing, Payload};
@@ -171,7 +171,7 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
         }
         if let Some(checkpoint) = &checkpoint {
             if last_checkpoint.elapsed().as_secs_f64() >= checkpoint.interval_s {
-                save_checkpoint(&station, checkpoint);
+                let _ = save_checkpoint(&station, checkpoint);
                 last_checkpoint = Instant::now();
             }
         }
@@ -184,7 +184,9 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
     reports.write(&report);
     log_report(&report);
     if let Some(checkpoint) = &checkpoint {
-        save_checkpoint(&station, checkpoint);
+        if save_checkpoint(&station, checkpoint) {
+            tracing::info!(path = %checkpoint.path.display(), "final checkpoint written");
+        }
     }
     log_feed_stats(&feeds);
     tracing::info!("azbias run stopped");
@@ -255,9 +257,30 @@ fn log_feed_stats(feeds: &Feeds) {
 }
 
 fn restore_checkpoint(station: &mut Station, checkpoint: &crate::config::CheckpointConfig) {
-    let _ = (station, checkpoint);
+    use crate::checkpoint::Restored;
+    match crate::checkpoint::restore(station, &checkpoint.path, SystemTime::now()) {
+        Restored::Missing => {
+            tracing::info!(path = %checkpoint.path.display(), "no checkpoint yet: starting empty");
+        }
+        Restored::Restored { plots, age } => {
+            tracing::info!(path = %checkpoint.path.display(), plots, age_s = age.as_secs(), "checkpoint restored");
+        }
+        Restored::Ignored(e) => {
+            tracing::warn!(path = %checkpoint.path.display(), "checkpoint ignored, starting empty: {e}");
+        }
+    }
 }
 
-fn save_checkpoint(station: &Station, checkpoint: &crate::config::CheckpointConfig) {
-    let _ = (station, checkpoint);
+/// Writes the checkpoint; a failure is logged and the daemon goes on (the next interval tries again).
+fn save_checkpoint(station: &Station, checkpoint: &crate::config::CheckpointConfig) -> bool {
+    match crate::checkpoint::save(&checkpoint.path, station, SystemTime::now()) {
+        Ok(()) => {
+            tracing::debug!(path = %checkpoint.path.display(), "checkpoint written");
+            true
+        }
+        Err(e) => {
+            tracing::error!(path = %checkpoint.path.display(), "cannot write the checkpoint: {e}");
+            false
+        }
+    }
 }

@@ -20,7 +20,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use serde::Serialize;
 
@@ -93,8 +93,6 @@ pub struct Payload {
     /// Index of the feed in the configuration's order.
     pub feed: usize,
     pub bytes: Vec<u8>,
-    /// When the feed thread received it.
-    pub received: Instant,
 }
 
 /// A feed's counters, shared between its thread (writer) and the daemon (reader).
@@ -179,7 +177,6 @@ impl Sink {
         let payload = Payload {
             feed: self.feed,
             bytes: bytes.to_vec(),
-            received: Instant::now(),
         };
         match self.queue.try_send(payload) {
             Ok(()) => {
@@ -252,10 +249,6 @@ impl Feeds {
             }
         }
         Ok((feeds, receiver))
-    }
-
-    pub fn len(&self) -> usize {
-        self.names.len()
     }
 
     pub fn is_empty(&self) -> bool {
