@@ -174,3 +174,97 @@ pub fn restore(station: &mut Station, path: &Path, now: SystemTime) -> Restored 
         Err(error) => Restored::Ignored(error),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::associate::PlotInput;
+    use azbias_core::plot::Altitude;
+
+    fn body() -> Body {
+        let plot = PlotInput {
+            radar: 1,
+            time_s: 86_400.5,
+            range_m: 120_000.0,
+            azimuth_rad: 1.25,
+            altitude: Some(Altitude::Pressure { metres: 9000.0 }),
+            mode_s: Some(0xABCDEF),
+            mode3a: None,
+        };
+        let mut state = StationState {
+            plots: vec![plot; 3],
+            radars: vec![(0, 1), (0, 2)],
+            filters: vec![None, Some(crate::station::BiasFilter { bias_rad: 0.004, variance_rad2: 1e-9, time_s: 86_000.0 })],
+            latest_s: Some(86_400.5),
+            next_solve_s: Some(86_420.0),
+            ..StationState::default()
+        };
+        state.counters.decode_error("truncated_block");
+        Body { saved_unix_ms: 1_700_000_000_000, state }
+    }
+
+    #[test]
+    fn round_trip() {
+        let bytes = encode(&body()).unwrap();
+        assert_eq!(&bytes[..8], b"AZBIASCK");
+        assert_eq!(decode(&bytes, Path::new("c")).unwrap(), body());
+    }
+
+    #[test]
+    fn every_kind_of_damage_is_refused() {
+        let path = Path::new("c");
+        let bytes = encode(&body()).unwrap();
+        for i in [HEADER_LEN, bytes.len() / 2, bytes.len() - 1] {
+            let mut damaged = bytes.clone();
+            damaged[i] ^= 1;
+            assert!(matches!(decode(&damaged, path), Err(CheckpointError::ChecksumMismatch { .. })), "byte {i}");
+        }
+        assert!(matches!(decode(&bytes[..bytes.len() - 1], path), Err(CheckpointError::WrongLength { .. })));
+        assert!(matches!(decode(&bytes[..10], path), Err(CheckpointError::NotACheckpoint { .. })));
+        let mut other_version = bytes.clone();
+        other_version[8] = 99;
+        assert!(matches!(decode(&other_version, path), Err(CheckpointError::UnsupportedVersion { version: 99, .. })));
+        // A payload that passes the checksum but is not a body.
+        let mut nonsense = bytes[..HEADER_LEN].to_vec();
+        nonsense.extend_from_slice(&[0xFF; 5]);
+        nonsense[12..20].copy_from_slice(&5u64.to_le_bytes());
+        nonsense[20..24].copy_from_slice(&crc32fast::hash(&[0xFF; 5]).to_le_bytes());
+        assert!(matches!(decode(&nonsense, path), Err(CheckpointError::Decode { .. })));
+    }
+
+    #[test]
+    fn save_is_atomic_and_restore_reports_damage() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("state.bin");
+        let config = crate::config::Config::parse(
+            "[[radar]]\nname='a'\nsac=0\nsic=1\nlatitude_deg=56\nlongitude_deg=60\nheight_m=0\n\
+             [[radar]]\nname='b'\nsac=0\nsic=2\nlatitude_deg=57\nlongitude_deg=60\nheight_m=0\n",
+            Path::new("t.toml"),
+        )
+        .unwrap();
+        let mut station = Station::new(config.clone());
+        station.restore(body().state, 0.0);
+        let now = SystemTime::UNIX_EPOCH + Duration::from_millis(1_700_000_000_000);
+        save(&path, &station, now).unwrap();
+        // Only the checkpoint itself is left in the directory: the temporary file was renamed.
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("state.bin")]);
+
+        let mut fresh = Station::new(config.clone());
+        match restore(&mut fresh, &path, now + Duration::from_secs(10)) {
+            Restored::Restored { plots, age } => assert_eq!((plots, age.as_secs()), (3, 10)),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(fresh.filters()[1].map(|f| f.bias_rad), Some(0.004));
+
+        let mut bytes = std::fs::read(&path).unwrap();
+        let last = bytes.len() - 1;
+        bytes[last] ^= 0x80;
+        std::fs::write(&path, bytes).unwrap();
+        let mut fresh = Station::new(config.clone());
+        assert!(matches!(restore(&mut fresh, &path, now), Restored::Ignored(CheckpointError::ChecksumMismatch { .. })));
+        assert_eq!(fresh.buffered_plots(), 0);
+        let mut fresh = Station::new(config);
+        assert!(matches!(restore(&mut fresh, &dir.path().join("none"), now), Restored::Missing));
+    }
+}

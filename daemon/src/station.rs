@@ -454,9 +454,10 @@ impl Station {
         }
         let period = self.config.estimator.period_s;
         if let (Some(latest), Some(next)) = (self.latest_s, self.next_solve_s) {
-            if latest >= next {
-                // Solve at the boundary, not at the latest plot: the window does not depend on how plots were
-                // batched into payloads. Boundaries passed without a solve (a jump in time) are skipped.
+            if latest > next {
+                // Solve at the boundary, not at the latest plot, once a plot past it has come: the window does not
+                // depend on how plots were batched into payloads. Boundaries passed without a solve (a jump in
+                // time) are skipped.
                 let skipped = ((latest - next) / period).floor();
                 let boundary = next + skipped * period;
                 self.next_solve_s = Some(boundary + period);
@@ -890,5 +891,117 @@ fn solution_of<const R: usize>(
         tracks,
         biases_rad: report.radars.iter().map(|radar| radar.azimuth_bias_rad).collect(),
         sites: geometries.iter().map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into()).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+    use std::time::Duration;
+
+    use azbias_core::asterix::{cat048, BlockWriter, PolarPosition};
+
+    use super::*;
+
+    fn config(extra: &str) -> Config {
+        Config::parse(
+            &format!(
+                "[[radar]]\nname='a'\nsac=0\nsic=1\nlatitude_deg=56\nlongitude_deg=60\nheight_m=0\n\
+                 [[radar]]\nname='b'\nsac=0\nsic=2\nlatitude_deg=57\nlongitude_deg=60\nheight_m=0\n{extra}"
+            ),
+            Path::new("t.toml"),
+        )
+        .unwrap()
+    }
+
+    /// A CAT048 block of plots (SIC, time of day, range NM, azimuth deg).
+    fn payload(plots: &[(u8, f64, f64, f64)]) -> Vec<u8> {
+        let mut buffer = vec![0u8; 60_000];
+        let mut writer = BlockWriter::new(&mut buffer, cat048::CATEGORY).unwrap();
+        for &(sic, tod, range_nm, azimuth_deg) in plots {
+            writer
+                .push(&cat048::Repr {
+                    data_source: Some(DataSource { sac: 0, sic }),
+                    time_of_day: Some(TimeOfDay::from_seconds(tod).unwrap()),
+                    measured_position: Some(PolarPosition::from_range_azimuth(range_nm, azimuth_deg).unwrap()),
+                    mode3a: Some(azbias_core::asterix::OctalCode::new(0o1234)),
+                    ..Default::default()
+                })
+                .unwrap();
+        }
+        writer.finish().to_vec()
+    }
+
+    #[test]
+    fn filter_combines_overlapping_windows_without_overcounting() {
+        let sigma = 1e-4;
+        let first = BiasFilter::update(None, 0.005, sigma, 100.0, 1800.0, 0.0);
+        assert_eq!((first.bias_rad, first.variance_rad2), (0.005, sigma * sigma));
+        // The same window again adds nothing.
+        let again = BiasFilter::update(Some(first), 0.006, sigma, 100.0, 1800.0, 0.0);
+        assert_eq!(again.bias_rad, 0.005);
+        // Thirty overlapping windows a minute apart (one window's worth of new plots) about halve the variance,
+        // as one more independent window would, not divide it by thirty.
+        let mut filter = first;
+        for k in 1..=30 {
+            filter = BiasFilter::update(Some(filter), 0.005, sigma, 100.0 + 60.0 * k as f64, 1800.0, 0.0);
+        }
+        let ratio = filter.variance_rad2 / (sigma * sigma);
+        assert!((0.4..0.65).contains(&ratio), "{ratio}");
+        // A jump far beyond both sigmas restarts the filter at the new estimate.
+        let jumped = BiasFilter::update(Some(filter), 0.02, sigma, 2000.0, 1800.0, 0.0);
+        assert_eq!(jumped.bias_rad, 0.02);
+    }
+
+    #[test]
+    fn midnight_unknown_radars_duplicates_and_garbage_are_handled() {
+        let mut station = Station::new(config(""));
+        let before = payload(&[(1, 86_399.0, 50.0, 10.0), (2, 86_399.5, 60.0, 20.0)]);
+        let after = payload(&[(1, 1.0, 50.1, 10.1), (9, 1.5, 60.0, 20.0)]);
+        assert_eq!(station.ingest(&before, Source(0)).plots, 2);
+        let ingested = station.ingest(&after, Source(1));
+        assert_eq!((ingested.plots, ingested.dropped), (1, 1));
+        assert_eq!(station.latest_s, Some(86_401.0));
+        assert_eq!(station.ingest(&before, Source(1)).dropped, 2);
+        assert_eq!(station.counters().duplicates, 2);
+        assert_eq!(station.counters().unknown_radar, 1);
+        assert_eq!(station.unknown_sources().get(&(0, 9)), Some(&1));
+        // Garbage and truncated blocks: counted, never a panic.
+        let mut cut = before.clone();
+        cut.truncate(before.len() - 3);
+        let _ = station.ingest(&cut, Source(0));
+        let _ = station.ingest(&[0xFF; 40], Source(0));
+        let _ = station.ingest(&[], Source(0));
+        let _ = station.ingest(&[48, 0, 5, 0x80, 0x00], Source(0));
+        assert_eq!(station.counters().decode_error_total(), 3, "{:?}", station.counters().decode_errors);
+        assert_eq!(station.counters().plots_by_source.get(&0), Some(&2));
+    }
+
+    #[test]
+    fn the_buffer_is_bounded() {
+        let mut station = Station::new(config("[estimator]\nmax_plots = 1000\n"));
+        for k in 0..15 {
+            let plots: Vec<_> = (0..100).map(|i| (1, 1000.0 + k as f64 * 10.0 + i as f64 * 0.05, 50.0, i as f64)).collect();
+            let _ = station.ingest(&payload(&plots), Source(0));
+        }
+        assert_eq!(station.buffered_plots(), 1000);
+        assert_eq!(station.counters().dropped_full, 500);
+    }
+
+    #[test]
+    fn quiet_feeds_still_get_a_report_after_a_period_of_wall_time() {
+        let mut station = Station::new(config("[estimator]\nwindow_s = 600\nperiod_s = 60\n"));
+        let _ = station.ingest(&payload(&[(1, 1000.0, 50.0, 10.0), (2, 1001.0, 60.0, 20.0)]), Source(0));
+        let start = Now::system();
+        assert!(station.poll(start).is_none());
+        let later = |s: u64| Now { instant: start.instant + Duration::from_secs(s), utc: start.utc };
+        assert!(station.poll(later(30)).is_none());
+        let report = station.poll(later(61)).expect("a report after a quiet period");
+        assert_eq!(report.radars[0].status, Status::NoData);
+        assert_eq!(report.termination, "no_aircraft");
+        // Plot time drives the schedule: a plot past the next boundary gives a report at once.
+        let _ = station.ingest(&payload(&[(1, 1061.0, 50.0, 10.0)]), Source(0));
+        let report = station.poll(later(62)).expect("a report on plot time");
+        assert_eq!(report.window.end_tod_s, 1060.0);
     }
 }
