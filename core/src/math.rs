@@ -15,6 +15,7 @@ pub fn wrap_pi(angle_rad: f64) -> f64 {
 }
 
 /// The angle brought into [0, 2 pi), the range of an azimuth.
+#[cfg(feature = "sim")]
 pub fn wrap_two_pi(angle_rad: f64) -> f64 {
     let two_pi = 2.0 * core::f64::consts::PI;
     let wrapped = angle_rad - two_pi * libm::floor(angle_rad / two_pi);
@@ -40,6 +41,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "sim")]
     fn wrap_two_pi_range() {
         assert!((wrap_two_pi(-0.25) - (2.0 * PI - 0.25)).abs() < 1e-12);
         assert!((wrap_two_pi(2.0 * PI + 0.25) - 0.25).abs() < 1e-12);

@@ -191,9 +191,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         if radars.len() > R || radars.len() > usize::from(u8::MAX) {
             return Err(ProblemError::TooManyRadars);
         }
-        if !(config.vertex_spacing_s > 0.0 && config.vertex_spacing_s.is_finite())
-            || !(config.altitude_sigma_m > 0.0 && config.altitude_sigma_m.is_finite())
-        {
+        let positive = |value: f64| value > 0.0 && value.is_finite();
+        if !positive(config.vertex_spacing_s) || !positive(config.altitude_sigma_m) {
             return Err(ProblemError::InvalidConfig);
         }
         let mut centroid = Vector3::zeros();
@@ -236,7 +235,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             if usize::from(plot.radar) >= self.radars.len() {
                 return Err(ProblemError::UnknownRadar);
             }
-            let altitude_ok = plot.altitude.map_or(true, |a| a.metres().is_finite());
+            let altitude_ok = plot.altitude.is_none_or(|a| a.metres().is_finite());
             let finite = plot.time_s.is_finite() && plot.azimuth_rad.is_finite() && plot.range_m.is_finite();
             if !finite || plot.range_m <= 0.0 || !altitude_ok {
                 return Err(ProblemError::InvalidPlot);

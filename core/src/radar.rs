@@ -39,10 +39,3 @@ pub struct RadarErrors {
     /// `measured azimuth - true azimuth` (rad).
     pub azimuth_bias_rad: f64,
 }
-
-impl RadarErrors {
-    /// The azimuth a radar without this bias would have measured.
-    pub fn corrected_azimuth_rad(&self, measured_rad: f64) -> f64 {
-        crate::math::wrap_two_pi(measured_rad - self.azimuth_bias_rad)
-    }
-}

@@ -184,8 +184,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
                 cost += self.try_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
             }
         }
-        for radar in 0..problem.radars().len() {
-            if active_bias[radar] {
+        for (radar, active) in active_bias.iter().enumerate().take(problem.radars().len()) {
+            if *active {
                 cost += self.try_move(problem, estimate, Unknown::Bias { radar }, steps.bias_rad);
             }
         }
