@@ -136,3 +136,34 @@ fn one_radar_alone_is_unobservable() {
     assert_eq!(report.radars[0].azimuth_bias_rad, None);
     assert_eq!(report.termination, Termination::Unobservable);
 }
+
+#[test]
+fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
+    // Three radars, two aircraft: radar 0 and 1 share aircraft 0; radar 2 alone sees aircraft 1.
+    let options = TestOptions { radars: 3, ..TestOptions::default() };
+    let scenario = Scenario::<4, 4, 8>::straight(&options, 2).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(12);
+    let mut tracks: [Vec<azbias_core::plot::Plot>; 2] = [Vec::new(), Vec::new()];
+    let _ = scenario
+        .run(&mut rng, |sim| match (sim.aircraft, sim.plot.radar) {
+            (Some(0), 0 | 1) => tracks[0].push(sim.plot),
+            (Some(1), 2) => tracks[1].push(sim.plot),
+            _ => {}
+        })
+        .unwrap();
+    let radars = azbias_core::scenario::radars(&scenario);
+    let mut problem: Box<TestProblem> = Box::new(Problem::new(&radars, ProblemConfig::default()).unwrap());
+    for plots in &tracks {
+        problem.add_track(plots).unwrap();
+    }
+    let (report, _) = solve_lm(&problem);
+    assert_eq!(report.radars[0].status, BiasStatus::Ok);
+    assert_eq!(report.radars[1].status, BiasStatus::Ok);
+    assert_eq!(report.radars[2].status, BiasStatus::Unobservable);
+    let truth = scenario.biases_rad();
+    for i in 0..2 {
+        let radar = &report.radars[i];
+        let error = radar.azimuth_bias_rad.unwrap() - truth[i];
+        assert!(error.abs() < 3.0 * radar.azimuth_bias_sigma_rad.unwrap(), "radar {i}: {radar:?}");
+    }
+}
