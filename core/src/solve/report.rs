@@ -53,7 +53,7 @@ pub struct RadarEstimate {
     pub status: BiasStatus,
     /// `measured - true` azimuth (rad); `None` unless `status` is `Ok`.
     pub azimuth_bias_rad: Option<f64>,
-    /// 1-sigma of the bias (rad): the marginal covariance scaled by the residual variance.
+    /// 1-sigma of the bias (rad): the marginal covariance, scaled by the residual variance where that exceeds 1.
     pub azimuth_bias_sigma_rad: Option<f64>,
     pub plots: usize,
     /// RMS of range residuals (m) and of azimuth residuals after bias correction (rad).
@@ -77,8 +77,8 @@ pub struct SolveReport<const R: usize> {
 }
 
 /// Builds the report at the solver's final estimate from `normal`, which must hold the system assembled there,
-/// and the `cost` there: covariance from the normal matrix, scaled by the residual variance, and residual
-/// statistics per radar.
+/// and the `cost` there: covariance from the normal matrix, scaled by the residual variance where that exceeds 1,
+/// and residual statistics per radar.
 pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
     estimate: &Estimate<R, T, V>,
@@ -115,6 +115,10 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
     // The height priors add one pseudo-residual per vertex.
     let degrees_of_freedom = (residual_count + problem.vertex_count()).saturating_sub(unknowns).max(1);
     let residual_variance = cost / degrees_of_freedom as f64;
+    // Data noisier than their sigmas say (variance above 1) widen the uncertainty; quieter data do not narrow it
+    // below what the sigmas give, since a small variance usually means one conservative sigma (Mode C, say)
+    // rather than better biases.
+    let variance_scale = residual_variance.max(1.0);
 
     let mut radars = Vec::new();
     for i in 0..problem.radars().len() {
@@ -131,7 +135,7 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         let _ = radars.push(RadarEstimate {
             status,
             azimuth_bias_rad: ok.then(|| estimate.radar_errors[i].azimuth_bias_rad),
-            azimuth_bias_sigma_rad: ok.then(|| libm::sqrt(covariance[(i, i)] * residual_variance)),
+            azimuth_bias_sigma_rad: ok.then(|| libm::sqrt(covariance[(i, i)] * variance_scale)),
             plots: count,
             range_residual_rms_m: mean(range_squares[i]),
             azimuth_residual_rms_rad: mean(azimuth_squares[i]),
