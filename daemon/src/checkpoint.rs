@@ -195,6 +195,7 @@ mod tests {
             plots: vec![plot; 3],
             radars: vec![(0, 1), (0, 2)],
             filters: vec![None, Some(crate::station::BiasFilter { bias_rad: 0.004, variance_rad2: 1e-9, time_s: 86_000.0 })],
+            filter_history: vec![vec![], vec![crate::station::BiasFilter { bias_rad: 0.004, variance_rad2: 1e-9, time_s: 86_000.0 }]],
             latest_s: Some(86_400.5),
             next_solve_s: Some(86_420.0),
             ..StationState::default()

@@ -16,9 +16,9 @@
 //! Each solve associates the window's plots ([`crate::associate`]), chooses up to [`MAX_AIRCRAFT`] aircraft seen
 //! by two or more radars (greedy on the information they add per radar, so that every radar's overlaps are
 //! represented), builds a core problem (boxed: megabytes), warm-starts it from the last solution, solves, and
-//! combines the window's bias estimates with the earlier ones in a scalar Kalman filter per radar
-//! ([`BiasFilter`]): a random walk of `bias_drift_deg_per_sqrt_h`, and for each new window only the information
-//! its new plots add (successive windows share most of their plots).
+//! combines each radar's window estimate with the combined estimate as of the window's first plot, a scalar
+//! Kalman step with a random walk of `bias_drift_deg_per_sqrt_h` ([`BiasFilter::combine`]; only independent
+//! estimates are combined, since successive windows share most of their plots).
 //!
 //! Memory is bounded whatever the input: the plot buffer holds at most `estimator.max_plots` (oldest dropped and
 //! counted), the duplicate memory [`DUPLICATE_MEMORY`] keys, the list of unknown SAC/SIC pairs at most [`MAX_SOURCES`] entries.
@@ -62,6 +62,8 @@ const HOOKE_JEEVES_SEED: u64 = 0x5eed_a2b1;
 /// A window estimate this many sigmas from the filter's (both uncertainties combined) restarts the filter: the
 /// radar was realigned, or the earlier estimate was wrong.
 const FILTER_RESET_SIGMAS: f64 = 5.0;
+/// Combined estimates kept per radar for later windows to start from (about `window_s / period_s` are needed).
+pub const MAX_FILTER_HISTORY: usize = 4096;
 
 /// The caller's clocks at one instant: monotonic for the quiet-feed schedule, UTC for the report's time stamp.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,42 +97,35 @@ pub struct Ingested {
     pub errors: usize,
 }
 
-/// One radar's combined bias estimate: a scalar Kalman filter over successive windows.
+/// One radar's combined bias estimate, as of one solve.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BiasFilter {
     pub bias_rad: f64,
     pub variance_rad2: f64,
-    /// Plot time (continuous s) of the last update.
+    /// Plot time (continuous s) of the solve.
     pub time_s: f64,
 }
 
 impl BiasFilter {
-    /// Combines a window's estimate `bias_rad` +- `sigma_rad` ending at `time_s`, `window_s` long. Returns the
-    /// updated filter.
-    ///
-    /// The random walk adds `drift_rad2_per_s * dt` of variance. Successive windows overlap: a window that ends
-    /// `dt` after the last update shares all but `dt / window_s` of its plots with it, so its estimate brings only
-    /// that fraction of its information (variance `sigma^2 window_s / dt`); the first estimate, and one after a
-    /// gap of a whole window, count in full.
-    pub fn update(previous: Option<BiasFilter>, bias_rad: f64, sigma_rad: f64, time_s: f64, window_s: f64, drift_rad2_per_s: f64) -> BiasFilter {
-        let measurement_variance = sigma_rad * sigma_rad;
-        let Some(previous) = previous else {
-            return BiasFilter { bias_rad, variance_rad2: measurement_variance, time_s };
+    /// Combines a window's estimate `bias_rad` +- `sigma_rad`, ending at `time_s`, with `prior`: the combined
+    /// estimate as of a solve at or before the window's first plot, so that it holds none of the window's plots
+    /// and the two are independent (successive windows overlap: adding each to the last combined estimate would
+    /// count the shared plots over and over). The prior's variance grows by the random walk
+    /// `drift_rad2_per_s * dt` first. Without a prior the window's estimate stands alone; one beyond
+    /// [`FILTER_RESET_SIGMAS`] of the prior restarts from it (the radar was realigned, or the prior was wrong).
+    pub fn combine(prior: Option<BiasFilter>, bias_rad: f64, sigma_rad: f64, time_s: f64, drift_rad2_per_s: f64) -> BiasFilter {
+        let measurement = sigma_rad * sigma_rad;
+        let alone = BiasFilter { bias_rad, variance_rad2: measurement, time_s };
+        let Some(prior) = prior else {
+            return alone;
         };
-        let dt = (time_s - previous.time_s).max(0.0);
-        let predicted = previous.variance_rad2 + drift_rad2_per_s * dt;
-        let fresh = if dt > 0.0 { (dt / window_s).min(1.0) } else { 0.0 };
-        if fresh == 0.0 {
-            // The same window again: nothing new.
-            return BiasFilter { variance_rad2: predicted, time_s, ..previous };
+        let predicted = prior.variance_rad2 + drift_rad2_per_s * (time_s - prior.time_s).max(0.0);
+        let innovation = bias_rad - prior.bias_rad;
+        if innovation.abs() > FILTER_RESET_SIGMAS * (predicted + measurement).sqrt() {
+            return alone;
         }
-        let effective = measurement_variance / fresh;
-        let innovation = bias_rad - previous.bias_rad;
-        if innovation.abs() > FILTER_RESET_SIGMAS * (predicted + measurement_variance).sqrt() {
-            return BiasFilter { bias_rad, variance_rad2: measurement_variance, time_s };
-        }
-        let gain = predicted / (predicted + effective);
-        BiasFilter { bias_rad: previous.bias_rad + gain * innovation, variance_rad2: (1.0 - gain) * predicted, time_s }
+        let gain = predicted / (predicted + measurement);
+        BiasFilter { bias_rad: prior.bias_rad + gain * innovation, variance_rad2: (1.0 - gain) * predicted, time_s }
     }
 }
 
@@ -173,6 +168,8 @@ pub struct StationState {
     /// (SAC, SIC) of each radar index the plots and filters use, to map them onto a changed configuration.
     pub radars: Vec<(u8, u8)>,
     pub filters: Vec<Option<BiasFilter>>,
+    /// Per radar index, the combined estimates later windows may start from, oldest first.
+    pub filter_history: Vec<Vec<BiasFilter>>,
     pub latest_s: Option<f64>,
     pub next_solve_s: Option<f64>,
     pub counters: Counters,
@@ -195,6 +192,8 @@ pub struct Station {
     /// Last CAT002 time of day per radar index, to resolve CAT001's truncated times.
     cat002_time: HashMap<u8, TimeOfDay>,
     filters: Vec<Option<BiasFilter>>,
+    /// Per radar, combined estimates of recent solves, oldest first: the priors of later windows.
+    history: Vec<VecDeque<BiasFilter>>,
     counters: Counters,
     unknown_sources: BTreeMap<(u8, u8), u64>,
     last_solution: Option<Solution>,
@@ -226,6 +225,7 @@ impl Station {
         let radars: Vec<Radar> = config.radars.iter().map(|radar| radar.to_radar()).collect();
         let associator = Associator::new(&radars, config.association.clone());
         let filters = vec![None; radars.len()];
+        let history = vec![VecDeque::new(); radars.len()];
         Station {
             config,
             radars,
@@ -239,6 +239,7 @@ impl Station {
             last_report_wall: None,
             cat002_time: HashMap::new(),
             filters,
+            history,
             counters: Counters::default(),
             unknown_sources: BTreeMap::new(),
             last_solution: None,
@@ -520,13 +521,13 @@ impl Station {
             }
         };
 
-        // The span the window's plots really cover: a window longer than the data holds no more information.
+        // Where the window's plots really start (later than the window's start just after start-up).
         let covered_s = window.iter().map(|plot| plot.time_s).fold(end_s, f64::min);
-        let window_s = (end_s - covered_s).clamp(f64::MIN_POSITIVE, window_s);
         let drift = self.config.estimator.bias_drift_deg_per_sqrt_h.to_radians();
         let drift_rad2_per_s = drift * drift / 3600.0;
         let mut radars = Vec::with_capacity(self.radars.len());
-        for (index, radar) in self.config.radars.iter().enumerate() {
+        let configured = self.config.radars.clone();
+        for (index, radar) in configured.iter().enumerate() {
             let estimate = outcome.as_ref().and_then(|o| o.radars.get(index));
             let status = match estimate.map(|e| e.status) {
                 Some(BiasStatus::Ok) => Status::Ok,
@@ -549,8 +550,7 @@ impl Station {
             };
             match (status, window_estimate) {
                 (Status::Ok, Some((bias, sigma))) if sigma.is_finite() && sigma > 0.0 => {
-                    let filter = BiasFilter::update(self.filters[index], bias, sigma, end_s, window_s, drift_rad2_per_s);
-                    self.filters[index] = Some(filter);
+                    let filter = self.combine(index, bias, sigma, covered_s, end_s, drift_rad2_per_s);
                     line.azimuth_bias_deg = Some(filter.bias_rad.to_degrees());
                     line.azimuth_bias_sigma_deg = Some(filter.variance_rad2.sqrt().to_degrees());
                     line.window_azimuth_bias_deg = Some(bias.to_degrees());
@@ -593,12 +593,35 @@ impl Station {
         }
     }
 
+    /// Combines radar `index`'s estimate from the window of plots `[first_s, end_s]` with the newest combined
+    /// estimate made no later than `first_s`, and keeps the result for later windows.
+    fn combine(&mut self, index: usize, bias: f64, sigma: f64, first_s: f64, end_s: f64, drift: f64) -> BiasFilter {
+        let history = &mut self.history[index];
+        // Entries older than the newest one before this window can serve no later window either.
+        while history.len() >= 2 && history[1].time_s <= first_s {
+            history.pop_front();
+        }
+        let prior = history.front().filter(|prior| prior.time_s <= first_s).copied();
+        let filter = BiasFilter::combine(prior, bias, sigma, end_s, drift);
+        // A solve of the same window again replaces its own entry.
+        if history.back().is_some_and(|last| last.time_s >= end_s) {
+            history.pop_back();
+        }
+        if history.len() >= MAX_FILTER_HISTORY {
+            history.pop_front();
+        }
+        history.push_back(filter);
+        self.filters[index] = Some(filter);
+        filter
+    }
+
     /// The state a checkpoint keeps.
     pub fn state(&self) -> StationState {
         StationState {
             plots: self.plots.iter().copied().collect(),
             radars: self.config.radars.iter().map(|radar| (radar.sac, radar.sic)).collect(),
             filters: self.filters.clone(),
+            filter_history: self.history.iter().map(|history| history.iter().copied().collect()).collect(),
             latest_s: self.latest_s,
             next_solve_s: self.next_solve_s,
             counters: self.counters.clone(),
@@ -618,6 +641,12 @@ impl Station {
                 let mut filter = *filter;
                 filter.variance_rad2 += drift * drift / 3600.0 * age_s.max(0.0);
                 self.filters[usize::from(*new)] = Some(filter);
+            }
+        }
+        for (old, history) in state.filter_history.into_iter().enumerate() {
+            if let Some(Some(new)) = map.get(old) {
+                let kept = history.len().saturating_sub(MAX_FILTER_HISTORY);
+                self.history[usize::from(*new)] = history.into_iter().skip(kept).collect();
             }
         }
         self.counters = state.counters;
@@ -933,23 +962,27 @@ mod tests {
     }
 
     #[test]
-    fn filter_combines_overlapping_windows_without_overcounting() {
+    fn filter_combines_independent_windows_only() {
         let sigma = 1e-4;
-        let first = BiasFilter::update(None, 0.005, sigma, 100.0, 1800.0, 0.0);
-        assert_eq!((first.bias_rad, first.variance_rad2), (0.005, sigma * sigma));
-        // The same window again adds nothing.
-        let again = BiasFilter::update(Some(first), 0.006, sigma, 100.0, 1800.0, 0.0);
-        assert_eq!(again.bias_rad, 0.005);
-        // Thirty overlapping windows a minute apart (one window's worth of new plots) about halve the variance,
-        // as one more independent window would, not divide it by thirty.
-        let mut filter = first;
-        for k in 1..=30 {
-            filter = BiasFilter::update(Some(filter), 0.005, sigma, 100.0 + 60.0 * k as f64, 1800.0, 0.0);
+        let mut station = Station::new(config("[estimator]\nwindow_s = 1800\nperiod_s = 60\n"));
+        // Thirty windows a minute apart, all overlapping the first: each stands alone.
+        for k in 0..30 {
+            let t = 1800.0 + 60.0 * k as f64;
+            let filter = station.combine(0, 0.005, sigma, 0.0 + 60.0 * k as f64, t, 0.0);
+            assert_eq!(filter.variance_rad2, sigma * sigma);
         }
-        let ratio = filter.variance_rad2 / (sigma * sigma);
-        assert!((0.4..0.65).contains(&ratio), "{ratio}");
-        // A jump far beyond both sigmas restarts the filter at the new estimate.
-        let jumped = BiasFilter::update(Some(filter), 0.02, sigma, 2000.0, 1800.0, 0.0);
+        // A window whose plots all follow the first solve combines with it: half the variance.
+        let filter = station.combine(0, 0.0052, sigma, 1800.0, 3600.0, 0.0);
+        assert!((filter.variance_rad2 / (sigma * sigma) - 0.5).abs() < 1e-12);
+        assert!((filter.bias_rad - 0.0051).abs() < 1e-12);
+        // The same window again gives the same, and replaces its entry.
+        assert_eq!(station.combine(0, 0.0052, sigma, 1800.0, 3600.0, 0.0), filter);
+        assert!(station.history[0].len() <= 32, "{}", station.history[0].len());
+        // Drift makes the prior count less.
+        let drifting = BiasFilter::combine(Some(filter), 0.0051, sigma, 3600.0 + 36_000.0, 1e-9);
+        assert!(drifting.variance_rad2 > 0.9 * sigma * sigma);
+        // A jump far beyond both sigmas restarts at the new estimate.
+        let jumped = BiasFilter::combine(Some(filter), 0.02, sigma, 5400.0, 0.0);
         assert_eq!(jumped.bias_rad, 0.02);
     }
 
