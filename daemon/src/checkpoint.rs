@@ -152,6 +152,8 @@ pub fn load(path: &Path) -> Result<Body, CheckpointError> {
 
 /// What [`restore`] did.
 #[derive(Debug)]
+// `Restored::Restored` reads as it should at the call sites (`azbias run` matches on it).
+#[allow(clippy::enum_variant_names)]
 pub enum Restored {
     /// No checkpoint file: the station starts empty.
     Missing,
