@@ -132,7 +132,7 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
     // Scale bar: a round number of km near a fifth of the map.
     let target_m = MAP_PX / projection.scale / 5.0;
     let magnitude = 10f64.powf(target_m.log10().floor());
-    let bar_m = [1.0, 2.0, 5.0, 10.0].iter().map(|f| f * magnitude).filter(|m| *m <= target_m).next_back().unwrap_or(magnitude);
+    let bar_m = [1.0, 2.0, 5.0, 10.0].iter().map(|f| f * magnitude).rfind(|m| *m <= target_m).unwrap_or(magnitude);
     let bar_px = bar_m * projection.scale;
     let (bx, by) = (MARGIN_PX + 15.0, MARGIN_PX + MAP_PX - 15.0);
     let _ = writeln!(
