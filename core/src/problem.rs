@@ -46,6 +46,42 @@ pub enum Weighting {
     Geometric,
 }
 
+/// Plot residual norm (in sigmas) beyond which the Huber loss of the first solve phase turns linear: a convex
+/// loss that finds the tracks from a plots-only start without letting gross errors drag them.
+pub const DEFAULT_HUBER_THRESHOLD_SIGMA: f64 = 3.0;
+
+/// Plot residual norm (in sigmas) beyond which a plot counts as an outlier in the final cost and stops pulling
+/// (reflections, false plots associated to a track, garbled replies). A Gaussian plot with three components lies
+/// beyond 6 sigma with probability 5e-8, so clean data lose nothing.
+pub const DEFAULT_OUTLIER_THRESHOLD_SIGMA: f64 = 6.0;
+
+/// The loss applied to a plot's squared residual norm `n^2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Loss {
+    /// `n^2`: plain least squares, as the source.
+    Squared,
+    /// `n^2` up to `c`, then `2 c n - c^2`.
+    Huber { threshold: f64 },
+    /// `min(n^2, c^2)`: beyond `c` a plot adds a constant and no pull.
+    Capped { threshold: f64 },
+}
+
+impl Loss {
+    /// The loss of squared norm `squared`, and the weight the residual takes in the Gauss–Newton normal
+    /// equations there (iteratively reweighted least squares).
+    pub fn apply(&self, squared: f64) -> (f64, f64) {
+        match *self {
+            Loss::Squared => (squared, 1.0),
+            Loss::Huber { threshold } if squared > threshold * threshold => {
+                let norm = libm::sqrt(squared);
+                (2.0 * threshold * norm - threshold * threshold, threshold / norm)
+            }
+            Loss::Capped { threshold } if squared > threshold * threshold => (threshold * threshold, 0.0),
+            Loss::Huber { .. } | Loss::Capped { .. } => (squared, 1.0),
+        }
+    }
+}
+
 /// Settings of a problem.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -53,6 +89,12 @@ pub struct ProblemConfig {
     pub weighting: Weighting,
     pub vertex_spacing_s: f64,
     pub altitude_sigma_m: f64,
+    /// Robust estimation, thresholds in sigmas of the plot residual norm (for the geometric residual, times the
+    /// default 50 m range sigma). The solvers first converge under a Huber loss at `huber_threshold_sigma`,
+    /// then under the final cost, in which plots beyond `outlier_threshold_sigma` stop pulling
+    /// ([`Loss::Capped`]). `None` for both: plain least squares, as the source.
+    pub huber_threshold_sigma: Option<f64>,
+    pub outlier_threshold_sigma: Option<f64>,
 }
 
 impl Default for ProblemConfig {
@@ -61,6 +103,8 @@ impl Default for ProblemConfig {
             weighting: Weighting::MaximumLikelihood,
             vertex_spacing_s: DEFAULT_VERTEX_SPACING_S,
             altitude_sigma_m: DEFAULT_ALTITUDE_SIGMA_M,
+            huber_threshold_sigma: Some(DEFAULT_HUBER_THRESHOLD_SIGMA),
+            outlier_threshold_sigma: Some(DEFAULT_OUTLIER_THRESHOLD_SIGMA),
         }
     }
 }
@@ -92,7 +136,7 @@ impl core::fmt::Display for ProblemError {
             ProblemError::UnknownRadar => "plot from a radar the problem does not know",
             ProblemError::TrackTooShort => "track needs at least two segments of plots spanning some time",
             ProblemError::InvalidPlot => "plot with a non-finite value or non-positive range",
-            ProblemError::InvalidConfig => "vertex spacing and altitude sigma must be positive and finite",
+            ProblemError::InvalidConfig => "vertex spacing, altitude sigma and robust thresholds must be positive and finite",
         })
     }
 }
@@ -192,7 +236,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             return Err(ProblemError::TooManyRadars);
         }
         let positive = |value: f64| value > 0.0 && value.is_finite();
-        if !positive(config.vertex_spacing_s) || !positive(config.altitude_sigma_m) {
+        let threshold_ok =
+            config.huber_threshold_sigma.is_none_or(positive) && config.outlier_threshold_sigma.is_none_or(positive);
+        if !positive(config.vertex_spacing_s) || !positive(config.altitude_sigma_m) || !threshold_ok {
             return Err(ProblemError::InvalidConfig);
         }
         let mut centroid = Vector3::zeros();

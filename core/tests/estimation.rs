@@ -167,3 +167,38 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
         assert!(error.abs() < 3.0 * radar.azimuth_bias_sigma_rad.unwrap(), "radar {i}: {radar:?}");
     }
 }
+
+/// Reflections: one plot in 25 of the demo aircraft moved 2 km out and 1.5 deg round (what multipath does to a
+/// Mode S reply, which association then rightly puts on the aircraft's track).
+fn demo_with_reflections(config: ProblemConfig) -> (SolveReport<4>, Vec<f64>) {
+    let scenario = Scenario::<4, 1, 3>::demo().unwrap();
+    let mut plots = Vec::new();
+    let _ = scenario.run(&mut Xoshiro256PlusPlus::seed_from_u64(21), |sim| plots.push(sim.plot)).unwrap();
+    for plot in plots.iter_mut().step_by(25) {
+        plot.range_m += 2000.0;
+        plot.azimuth_rad += 1.5f64.to_radians();
+    }
+    let radars = azbias_core::scenario::radars(&scenario);
+    let mut problem: Box<TestProblem> = Box::new(Problem::new(&radars, config).unwrap());
+    problem.add_track(&plots).unwrap();
+    (solve_lm(&problem).0, scenario.biases_rad().to_vec())
+}
+
+#[test]
+fn robust_loss_keeps_the_biases_right_through_reflections() {
+    let (report, truth) = demo_with_reflections(ProblemConfig::default());
+    check_biases(&report, &truth, "demo with reflections, robust loss");
+    let outliers: usize = report.radars.iter().map(|r| r.outliers).sum();
+    // 23 plots were moved; every one of them, and next to no good plot, is an outlier at the solution.
+    assert!((23..=25).contains(&outliers), "{outliers} outliers");
+    // The same data through plain least squares go wrong: the test tells the two apart.
+    let plain = ProblemConfig { huber_threshold_sigma: None, outlier_threshold_sigma: None, ..ProblemConfig::default() };
+    let (report, truth) = demo_with_reflections(plain);
+    let worst = report
+        .radars
+        .iter()
+        .zip(&truth)
+        .map(|(radar, truth)| ((radar.azimuth_bias_rad.unwrap() - truth) / radar.azimuth_bias_sigma_rad.unwrap()).abs())
+        .fold(0.0, f64::max);
+    assert!(worst > 3.0, "plain least squares stayed within {worst} sigma");
+}

@@ -144,7 +144,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         if !cost.is_finite() {
             termination = Termination::Diverged;
         }
-        let cost = self.normal.assemble(problem, estimate);
+        let cost = self.normal.assemble(problem, estimate, problem.final_loss());
         finish(problem, estimate, &mut self.normal, cost, Solver::HookeJeeves, termination, sweeps)
     }
 

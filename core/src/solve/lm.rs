@@ -4,7 +4,7 @@
 use super::normal::NormalEquations;
 use super::report::{finish, SolveReport, Solver, Termination};
 use super::Estimate;
-use crate::problem::Problem;
+use crate::problem::{Loss, Problem};
 
 /// Settings of a Levenberg–Marquardt solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,6 +21,9 @@ impl Default for LmConfig {
         LmConfig { max_iterations: 500, relative_cost_tolerance: 1e-12, initial_damping: 1e-4 }
     }
 }
+
+/// Relative cost tolerance of the first (Huber) phase of a solve.
+const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
 
 /// Damping beyond which no step can lower the cost: the estimate is at the minimum to rounding.
 const MAX_DAMPING: f64 = 1e14;
@@ -49,7 +52,8 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         LevenbergMarquardt { normal: NormalEquations::new(), step: empty.clone(), trial: empty }
     }
 
-    /// Refines `estimate` (from [`Estimate::from_plots`] or a previous solution) to the cost's minimum.
+    /// Refines `estimate` (from [`Estimate::from_plots`] or a previous solution) to the cost's minimum: first
+    /// under the problem's convex first-phase loss (Huber), when it has one, then under its final loss.
     ///
     /// Biases without plots are held fixed. An unobservable bias needs no special case here: the damping keeps
     /// its pivot definite and its gradient is zero, so it stays where it is, and the report marks it.
@@ -62,7 +66,37 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         self.step.clone_from(estimate);
         let plots = problem.plots_per_radar();
         self.normal.fixed_bias = core::array::from_fn(|i| plots[i] == 0);
-        let mut cost = self.normal.assemble(problem, estimate);
+        let mut iterations = 0;
+        let mut termination = Termination::Converged;
+        if let Some(loss) = problem.first_phase_loss() {
+            // The first phase only has to bring the estimate where the final loss tells outliers apart.
+            let rough = LmConfig { relative_cost_tolerance: FIRST_PHASE_TOLERANCE.max(config.relative_cost_tolerance), ..*config };
+            let phase = self.minimise(problem, estimate, &rough, loss);
+            iterations += phase.iterations;
+            termination = phase.termination;
+        }
+        let mut cost = f64::NAN;
+        if termination != Termination::Diverged {
+            let phase = self.minimise(problem, estimate, config, problem.final_loss());
+            iterations += phase.iterations;
+            termination = phase.termination;
+            cost = phase.cost;
+        }
+        if termination == Termination::Diverged {
+            cost = self.normal.assemble(problem, estimate, problem.final_loss());
+        }
+        finish(problem, estimate, &mut self.normal, cost, Solver::LevenbergMarquardt, termination, iterations)
+    }
+
+    /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`.
+    fn minimise<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        config: &LmConfig,
+        loss: Loss,
+    ) -> Phase {
+        let mut cost = self.normal.assemble(problem, estimate, loss);
         // Whether `normal` holds the system at `estimate`, not yet consumed by a solve.
         let mut assembled_at_estimate = true;
         let mut termination = if cost.is_finite() { Termination::IterationLimit } else { Termination::Diverged };
@@ -73,7 +107,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
             let solved = self.normal.solve(problem, damping, &mut self.step);
             let trial_cost = if solved {
                 add_step(&mut self.trial, estimate, &self.step);
-                self.normal.assemble(problem, &self.trial)
+                self.normal.assemble(problem, &self.trial, loss)
             } else {
                 f64::INFINITY
             };
@@ -92,7 +126,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
                 if damping > MAX_DAMPING {
                     termination = Termination::Converged;
                 } else {
-                    self.normal.assemble(problem, estimate);
+                    self.normal.assemble(problem, estimate, loss);
                     assembled_at_estimate = true;
                 }
             }
@@ -101,10 +135,18 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
             termination = Termination::Diverged;
         }
         if !assembled_at_estimate {
-            cost = self.normal.assemble(problem, estimate);
+            cost = self.normal.assemble(problem, estimate, loss);
         }
-        finish(problem, estimate, &mut self.normal, cost, Solver::LevenbergMarquardt, termination, iterations)
+        Phase { termination, iterations, cost }
     }
+}
+
+/// How one phase of a solve ended.
+#[derive(Clone, Copy, Debug)]
+struct Phase {
+    termination: Termination,
+    iterations: usize,
+    cost: f64,
 }
 
 /// `trial = base + step`, over every unknown.

@@ -13,7 +13,7 @@ pub mod report;
 use heapless::Vec;
 use nalgebra::Vector3;
 
-use crate::problem::{Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
+use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
 use crate::radar::RadarErrors;
 
 pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination};
@@ -77,13 +77,43 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
-    /// Squared residual of plot `index` at `estimate`.
+    /// Cost of plot `index` at `estimate` under the final loss ([`Self::final_loss`]).
     pub fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
+        self.final_loss().apply(self.plot_squared_residual(estimate, index)).0
+    }
+
+    /// Squared residual norm of plot `index` at `estimate`.
+    pub fn plot_squared_residual(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
         let tracked = &self.plots()[index];
         let point = estimate.point_at(tracked);
         let bias = estimate.radar_errors[usize::from(tracked.plot.radar)].azimuth_bias_rad;
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
         self.residual(tracked, &point, bias, offset).squared_norm()
+    }
+
+    /// The loss of the cost the solvers minimise in the end: outliers capped, or Huber, or plain squares.
+    pub fn final_loss(&self) -> Loss {
+        match (self.config().outlier_threshold_sigma, self.config().huber_threshold_sigma) {
+            (Some(threshold), _) => Loss::Capped { threshold: threshold * self.sigma_unit() },
+            (None, Some(threshold)) => Loss::Huber { threshold: threshold * self.sigma_unit() },
+            (None, None) => Loss::Squared,
+        }
+    }
+
+    /// The loss of the first, convex phase of a solve, when there is one before the final loss.
+    pub fn first_phase_loss(&self) -> Option<Loss> {
+        match (self.config().outlier_threshold_sigma, self.config().huber_threshold_sigma) {
+            (Some(_), Some(threshold)) => Some(Loss::Huber { threshold: threshold * self.sigma_unit() }),
+            _ => None,
+        }
+    }
+
+    /// One sigma in residual units: 1 for maximum likelihood, the default range sigma for the geometric residual.
+    fn sigma_unit(&self) -> f64 {
+        match self.config().weighting {
+            Weighting::MaximumLikelihood => 1.0,
+            Weighting::Geometric => crate::radar::DEFAULT_RANGE_SIGMA_M,
+        }
     }
 
     /// The height prior's residual for vertex `vertex` of track `track` at `position`, and its gradient.
@@ -114,9 +144,6 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// Converts a height error into the units of the plot residuals: per sigma for maximum likelihood, and in
     /// metres scaled to a typical 50 m measurement sigma for the geometric residual.
     fn prior_scale(&self) -> f64 {
-        match self.config().weighting {
-            Weighting::MaximumLikelihood => 1.0 / HEIGHT_PRIOR_SIGMA_M,
-            Weighting::Geometric => crate::radar::DEFAULT_RANGE_SIGMA_M / HEIGHT_PRIOR_SIGMA_M,
-        }
+        self.sigma_unit() / HEIGHT_PRIOR_SIGMA_M
     }
 }

@@ -12,7 +12,7 @@
 use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3};
 
 use super::Estimate;
-use crate::problem::Problem;
+use crate::problem::{Loss, Problem};
 
 /// Information a bias keeps after the tracks are eliminated, as a fraction of what its plots hold, below which
 /// it is reported unobservable (no overlap with another radar, or a geometry that cannot tell bias from track).
@@ -75,8 +75,13 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
         }
     }
 
-    /// Builds `J^T J` and `-J^T e` at `estimate`; returns the cost there.
-    pub fn assemble<const P: usize>(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
+    /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`; returns the cost there.
+    pub fn assemble<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        loss: Loss,
+    ) -> f64 {
         for block in self.vertices[..problem.vertex_count()].iter_mut() {
             block.diagonal = Matrix3::zeros();
             block.upper = Matrix3::zeros();
@@ -103,9 +108,17 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 estimate.altitude_offsets_m[track],
             );
             let (before, after) = (1.0 - tracked.weight, tracked.weight);
+            let (plot_cost, robust_weight) = loss.apply(residual.squared_norm());
+            cost += plot_cost;
+            let row_scale = libm::sqrt(robust_weight);
             for c in 0..residual.len {
-                let (e, g, b, o) = (residual.values[c], residual.d_point[c], residual.d_bias[c], residual.d_offset[c]);
-                cost += e * e;
+                // The robust weight w enters as residual and Jacobian rows scaled by sqrt(w).
+                let (e, g, b, o) = (
+                    residual.values[c] * row_scale,
+                    residual.d_point[c] * row_scale,
+                    residual.d_bias[c] * row_scale,
+                    residual.d_offset[c] * row_scale,
+                );
                 let outer = g * g.transpose();
                 self.vertices[k].diagonal += outer * (before * before);
                 self.vertices[k + 1].diagonal += outer * (after * after);

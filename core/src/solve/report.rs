@@ -56,7 +56,9 @@ pub struct RadarEstimate {
     /// 1-sigma of the bias (rad): the marginal covariance, scaled by the residual variance where that exceeds 1.
     pub azimuth_bias_sigma_rad: Option<f64>,
     pub plots: usize,
-    /// RMS of range residuals (m) and of azimuth residuals after bias correction (rad).
+    /// Plots beyond the Huber threshold at the solution (down-weighted, left out of the statistics here).
+    pub outliers: usize,
+    /// RMS of the inliers' range residuals (m) and azimuth residuals after bias correction (rad).
     pub range_residual_rms_m: f64,
     pub azimuth_residual_rms_rad: f64,
 }
@@ -69,7 +71,8 @@ pub struct SolveReport<const R: usize> {
     pub termination: Termination,
     pub iterations: usize,
     pub cost: f64,
-    /// Cost over its degrees of freedom; about 1 when the maximum-likelihood sigmas are right.
+    /// Inliers' squared residuals over their degrees of freedom; about 1 when the maximum-likelihood sigmas are
+    /// right.
     pub residual_variance: f64,
     pub plots: usize,
     pub unknowns: usize,
@@ -96,25 +99,43 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         None => (nalgebra::SMatrix::zeros(), [false; R]),
     };
 
+    // Statistics over the inliers: plots within the Huber threshold (all of them without a robust loss).
+    // Outliers, down-weighted in the solve, would otherwise inflate the residual variance and so every sigma.
     let mut residual_count = 0;
+    let mut inlier_squares = 0.0;
+    let mut outliers = [0; R];
     let mut range_squares = [0.0; R];
     let mut azimuth_squares = [0.0; R];
     for tracked in problem.plots() {
         let radar_index = usize::from(tracked.plot.radar);
         let radar = &problem.radars()[radar_index];
-        let local = radar.local(&estimate.point_at(tracked));
+        let point = estimate.point_at(tracked);
         let bias = estimate.radar_errors[radar_index].azimuth_bias_rad;
+        let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
+        let squared = problem.residual(tracked, &point, bias, offset).squared_norm();
+        if problem.final_loss().apply(squared).1 < 1.0 {
+            outliers[radar_index] += 1;
+            continue;
+        }
+        let local = radar.local(&point);
         let range_error = norm(&local) - tracked.plot.range_m;
         let azimuth_error = wrap_pi(atan2(local.x, local.y) - (tracked.plot.azimuth_rad - bias));
         range_squares[radar_index] += range_error * range_error;
         azimuth_squares[radar_index] += azimuth_error * azimuth_error;
+        inlier_squares += squared;
         residual_count += 2 + usize::from(tracked.plot.altitude.is_some());
+    }
+    let mut prior_cost = 0.0;
+    for (t, track) in problem.tracks().iter().enumerate() {
+        for k in track.vertices() {
+            prior_cost += problem.vertex_prior_cost(t, &estimate.vertices[k]);
+        }
     }
     let offsets = problem.tracks().iter().filter(|t| t.has_pressure_altitude).count();
     let unknowns = 3 * problem.vertex_count() + offsets + observable.iter().filter(|o| **o).count();
     // The height priors add one pseudo-residual per vertex.
     let degrees_of_freedom = (residual_count + problem.vertex_count()).saturating_sub(unknowns).max(1);
-    let residual_variance = cost / degrees_of_freedom as f64;
+    let residual_variance = (inlier_squares + prior_cost) / degrees_of_freedom as f64;
     // Data noisier than their sigmas say (variance above 1) widen the uncertainty; quieter data do not narrow it
     // below what the sigmas give, since a small variance usually means one conservative sigma (Mode C, say)
     // rather than better biases.
@@ -131,12 +152,14 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
             BiasStatus::Unobservable
         };
         let ok = status == BiasStatus::Ok;
-        let mean = |sum: f64| if count > 0 { libm::sqrt(sum / count as f64) } else { 0.0 };
+        let inliers = count - outliers[i];
+        let mean = |sum: f64| if inliers > 0 { libm::sqrt(sum / inliers as f64) } else { 0.0 };
         let _ = radars.push(RadarEstimate {
             status,
             azimuth_bias_rad: ok.then(|| estimate.radar_errors[i].azimuth_bias_rad),
             azimuth_bias_sigma_rad: ok.then(|| libm::sqrt(covariance[(i, i)] * variance_scale)),
             plots: count,
+            outliers: outliers[i],
             range_residual_rms_m: mean(range_squares[i]),
             azimuth_residual_rms_rad: mean(azimuth_squares[i]),
         });
