@@ -53,15 +53,17 @@ impl Format {
         if let Some(capture) = pcap::detect(bytes) {
             return Some(capture);
         }
-        // The FINAL trailer and the GPS header size are the most specific tests, raw blocks the least.
+        // The FINAL trailer is the most specific test. Raw blocks come next: three good blocks from byte 0 are
+        // rarely anything else, while the GPS test looks only past a 2200-byte header, where a long raw
+        // recording can by chance hold three block-plus-10-byte runs.
         if FramedStream::new(bytes, final_::FinalFraming).starts_well() {
             Some(Format::Final)
+        } else if FramedStream::new(bytes, raw::RawFraming).starts_well() {
+            Some(Format::Raw)
         } else if gps::looks_like_gps(bytes) {
             Some(Format::Gps)
         } else if FramedStream::new(bytes, oradis::OradisFraming).starts_well() {
             Some(Format::Oradis)
-        } else if FramedStream::new(bytes, raw::RawFraming).starts_well() {
-            Some(Format::Raw)
         } else {
             None
         }
