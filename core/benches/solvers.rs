@@ -17,7 +17,9 @@ fn paper() -> Box<PaperProblem> {
 fn cost(c: &mut Criterion) {
     let problem = paper();
     let estimate = Estimate::from_plots(&*problem);
-    c.bench_function("paper/cost", |b| b.iter(|| problem.cost(std::hint::black_box(&estimate))));
+    c.bench_function("paper/cost", |b| {
+        b.iter(|| problem.cost(std::hint::black_box(&estimate)))
+    });
 }
 
 fn levenberg_marquardt(c: &mut Criterion) {

@@ -26,7 +26,11 @@ pub struct Geodetic {
 
 impl Geodetic {
     pub fn from_degrees(latitude_deg: f64, longitude_deg: f64, height_m: f64) -> Self {
-        Geodetic { latitude_rad: latitude_deg.to_radians(), longitude_rad: longitude_deg.to_radians(), height_m }
+        Geodetic {
+            latitude_rad: latitude_deg.to_radians(),
+            longitude_rad: longitude_deg.to_radians(),
+            height_m,
+        }
     }
 
     pub fn latitude_deg(&self) -> f64 {
@@ -100,7 +104,11 @@ impl Geodetic {
     /// respect to the ECEF position.
     pub fn up(&self) -> Vector3<f64> {
         let cos_lat = cos(self.latitude_rad);
-        Vector3::new(cos_lat * cos(self.longitude_rad), cos_lat * sin(self.longitude_rad), sin(self.latitude_rad))
+        Vector3::new(
+            cos_lat * cos(self.longitude_rad),
+            cos_lat * sin(self.longitude_rad),
+            sin(self.latitude_rad),
+        )
     }
 }
 
@@ -132,7 +140,11 @@ impl Vermeille {
         let w = e2 * (u + v - q) / (2.0 * v);
         let k = sqrt(u + v + w * w) - w;
         let d = k * horizontal / (k + e2);
-        Vermeille { k, d, d_z: sqrt(d * d + z * z) }
+        Vermeille {
+            k,
+            d,
+            d_z: sqrt(d * d + z * z),
+        }
     }
 
     fn height_m(&self) -> f64 {
@@ -159,7 +171,11 @@ impl LocalFrame {
             -sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat,
             cos_lat * cos_lon,  cos_lat * sin_lon,  sin_lat,
         );
-        LocalFrame { origin, origin_ecef: origin.to_ecef(), ecef_to_enu }
+        LocalFrame {
+            origin,
+            origin_ecef: origin.to_ecef(),
+            ecef_to_enu,
+        }
     }
 
     pub fn origin(&self) -> &Geodetic {

@@ -20,8 +20,8 @@ pub mod radar;
 pub mod residual;
 #[cfg(feature = "sim")]
 pub mod scenario;
-pub mod solve;
 #[cfg(feature = "sim")]
 pub mod sim;
+pub mod solve;
 
 mod math;

@@ -17,7 +17,10 @@ pub const PAPER_VERTEX_SPACING_S: f64 = 12.5;
 /// The paper-size problem simulated with noise seed `seed`.
 pub fn paper_problem(seed: u64) -> Result<PaperProblem, ScenarioError> {
     let scenario = PaperScenario::paper_size().map_err(ScenarioError::Sim)?;
-    let config = ProblemConfig { vertex_spacing_s: PAPER_VERTEX_SPACING_S, ..ProblemConfig::default() };
+    let config = ProblemConfig {
+        vertex_spacing_s: PAPER_VERTEX_SPACING_S,
+        ..ProblemConfig::default()
+    };
     build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(seed), config)
 }
 
@@ -33,17 +36,30 @@ pub fn write_paper_results<W: core::fmt::Write>(out: &mut W, seed: u64) -> core:
         Ok(problem) => problem,
         Err(e) => return writeln!(out, "error {e}"),
     };
-    writeln!(out, "problem plots {} vertices {} radars {}", problem.plots().len(), problem.vertex_count(), 4)?;
+    writeln!(
+        out,
+        "problem plots {} vertices {} radars {}",
+        problem.plots().len(),
+        problem.vertex_count(),
+        4
+    )?;
     let write_report = |out: &mut W, name: &str, report: &SolveReport<4>| -> core::fmt::Result {
         for (i, radar) in report.radars.iter().enumerate() {
             match (radar.azimuth_bias_rad, radar.azimuth_bias_sigma_rad) {
-                (Some(bias), Some(sigma)) => {
-                    writeln!(out, "{name} radar {i} bias_deg {:.6} sigma_deg {:.6}", bias.to_degrees(), sigma.to_degrees())?
-                }
+                (Some(bias), Some(sigma)) => writeln!(
+                    out,
+                    "{name} radar {i} bias_deg {:.6} sigma_deg {:.6}",
+                    bias.to_degrees(),
+                    sigma.to_degrees()
+                )?,
                 _ => writeln!(out, "{name} radar {i} {:?}", radar.status)?,
             }
         }
-        writeln!(out, "{name} {:?} iterations {} cost {:.6}", report.termination, report.iterations, report.cost)
+        writeln!(
+            out,
+            "{name} {:?} iterations {} cost {:.6}",
+            report.termination, report.iterations, report.cost
+        )
     };
 
     let mut estimate = Estimate::from_plots(&problem);

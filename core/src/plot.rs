@@ -33,7 +33,9 @@ pub enum Altitude {
 impl Altitude {
     /// Mode C flight level (hundreds of feet) as a pressure altitude.
     pub fn from_flight_level(flight_level: f64) -> Self {
-        Altitude::Pressure { metres: flight_level * 100.0 * METRES_PER_FOOT }
+        Altitude::Pressure {
+            metres: flight_level * 100.0 * METRES_PER_FOOT,
+        }
     }
 
     pub fn metres(&self) -> f64 {

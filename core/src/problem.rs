@@ -136,7 +136,9 @@ impl core::fmt::Display for ProblemError {
             ProblemError::UnknownRadar => "plot from a radar the problem does not know",
             ProblemError::TrackTooShort => "track needs at least two segments of plots spanning some time",
             ProblemError::InvalidPlot => "plot with a non-finite value or non-positive range",
-            ProblemError::InvalidConfig => "vertex spacing, altitude sigma and robust thresholds must be positive and finite",
+            ProblemError::InvalidConfig => {
+                "vertex spacing, altitude sigma and robust thresholds must be positive and finite"
+            }
         })
     }
 }
@@ -162,7 +164,11 @@ impl RadarGeometry {
     /// The system-frame point seen at `range`, `azimuth` and `elevation` (rad) from this radar.
     pub fn system_from_polar(&self, range_m: f64, azimuth_rad: f64, elevation_rad: f64) -> Vector3<f64> {
         let horizontal = range_m * cos(elevation_rad);
-        let local = Vector3::new(horizontal * sin(azimuth_rad), horizontal * cos(azimuth_rad), range_m * sin(elevation_rad));
+        let local = Vector3::new(
+            horizontal * sin(azimuth_rad),
+            horizontal * cos(azimuth_rad),
+            range_m * sin(elevation_rad),
+        );
         self.rotation.transpose() * (local - self.offset)
     }
 
@@ -246,12 +252,19 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             centroid += radar.site.to_ecef();
         }
         centroid /= radars.len().max(1) as f64;
-        let frame = LocalFrame::at(Geodetic { height_m: 0.0, ..Geodetic::from_ecef(&centroid) });
+        let frame = LocalFrame::at(Geodetic {
+            height_m: 0.0,
+            ..Geodetic::from_ecef(&centroid)
+        });
         let mut geometries = Vec::new();
         for radar in radars {
             let (rotation, offset) = frame.transform_to(&LocalFrame::at(radar.site));
             // Cannot fail: the length was checked above.
-            let _ = geometries.push(RadarGeometry { radar: *radar, rotation, offset });
+            let _ = geometries.push(RadarGeometry {
+                radar: *radar,
+                rotation,
+                offset,
+            });
         }
         Ok(Problem {
             config,
@@ -346,7 +359,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 segment += 1;
             }
             tracked.vertex = (first_vertex + segment) as u16;
-            tracked.weight = ((tracked.plot.time_s - times[segment]) / (times[segment + 1] - times[segment])).clamp(0.0, 1.0);
+            tracked.weight =
+                ((tracked.plot.time_s - times[segment]) / (times[segment + 1] - times[segment])).clamp(0.0, 1.0);
         }
         let mut next_plot = first_plot;
         for k in 0..times.len() {
@@ -366,15 +380,20 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 altitude_count += 1;
             }
         }
-        let has_pressure_altitude =
-            track_plots.iter().any(|p| matches!(p.plot.altitude, Some(Altitude::Pressure { .. })));
+        let has_pressure_altitude = track_plots
+            .iter()
+            .any(|p| matches!(p.plot.altitude, Some(Altitude::Pressure { .. })));
         let _ = self.tracks.push(Track {
             first_vertex,
             vertex_count: times.len(),
             first_plot,
             plot_count: plots.len(),
             has_pressure_altitude,
-            prior_height_m: if altitude_count > 0 { altitude_sum / altitude_count as f64 } else { ASSUMED_HEIGHT_M },
+            prior_height_m: if altitude_count > 0 {
+                altitude_sum / altitude_count as f64
+            } else {
+                ASSUMED_HEIGHT_M
+            },
         });
         Ok(track_index)
     }

@@ -32,7 +32,13 @@ pub struct PlotResidual {
 
 impl PlotResidual {
     fn new() -> Self {
-        PlotResidual { len: 0, values: [0.0; 3], d_point: [Vector3::zeros(); 3], d_bias: [0.0; 3], d_offset: [0.0; 3] }
+        PlotResidual {
+            len: 0,
+            values: [0.0; 3],
+            d_point: [Vector3::zeros(); 3],
+            d_bias: [0.0; 3],
+            d_offset: [0.0; 3],
+        }
     }
 
     fn push(&mut self, value: f64, d_point: Vector3<f64>, d_bias: f64, d_offset: f64) {
@@ -58,7 +64,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         }
     }
 
-    fn likelihood_residual(&self, tracked: &TrackedPlot, point: &Vector3<f64>, bias_rad: f64, offset_m: f64) -> PlotResidual {
+    fn likelihood_residual(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        bias_rad: f64,
+        offset_m: f64,
+    ) -> PlotResidual {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
@@ -67,13 +79,23 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
         let range = norm(&local);
         let sigma_r = radar.radar.range_sigma_m;
-        residual.push((range - plot.range_m) / sigma_r, to_system * (local / (range * sigma_r)), 0.0, 0.0);
+        residual.push(
+            (range - plot.range_m) / sigma_r,
+            to_system * (local / (range * sigma_r)),
+            0.0,
+            0.0,
+        );
 
         let horizontal_squared = local.x * local.x + local.y * local.y;
         let azimuth = atan2(local.x, local.y);
         let sigma_a = radar.radar.azimuth_sigma_rad;
         let d_azimuth = Vector3::new(local.y, -local.x, 0.0) / (horizontal_squared * sigma_a);
-        residual.push(wrap_pi(azimuth - (plot.azimuth_rad - bias_rad)) / sigma_a, to_system * d_azimuth, 1.0 / sigma_a, 0.0);
+        residual.push(
+            wrap_pi(azimuth - (plot.azimuth_rad - bias_rad)) / sigma_a,
+            to_system * d_azimuth,
+            1.0 / sigma_a,
+            0.0,
+        );
 
         if let Some(altitude) = plot.altitude {
             let sigma_h = self.config().altitude_sigma_m;
@@ -116,7 +138,12 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             let in_plane = sqrt((l.dot(&l) - across * across).max(0.0));
             let d_in_plane = (l - normal * across) / in_plane;
             // d(across)/d(bias) = l . d(normal)/d(azimuth) * d(azimuth)/d(bias) = (l . -direction) * -1 = along.
-            residual.push(in_plane - plot.range_m, to_system * d_in_plane, -across * along / in_plane, 0.0);
+            residual.push(
+                in_plane - plot.range_m,
+                to_system * d_in_plane,
+                -across * along / in_plane,
+                0.0,
+            );
             residual.push(across, to_system * normal, along, 0.0);
         } else {
             // Behind the radar: the nearest point of the half circle is its zenith or nadir end.

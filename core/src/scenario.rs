@@ -31,7 +31,11 @@ pub fn radars<const R: usize, const F: usize, const S: usize>(scenario: &Scenari
     scenario
         .radars()
         .iter()
-        .map(|sim| Radar { site: sim.site, range_sigma_m: sim.sigma_range_m, azimuth_sigma_rad: sim.sigma_azimuth_rad })
+        .map(|sim| Radar {
+            site: sim.site,
+            range_sigma_m: sim.sigma_range_m,
+            azimuth_sigma_rad: sim.sigma_azimuth_rad,
+        })
         .collect()
 }
 
@@ -40,7 +44,15 @@ pub fn radars<const R: usize, const F: usize, const S: usize>(scenario: &Scenari
 ///
 /// To stay within one aircraft's plots of scratch memory, the scenario is run once per aircraft from a clone of
 /// `rng`, so every pass draws the same plots.
-pub fn build_problem<const R: usize, const F: usize, const S: usize, const T: usize, const V: usize, const P: usize, G>(
+pub fn build_problem<
+    const R: usize,
+    const F: usize,
+    const S: usize,
+    const T: usize,
+    const V: usize,
+    const P: usize,
+    G,
+>(
     scenario: &Scenario<R, F, S>,
     rng: &G,
     config: ProblemConfig,

@@ -27,14 +27,22 @@ fn check_biases(report: &SolveReport<4>, truth_rad: &[f64], label: &str) {
         let estimate = radar.azimuth_bias_rad.unwrap();
         let sigma = radar.azimuth_bias_sigma_rad.unwrap();
         let error = estimate - truth;
-        assert!(sigma > 0.0 && sigma < 0.01f64.to_radians(), "{label} radar {i}: sigma {} deg", sigma.to_degrees());
+        assert!(
+            sigma > 0.0 && sigma < 0.01f64.to_radians(),
+            "{label} radar {i}: sigma {} deg",
+            sigma.to_degrees()
+        );
         assert!(
             error.abs() < 3.0 * sigma,
             "{label} radar {i}: error {} deg, sigma {} deg",
             error.to_degrees(),
             sigma.to_degrees()
         );
-        assert!(error.abs() < 0.02f64.to_radians(), "{label} radar {i}: error {} deg", error.to_degrees());
+        assert!(
+            error.abs() < 0.02f64.to_radians(),
+            "{label} radar {i}: error {} deg",
+            error.to_degrees()
+        );
     }
 }
 
@@ -47,15 +55,28 @@ fn run<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>, seed: u64, 
 
 #[test]
 fn demo_scenario() {
-    run(&Scenario::<4, 1, 3>::demo().unwrap(), 1, ProblemConfig::default(), "demo");
+    run(
+        &Scenario::<4, 1, 3>::demo().unwrap(),
+        1,
+        ProblemConfig::default(),
+        "demo",
+    );
 }
 
 #[test]
 fn straight_flights_two_to_four_radars() {
     for radars in 2..=4 {
-        let options = TestOptions { radars, ..TestOptions::default() };
+        let options = TestOptions {
+            radars,
+            ..TestOptions::default()
+        };
         let scenario = Scenario::<4, 4, 8>::straight(&options, 3).unwrap();
-        run(&scenario, 10 + radars as u64, ProblemConfig::default(), &format!("straight, {radars} radars"));
+        run(
+            &scenario,
+            10 + radars as u64,
+            ProblemConfig::default(),
+            &format!("straight, {radars} radars"),
+        );
     }
 }
 
@@ -71,7 +92,13 @@ fn turning_scenario(options: &TestOptions) -> Scenario<4, 4, 8> {
         vertical_rate_mps: 0.0,
     };
     let mut orbit = Flight::new(state(56.35, 60.05, 9000.0, 45.0, 230.0)).with_identity(Some(0x155F01), Some(0o4001));
-    orbit.straight(500.0).unwrap().turn(360f64.to_radians(), 2f64.to_radians()).unwrap().straight(500.0).unwrap();
+    orbit
+        .straight(500.0)
+        .unwrap()
+        .turn(360f64.to_radians(), 2f64.to_radians())
+        .unwrap()
+        .straight(500.0)
+        .unwrap();
     let mut dogleg = Flight::new(state(56.95, 61.40, 7000.0, 200.0, 210.0)).with_identity(None, Some(0o4002));
     dogleg
         .straight(400.0)
@@ -91,13 +118,26 @@ fn turning_scenario(options: &TestOptions) -> Scenario<4, 4, 8> {
 
 #[test]
 fn turns_without_altitude() {
-    let options = TestOptions { mode_c: false, ..TestOptions::default() };
-    run(&turning_scenario(&options), 3, ProblemConfig::default(), "turns, no Mode C");
+    let options = TestOptions {
+        mode_c: false,
+        ..TestOptions::default()
+    };
+    run(
+        &turning_scenario(&options),
+        3,
+        ProblemConfig::default(),
+        "turns, no Mode C",
+    );
 }
 
 #[test]
 fn turns_with_altitude() {
-    run(&turning_scenario(&TestOptions::default()), 4, ProblemConfig::default(), "turns");
+    run(
+        &turning_scenario(&TestOptions::default()),
+        4,
+        ProblemConfig::default(),
+        "turns",
+    );
 }
 
 /// A take-off and a landing at Koltsovo, with one aircraft passing by at cruise height: the airport
@@ -115,19 +155,38 @@ fn takeoff_and_landing() {
 
 #[test]
 fn several_aircraft_mixed_manoeuvres() {
-    let options = TestOptions { radars: 4, ..TestOptions::default() };
-    run(&Scenario::<4, 8, 8>::mixed(&options, 2).unwrap(), 7, ProblemConfig::default(), "mixed");
+    let options = TestOptions {
+        radars: 4,
+        ..TestOptions::default()
+    };
+    run(
+        &Scenario::<4, 8, 8>::mixed(&options, 2).unwrap(),
+        7,
+        ProblemConfig::default(),
+        "mixed",
+    );
 }
 
 #[test]
 fn geometric_weighting_also_finds_the_biases() {
-    let config = ProblemConfig { weighting: Weighting::Geometric, ..ProblemConfig::default() };
-    run(&Scenario::<4, 1, 3>::demo().unwrap(), 8, config, "demo, geometric residual");
+    let config = ProblemConfig {
+        weighting: Weighting::Geometric,
+        ..ProblemConfig::default()
+    };
+    run(
+        &Scenario::<4, 1, 3>::demo().unwrap(),
+        8,
+        config,
+        "demo, geometric residual",
+    );
 }
 
 #[test]
 fn one_radar_alone_is_unobservable() {
-    let options = TestOptions { radars: 1, ..TestOptions::default() };
+    let options = TestOptions {
+        radars: 1,
+        ..TestOptions::default()
+    };
     let scenario = Scenario::<4, 4, 8>::straight(&options, 2).unwrap();
     let rng = Xoshiro256PlusPlus::seed_from_u64(9);
     let problem: Box<TestProblem> = Box::new(build_problem(&scenario, &rng, ProblemConfig::default()).unwrap());
@@ -140,7 +199,10 @@ fn one_radar_alone_is_unobservable() {
 #[test]
 fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
     // Three radars, two aircraft: radar 0 and 1 share aircraft 0; radar 2 alone sees aircraft 1.
-    let options = TestOptions { radars: 3, ..TestOptions::default() };
+    let options = TestOptions {
+        radars: 3,
+        ..TestOptions::default()
+    };
     let scenario = Scenario::<4, 4, 8>::straight(&options, 2).unwrap();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(12);
     let mut tracks: [Vec<azbias_core::plot::Plot>; 2] = [Vec::new(), Vec::new()];
@@ -164,7 +226,10 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
     for i in 0..2 {
         let radar = &report.radars[i];
         let error = radar.azimuth_bias_rad.unwrap() - truth[i];
-        assert!(error.abs() < 3.0 * radar.azimuth_bias_sigma_rad.unwrap(), "radar {i}: {radar:?}");
+        assert!(
+            error.abs() < 3.0 * radar.azimuth_bias_sigma_rad.unwrap(),
+            "radar {i}: {radar:?}"
+        );
     }
 }
 
@@ -173,7 +238,9 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
 fn demo_with_reflections(config: ProblemConfig) -> (SolveReport<4>, Vec<f64>) {
     let scenario = Scenario::<4, 1, 3>::demo().unwrap();
     let mut plots = Vec::new();
-    let _ = scenario.run(&mut Xoshiro256PlusPlus::seed_from_u64(21), |sim| plots.push(sim.plot)).unwrap();
+    let _ = scenario
+        .run(&mut Xoshiro256PlusPlus::seed_from_u64(21), |sim| plots.push(sim.plot))
+        .unwrap();
     for plot in plots.iter_mut().step_by(25) {
         plot.range_m += 2000.0;
         plot.azimuth_rad += 1.5f64.to_radians();
@@ -192,7 +259,11 @@ fn robust_loss_keeps_the_biases_right_through_reflections() {
     // 23 plots were moved; every one of them, and next to no good plot, is an outlier at the solution.
     assert!((23..=25).contains(&outliers), "{outliers} outliers");
     // The same data through plain least squares go wrong: the test tells the two apart.
-    let plain = ProblemConfig { huber_threshold_sigma: None, outlier_threshold_sigma: None, ..ProblemConfig::default() };
+    let plain = ProblemConfig {
+        huber_threshold_sigma: None,
+        outlier_threshold_sigma: None,
+        ..ProblemConfig::default()
+    };
     let (report, truth) = demo_with_reflections(plain);
     let worst = report
         .radars

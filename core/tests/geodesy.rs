@@ -25,10 +25,19 @@ fn ecef_to_geodetic_matches_proj() {
     for (expected, ecef) in reference_points() {
         let got = Geodetic::from_ecef(&ecef);
         // 1e-10 rad is 0.6 mm on the ground.
-        assert!((got.latitude_rad - expected.latitude_rad).abs() < 1e-10, "{expected:?} -> {got:?}");
-        assert!((got.height_m - expected.height_m).abs() < 1e-4, "{expected:?} -> {got:?}");
+        assert!(
+            (got.latitude_rad - expected.latitude_rad).abs() < 1e-10,
+            "{expected:?} -> {got:?}"
+        );
+        assert!(
+            (got.height_m - expected.height_m).abs() < 1e-4,
+            "{expected:?} -> {got:?}"
+        );
         if expected.latitude_deg().abs() < 90.0 {
-            assert!((got.longitude_rad - expected.longitude_rad).abs() < 1e-10, "{expected:?} -> {got:?}");
+            assert!(
+                (got.longitude_rad - expected.longitude_rad).abs() < 1e-10,
+                "{expected:?} -> {got:?}"
+            );
         }
     }
 }
@@ -53,7 +62,10 @@ fn local_frame_axes_and_round_trip() {
     let frame = LocalFrame::at(site);
     // The site itself is the origin, and a point straight up the ellipsoid normal is along +U.
     assert!(frame.enu_from_geodetic(&site).norm() < 1e-6);
-    let above = Geodetic { height_m: 1300.0, ..site };
+    let above = Geodetic {
+        height_m: 1300.0,
+        ..site
+    };
     let enu = frame.enu_from_geodetic(&above);
     assert!((enu - Vector3::new(0.0, 0.0, 1000.0)).norm() < 1e-6, "{enu}");
     // A point slightly north has positive N and (earth curvature) negative U.

@@ -39,6 +39,9 @@ fn reported_sigma_matches_empirical_spread() {
             empirical.to_degrees(),
             reported.to_degrees()
         );
-        assert!((1.0 / 1.5..1.5).contains(&ratio), "radar {i}: empirical/reported = {ratio}");
+        assert!(
+            (1.0 / 1.5..1.5).contains(&ratio),
+            "radar {i}: empirical/reported = {ratio}"
+        );
     }
 }

@@ -10,25 +10,37 @@ use nalgebra::Vector3;
 type Small = Problem<2, 1, 16, 32>;
 
 fn radars() -> [Radar; 2] {
-    [Radar::new(Geodetic::from_degrees(56.74, 60.80, 300.0)), Radar::new(Geodetic::from_degrees(56.10, 61.95, 180.0))]
+    [
+        Radar::new(Geodetic::from_degrees(56.74, 60.80, 300.0)),
+        Radar::new(Geodetic::from_degrees(56.10, 61.95, 180.0)),
+    ]
 }
 
 /// A problem with one track of plots around a point ~80 km from both radars, some with altitudes.
 fn problem(weighting: Weighting) -> Small {
-    let config = ProblemConfig { weighting, ..ProblemConfig::default() };
+    let config = ProblemConfig {
+        weighting,
+        ..ProblemConfig::default()
+    };
     let mut problem = Small::new(&radars(), config).unwrap();
     let mut plots = heapless::Vec::<Plot, 32>::new();
     for i in 0..12 {
         let altitude = match i % 3 {
             0 => None,
-            1 => Some(Altitude::Pressure { metres: 9000.0 + 10.0 * i as f64 }),
+            1 => Some(Altitude::Pressure {
+                metres: 9000.0 + 10.0 * i as f64,
+            }),
             _ => Some(Altitude::Geometric { metres: 9100.0 }),
         };
         let plot = Plot {
             radar: (i % 2) as u8,
             time_s: 1000.0 + 5.0 * i as f64,
             range_m: 80_000.0 + 300.0 * i as f64,
-            azimuth_rad: if i % 2 == 0 { 2.1 + 0.002 * i as f64 } else { 5.5 - 0.002 * i as f64 },
+            azimuth_rad: if i % 2 == 0 {
+                2.1 + 0.002 * i as f64
+            } else {
+                5.5 - 0.002 * i as f64
+            },
             altitude,
         };
         plots.push(plot).unwrap();
@@ -66,12 +78,20 @@ fn check_derivatives(weighting: Weighting) {
             let minus = problem.residual(tracked, &point, bias - h, offset).values[c];
             let numeric = (plus - minus) / (2.0 * h);
             let tolerance = 1e-5 * at.d_bias[c].abs().max(1.0);
-            assert!((numeric - at.d_bias[c]).abs() < tolerance, "{weighting:?} bias: {} vs {numeric}", at.d_bias[c]);
+            assert!(
+                (numeric - at.d_bias[c]).abs() < tolerance,
+                "{weighting:?} bias: {} vs {numeric}",
+                at.d_bias[c]
+            );
             let h = 0.1;
             let plus = problem.residual(tracked, &point, bias, offset + h).values[c];
             let minus = problem.residual(tracked, &point, bias, offset - h).values[c];
             let numeric = (plus - minus) / (2.0 * h);
-            assert!((numeric - at.d_offset[c]).abs() < 1e-8, "{weighting:?} offset: {} vs {numeric}", at.d_offset[c]);
+            assert!(
+                (numeric - at.d_offset[c]).abs() < 1e-8,
+                "{weighting:?} offset: {} vs {numeric}",
+                at.d_offset[c]
+            );
         }
     }
 }
@@ -119,10 +139,22 @@ fn brute_force_distance(local: &Vector3<f64>, range: f64, azimuth: f64) -> f64 {
 
 #[test]
 fn geometric_residual_is_the_distance_to_the_half_circle() {
-    let mut problem = Small::new(&radars(), ProblemConfig { weighting: Weighting::Geometric, ..Default::default() })
-        .unwrap();
+    let mut problem = Small::new(
+        &radars(),
+        ProblemConfig {
+            weighting: Weighting::Geometric,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let plots: Vec<Plot> = (0..6)
-        .map(|i| Plot { radar: 0, time_s: i as f64, range_m: 90_000.0, azimuth_rad: 1.0 + 0.5 * i as f64, altitude: None })
+        .map(|i| Plot {
+            radar: 0,
+            time_s: i as f64,
+            range_m: 90_000.0,
+            azimuth_rad: 1.0 + 0.5 * i as f64,
+            altitude: None,
+        })
         .collect();
     problem.add_track(&plots).unwrap();
     let radar = problem.radars()[0];
@@ -130,9 +162,13 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
     for tracked in problem.plots() {
         let corrected = tracked.plot.azimuth_rad - bias;
         // Points in front, beside, above and behind the radar relative to this plot's azimuth.
-        for (range, azimuth_offset, elevation) in
-            [(91_000.0, 0.01, 0.05), (70_000.0, 0.4, 0.6), (95_000.0, 1.4, -0.2), (60_000.0, 3.0, 0.3), (88_000.0, 2.0, 1.2)]
-        {
+        for (range, azimuth_offset, elevation) in [
+            (91_000.0, 0.01, 0.05),
+            (70_000.0, 0.4, 0.6),
+            (95_000.0, 1.4, -0.2),
+            (60_000.0, 3.0, 0.3),
+            (88_000.0, 2.0, 1.2),
+        ] {
             let system = radar.system_from_polar(range, corrected + azimuth_offset, elevation);
             let local = radar.local(&system);
             let rho = problem.residual(tracked, &system, bias, 0.0).squared_norm().sqrt();
@@ -144,10 +180,23 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
 
 #[test]
 fn geometric_residual_tells_azimuth_from_its_reciprocal() {
-    let mut problem = Small::new(&radars(), ProblemConfig { weighting: Weighting::Geometric, ..Default::default() })
-        .unwrap();
-    let plots: Vec<Plot> =
-        (0..6).map(|i| Plot { radar: 0, time_s: i as f64, range_m: 90_000.0, azimuth_rad: 1.0, altitude: None }).collect();
+    let mut problem = Small::new(
+        &radars(),
+        ProblemConfig {
+            weighting: Weighting::Geometric,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let plots: Vec<Plot> = (0..6)
+        .map(|i| Plot {
+            radar: 0,
+            time_s: i as f64,
+            range_m: 90_000.0,
+            azimuth_rad: 1.0,
+            altitude: None,
+        })
+        .collect();
     problem.add_track(&plots).unwrap();
     let radar = problem.radars()[0];
     let tracked = &problem.plots()[0];

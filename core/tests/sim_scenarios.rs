@@ -8,8 +8,8 @@ use std::vec::Vec;
 use azbias_core::geo::{Geodetic, LocalFrame};
 use azbias_core::plot::Altitude;
 use azbias_core::sim::{
-    quantise, DemoScenario, Flight, FlightState, PaperScenario, Scenario, SimError, SimPlot,
-    TestOptions, STANDARD_GRAVITY_MPS2,
+    quantise, DemoScenario, Flight, FlightState, PaperScenario, Scenario, SimError, SimPlot, TestOptions,
+    STANDARD_GRAVITY_MPS2,
 };
 use nalgebra::Vector3;
 use rand_xoshiro::rand_core::SeedableRng;
@@ -17,10 +17,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 type Big = Scenario<4, 8, 8>;
 
-fn run<const R: usize, const F: usize, const S: usize>(
-    scenario: &Scenario<R, F, S>,
-    seed: u64,
-) -> Vec<SimPlot> {
+fn run<const R: usize, const F: usize, const S: usize>(scenario: &Scenario<R, F, S>, seed: u64) -> Vec<SimPlot> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut plots = Vec::new();
     let summary = scenario.run(&mut rng, |plot| plots.push(plot)).unwrap();
@@ -74,8 +71,7 @@ fn plot_time_is_the_beam_crossing() {
         // the target's azimuth change, never a double or a skipped scan (no detection losses in this scenario, and
         // every target stays in coverage once it is in).
         if let Some((previous_time, previous_azimuth)) = last_crossing[r][aircraft] {
-            let antenna_turn =
-                2.0 * PI * (plot.true_time_s - previous_time) / radar.rotation_period_s;
+            let antenna_turn = 2.0 * PI * (plot.true_time_s - previous_time) / radar.rotation_period_s;
             let target_turn = wrap_pi(azimuth - previous_azimuth);
             assert!(
                 (antenna_turn - 2.0 * PI - target_turn).abs() < 1e-5,
@@ -89,12 +85,8 @@ fn plot_time_is_the_beam_crossing() {
 #[test]
 fn plots_are_in_time_order_across_radars() {
     let plots = run(&PaperScenario::paper_size().unwrap(), 2);
-    assert!(plots
-        .windows(2)
-        .all(|pair| pair[0].true_time_s <= pair[1].true_time_s));
-    assert!(plots
-        .windows(2)
-        .all(|pair| pair[0].plot.time_s <= pair[1].plot.time_s));
+    assert!(plots.windows(2).all(|pair| pair[0].true_time_s <= pair[1].true_time_s));
+    assert!(plots.windows(2).all(|pair| pair[0].plot.time_s <= pair[1].plot.time_s));
     for radar in 0..4u8 {
         assert!(plots.iter().any(|plot| plot.plot.radar == radar));
     }
@@ -144,9 +136,7 @@ fn noise_free_inversion(quantised: bool) {
         let enu = LocalFrame::at(*site).enu_from_ecef(&plot.true_position_ecef);
         let cos_elevation = enu.xy().norm() / enu.norm();
         let bound = if quantised {
-            0.5 * quantise::RANGE_LSB_M / cos_elevation
-                + 0.5 * quantise::AZIMUTH_LSB_RAD * plot.true_range_m
-                + 1e-3
+            0.5 * quantise::RANGE_LSB_M / cos_elevation + 0.5 * quantise::AZIMUTH_LSB_RAD * plot.true_range_m + 1e-3
         } else {
             1e-4
         };
@@ -208,10 +198,8 @@ fn azimuth_and_range_errors_have_the_commanded_bias_and_sigma() {
         let (mean_az, std_az) = statistics(&mut errors.iter().map(|e| e.0));
         let (mean_range, std_range) = statistics(&mut errors.iter().map(|e| e.1));
         // Quantisation adds LSB^2/12 of variance; four standard errors of tolerance.
-        let sigma_az =
-            (radar.sigma_azimuth_rad.powi(2) + quantise::AZIMUTH_LSB_RAD.powi(2) / 12.0).sqrt();
-        let sigma_range =
-            (radar.sigma_range_m.powi(2) + quantise::RANGE_LSB_M.powi(2) / 12.0).sqrt();
+        let sigma_az = (radar.sigma_azimuth_rad.powi(2) + quantise::AZIMUTH_LSB_RAD.powi(2) / 12.0).sqrt();
+        let sigma_range = (radar.sigma_range_m.powi(2) + quantise::RANGE_LSB_M.powi(2) / 12.0).sqrt();
         assert!(
             (mean_az - radar.azimuth_bias_rad).abs() < 4.0 * sigma_az / n.sqrt(),
             "radar {r} mean {mean_az}"
@@ -249,10 +237,7 @@ fn plots_are_quantised_to_asterix_lsbs() {
             "range {}",
             plot.plot.range_m
         );
-        assert!(is_multiple(
-            plot.plot.azimuth_rad,
-            quantise::AZIMUTH_LSB_RAD
-        ));
+        assert!(is_multiple(plot.plot.azimuth_rad, quantise::AZIMUTH_LSB_RAD));
         assert!((0.0..2.0 * PI).contains(&plot.plot.azimuth_rad));
         assert!(is_multiple(plot.plot.time_s, quantise::TIME_LSB_S));
         assert!((plot.plot.time_s - plot.true_time_s).abs() <= 0.5 * quantise::TIME_LSB_S + 1e-9);
@@ -272,33 +257,19 @@ fn same_seed_same_plots_different_seed_different_plots() {
     assert_eq!(first.len(), other.len());
     assert_ne!(first, other);
     // The crossing instants and truth do not depend on the seed (no detection losses here); the noise does.
-    assert!(first
-        .iter()
-        .zip(&other)
-        .all(|(a, b)| a.true_time_s == b.true_time_s));
-    assert!(first
-        .iter()
-        .zip(&other)
-        .any(|(a, b)| a.plot.range_m != b.plot.range_m));
+    assert!(first.iter().zip(&other).all(|(a, b)| a.true_time_s == b.true_time_s));
+    assert!(first.iter().zip(&other).any(|(a, b)| a.plot.range_m != b.plot.range_m));
 }
 
 #[test]
 fn presets_have_the_documented_sizes() {
     let demo = run(&DemoScenario::demo().unwrap(), 9);
-    assert!(
-        (540..=600).contains(&demo.len()),
-        "demo: {} plots",
-        demo.len()
-    );
+    assert!((540..=600).contains(&demo.len()), "demo: {} plots", demo.len());
     assert!(demo
         .iter()
         .all(|plot| plot.mode_s_address == Some(0x155A01) && plot.mode3a == Some(0o2301)));
     let paper = run(&PaperScenario::paper_size().unwrap(), 9);
-    assert!(
-        (1850..=2000).contains(&paper.len()),
-        "paper: {} plots",
-        paper.len()
-    );
+    assert!((1850..=2000).contains(&paper.len()), "paper: {} plots", paper.len());
     // The third aircraft carries only a Mode 3/A code.
     assert!(paper
         .iter()
@@ -310,10 +281,7 @@ fn presets_have_the_documented_sizes() {
         .all(|plot| plot.mode3a == Some(0o4521)));
     assert_eq!(Scenario::<2, 1, 3>::demo(), Err(SimError::TooManyRadars));
     assert_eq!(Scenario::<3, 1, 2>::demo(), Err(SimError::TooManySegments));
-    assert_eq!(
-        Scenario::<4, 2, 5>::paper_size(),
-        Err(SimError::TooManyFlights)
-    );
+    assert_eq!(Scenario::<4, 2, 5>::paper_size(), Err(SimError::TooManyFlights));
 }
 
 /// Heading (rad) of the horizontal displacement from `a` to `b` in `frame`.
@@ -329,21 +297,11 @@ fn coordinated_turn_has_the_commanded_rate_and_radius() {
     let t0 = flight.start_s() + 120.0; // the turn: 270 degrees at 3 deg/s, 200 m/s
     let frame = LocalFrame::at(flight.state(t0).position);
     let h = 0.01;
-    let heading = |t: f64| {
-        heading_in(
-            &frame,
-            &flight.position_ecef(t - h),
-            &flight.position_ecef(t + h),
-        )
-    };
+    let heading = |t: f64| heading_in(&frame, &flight.position_ecef(t - h), &flight.position_ecef(t + h));
     let (t1, t2) = (t0 + 5.0, t0 + 85.0);
     // 80 s at 3 deg/s is 240 degrees: -120 after wrapping.
     let rate = (wrap_pi(heading(t2) - heading(t1)) + 2.0 * PI) / (t2 - t1);
-    assert!(
-        (rate - deg(3.0)).abs() < 1e-6,
-        "turn rate {} deg/s",
-        rate.to_degrees()
-    );
+    assert!((rate - deg(3.0)).abs() < 1e-6, "turn rate {} deg/s", rate.to_degrees());
     // Speed and radius v / omega from three points.
     let p = |t: f64| frame.enu_from_ecef(&flight.position_ecef(t));
     let speed = (p(t0 + 40.0 + h) - p(t0 + 40.0 - h)).xy().norm() / (2.0 * h);
@@ -358,10 +316,7 @@ fn coordinated_turn_has_the_commanded_rate_and_radius() {
     // the meridians (local headings, 10 to 30 km from the start).
     let before = flight.state(t0 - 60.0).heading_rad - deg(10.0);
     let after = flight.state(t0 + 150.0).heading_rad - deg(280.0);
-    assert!(
-        before.abs() < 1e-3 && after.abs() < 3e-3,
-        "{before} {after}"
-    );
+    assert!(before.abs() < 1e-3 && after.abs() < 3e-3, "{before} {after}");
     // Height is constant above the ellipsoid through the turn.
     for t in [t0, t0 + 30.0, t0 + 60.0, t0 + 90.0] {
         assert!((Geodetic::from_ecef(&flight.position_ecef(t)).height_m - 8000.0).abs() < 1e-6);
@@ -385,11 +340,7 @@ fn bank_angle_gives_the_coordinated_turn_rate() {
     // by the convergence of the meridians).
     let frame = LocalFrame::at(start.position);
     let t = flight.end_s();
-    let final_heading = heading_in(
-        &frame,
-        &flight.position_ecef(t - 0.01),
-        &flight.position_ecef(t),
-    );
+    let final_heading = heading_in(&frame, &flight.position_ecef(t - 0.01), &flight.position_ecef(t));
     // (the chord over the last 0.01 s points along the heading 0.005 s before the end)
     assert!(
         wrap_pi(final_heading - deg(270.0) - 0.005 * rate).abs() < 1e-6,
@@ -415,10 +366,7 @@ fn takeoff_starts_on_the_ground_at_runway_height() {
     assert!((flight.position_ecef(t0) - runway.to_ecef()).norm() < 1e-6);
     assert_eq!(flight.state(t0).speed_mps, 0.0);
     // At rest at brake release: after 0.1 s it has moved only a t^2 / 2 (a = 75/35 m/s^2).
-    assert!(
-        (flight.position_ecef(t0 + 0.1) - runway.to_ecef()).norm()
-            < 0.5 * (75.0 / 35.0) * 0.01 + 1e-6
-    );
+    assert!((flight.position_ecef(t0 + 0.1) - runway.to_ecef()).norm() < 0.5 * (75.0 / 35.0) * 0.01 + 1e-6);
     // On the runway for the whole ground roll, along the runway heading.
     let frame = LocalFrame::at(runway);
     for t in [5.0, 15.0, 30.0, 35.0] {
@@ -427,14 +375,8 @@ fn takeoff_starts_on_the_ground_at_runway_height() {
         let heading = heading_in(&frame, &runway.to_ecef(), &position);
         assert!((heading - deg(76.0)).abs() < 1e-6);
     }
-    let roll = frame
-        .enu_from_ecef(&flight.position_ecef(t0 + 35.0))
-        .xy()
-        .norm();
-    assert!(
-        (roll - 0.5 * 75.0 * 35.0).abs() < 1e-3,
-        "ground roll {roll} m"
-    );
+    let roll = frame.enu_from_ecef(&flight.position_ecef(t0 + 35.0)).xy().norm();
+    assert!((roll - 0.5 * 75.0 * 35.0).abs() < 1e-3, "ground roll {roll} m");
     // Airborne after rotation, climbing.
     let h = |t: f64| Geodetic::from_ecef(&flight.position_ecef(t0 + t)).height_m;
     assert!(h(36.0) > 230.0 && h(39.0) > h(37.0) && h(100.0) > h(39.0));
@@ -456,11 +398,7 @@ fn landing_touches_down_at_runway_height() {
     // Touchdown within a few metres of the aim point, 3 km east along the runway from its western end.
     let runway = LocalFrame::at(Geodetic::from_degrees(56.7380, 60.7650, 230.0));
     let touchdown = runway.enu_from_ecef(&flight.position_ecef(touchdown_s));
-    let aim = Vector3::new(
-        3000.0 * deg(76.0).sin(),
-        3000.0 * deg(76.0).cos(),
-        touchdown.z,
-    );
+    let aim = Vector3::new(3000.0 * deg(76.0).sin(), 3000.0 * deg(76.0).cos(), touchdown.z);
     assert!(
         (touchdown - aim).norm() < 5.0,
         "touchdown {} m off",
@@ -499,10 +437,7 @@ fn detection_probability_false_plots_and_mode_c_switches() {
         "{false_plots} false plots"
     );
     for plot in &plots {
-        assert!(
-            plot.plot.altitude.is_none(),
-            "Mode C reported by a radar without it"
-        );
+        assert!(plot.plot.altitude.is_none(), "Mode C reported by a radar without it");
         match plot.aircraft {
             None => {
                 assert!(plot.mode_s_address.is_none() && plot.mode3a.is_none());
@@ -512,9 +447,7 @@ fn detection_probability_false_plots_and_mode_c_switches() {
             Some(i) => assert_eq!(plot.mode_s_address, Some(0x155B00 + i as u32)),
         }
     }
-    assert!(plots
-        .windows(2)
-        .all(|pair| pair[0].true_time_s <= pair[1].true_time_s));
+    assert!(plots.windows(2).all(|pair| pair[0].true_time_s <= pair[1].true_time_s));
 }
 
 #[test]
@@ -551,7 +484,11 @@ fn flights_are_continuous_and_fly_at_their_state_speed() {
             let state = flight.state(t + 0.25);
             let speed = (state.speed_mps.powi(2) + state.vertical_rate_mps.powi(2)).sqrt();
             // Through every segment boundary too: the mean speed over 0.5 s is the state's speed at mid-step.
-            assert!((step.norm() / 0.5 - speed).abs() < 0.5, "at {t}: {} vs {speed}", step.norm() / 0.5);
+            assert!(
+                (step.norm() / 0.5 - speed).abs() < 0.5,
+                "at {t}: {} vs {speed}",
+                step.norm() / 0.5
+            );
             t += 0.5;
         }
     }

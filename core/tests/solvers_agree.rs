@@ -15,7 +15,10 @@ type PaperProblem = Problem<4, 3, 200, 2048>;
 #[test]
 fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
     let scenario = PaperScenario::paper_size().unwrap();
-    let config = ProblemConfig { vertex_spacing_s: 14.0, ..ProblemConfig::default() };
+    let config = ProblemConfig {
+        vertex_spacing_s: 14.0,
+        ..ProblemConfig::default()
+    };
     let problem: Box<PaperProblem> =
         Box::new(build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(42), config).unwrap());
 
@@ -25,13 +28,25 @@ fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
 
     let mut hj_estimate = Estimate::from_plots(&*problem);
     let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(7);
-    let hj = HookeJeeves::new().solve(&problem, &mut hj_estimate, &HookeJeevesConfig::default(), &mut search_rng);
+    let hj = HookeJeeves::new().solve(
+        &problem,
+        &mut hj_estimate,
+        &HookeJeevesConfig::default(),
+        &mut search_rng,
+    );
     assert!(hj.termination.was_successful(), "{hj:?}");
 
     let relative = (hj.cost - lm.cost).abs() / lm.cost;
-    eprintln!("unknowns {}, plots {}: LM cost {} ({} iterations), HJ cost {} ({} sweeps), relative difference {relative:e}",
-        lm.unknowns, lm.plots, lm.cost, lm.iterations, hj.cost, hj.iterations);
-    assert!(relative < 1e-6, "LM {} vs HJ {}: relative {relative:e}", lm.cost, hj.cost);
+    eprintln!(
+        "unknowns {}, plots {}: LM cost {} ({} iterations), HJ cost {} ({} sweeps), relative difference {relative:e}",
+        lm.unknowns, lm.plots, lm.cost, lm.iterations, hj.cost, hj.iterations
+    );
+    assert!(
+        relative < 1e-6,
+        "LM {} vs HJ {}: relative {relative:e}",
+        lm.cost,
+        hj.cost
+    );
     for (a, b) in lm.radars.iter().zip(hj.radars.iter()) {
         let (a, b) = (a.azimuth_bias_rad.unwrap(), b.azimuth_bias_rad.unwrap());
         // Same minimum: the biases agree to a small fraction of their uncertainty.

@@ -30,7 +30,15 @@ fn main() {
     let scenario = if quick { "mixed" } else { "busy" };
     let started = Instant::now();
     let status = Command::new(BINARY)
-        .args(["simulate", "--scenario", scenario, "--fast", "--seed", "1", "--recording"])
+        .args([
+            "simulate",
+            "--scenario",
+            scenario,
+            "--fast",
+            "--seed",
+            "1",
+            "--recording",
+        ])
         .arg(&recording)
         .arg("--config")
         .arg(&config)
@@ -84,7 +92,12 @@ fn estimate(config: &Path, recording: &Path, extra: &[&str]) -> Run {
     } else {
         Command::new(BINARY)
     };
-    command.arg("estimate").arg("--config").arg(config).args(extra).arg(recording);
+    command
+        .arg("estimate")
+        .arg("--config")
+        .arg(config)
+        .args(extra)
+        .arg(recording);
     let started = Instant::now();
     let output = command.output().expect("azbias estimate runs");
     let seconds = started.elapsed().as_secs_f64();
@@ -97,13 +110,26 @@ fn estimate(config: &Path, recording: &Path, extra: &[&str]) -> Run {
     let stdout = String::from_utf8(output.stdout).expect("utf-8");
     let reports = stdout.lines().count();
     let report = serde_json::from_str(stdout.lines().last().expect("a report")).expect("report JSON");
-    Run { report, reports, seconds, peak_rss_kb }
+    Run {
+        report,
+        reports,
+        seconds,
+        peak_rss_kb,
+    }
 }
 
 /// Every radar's bias within 3 reported sigmas of the truth.
 fn check(report: &Value, truth: &Value) {
-    for (radar, true_radar) in report["radars"].as_array().expect("radars").iter().zip(truth["radars"].as_array().expect("truth radars")) {
-        let (Some(bias), Some(sigma)) = (radar["azimuth_bias_deg"].as_f64(), radar["azimuth_bias_sigma_deg"].as_f64()) else {
+    for (radar, true_radar) in report["radars"]
+        .as_array()
+        .expect("radars")
+        .iter()
+        .zip(truth["radars"].as_array().expect("truth radars"))
+    {
+        let (Some(bias), Some(sigma)) = (
+            radar["azimuth_bias_deg"].as_f64(),
+            radar["azimuth_bias_sigma_deg"].as_f64(),
+        ) else {
             panic!("{}: {}", radar["name"], radar["status"]);
         };
         let true_bias = true_radar["azimuth_bias_deg"].as_f64().expect("true bias");

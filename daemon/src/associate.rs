@@ -87,7 +87,10 @@ pub struct AssociatedTrack {
 impl AssociatedTrack {
     /// Radars with at least [`MIN_PLOTS_PER_RADAR`] plots of it.
     pub fn radar_count(&self) -> usize {
-        self.plots_per_radar.iter().filter(|&&n| n >= MIN_PLOTS_PER_RADAR).count()
+        self.plots_per_radar
+            .iter()
+            .filter(|&&n| n >= MIN_PLOTS_PER_RADAR)
+            .count()
     }
 }
 
@@ -130,7 +133,10 @@ impl Building {
     fn new(index: usize, plot: &PlotInput, position: [f64; 2]) -> Self {
         let key = match (plot.mode_s, plot.mode3a) {
             (Some(address), _) => TrackKey::ModeS(address),
-            (None, code) => TrackKey::Mode3A { code: code.unwrap_or(0), start_ms: (plot.time_s * 1e3).round() as i64 },
+            (None, code) => TrackKey::Mode3A {
+                code: code.unwrap_or(0),
+                start_ms: (plot.time_s * 1e3).round() as i64,
+            },
         };
         Building {
             key,
@@ -159,8 +165,11 @@ impl Building {
 
     /// Predicted horizontal position at `time_s` and the gate's allowance for the prediction's error (m).
     fn predict(&self, time_s: f64, config: &AssociationConfig) -> ([f64; 2], f64) {
-        let recent: Vec<&(f64, [f64; 2])> =
-            self.history.iter().filter(|(t, _)| *t >= self.last_time_s - FIT_SPAN_S).collect();
+        let recent: Vec<&(f64, [f64; 2])> = self
+            .history
+            .iter()
+            .filter(|(t, _)| *t >= self.last_time_s - FIT_SPAN_S)
+            .collect();
         let (last_t, last_p) = *self.history.last().unwrap_or(&(time_s, [0.0; 2]));
         let span = recent.last().map_or(0.0, |l| l.0) - recent.first().map_or(0.0, |f| f.0);
         let dt = (time_s - last_t).abs();
@@ -175,11 +184,18 @@ impl Building {
             let stt: f64 = recent.iter().map(|(t, _)| (t - mean_t) * (t - mean_t)).sum();
             let mut velocity = [0.0; 2];
             for axis in 0..2 {
-                velocity[axis] = recent.iter().map(|(t, p)| (t - mean_t) * (p[axis] - mean_p[axis])).sum::<f64>() / stt;
+                velocity[axis] = recent
+                    .iter()
+                    .map(|(t, p)| (t - mean_t) * (p[axis] - mean_p[axis]))
+                    .sum::<f64>()
+                    / stt;
             }
             let speed = velocity[0].hypot(velocity[1]);
             if speed <= config.max_speed_mps * 1.5 {
-                let at = [mean_p[0] + velocity[0] * (time_s - mean_t), mean_p[1] + velocity[1] * (time_s - mean_t)];
+                let at = [
+                    mean_p[0] + velocity[0] * (time_s - mean_t),
+                    mean_p[1] + velocity[1] * (time_s - mean_t),
+                ];
                 return (at, FITTED_SPEED_ALLOWANCE_MPS * dt);
             }
         }
@@ -201,12 +217,19 @@ impl Associator {
             centroid += radar.site.to_ecef();
         }
         centroid /= radars.len().max(1) as f64;
-        let frame = LocalFrame::at(Geodetic { height_m: 0.0, ..Geodetic::from_ecef(&centroid) });
+        let frame = LocalFrame::at(Geodetic {
+            height_m: 0.0,
+            ..Geodetic::from_ecef(&centroid)
+        });
         let radars = radars
             .iter()
             .map(|radar| {
                 let (rotation, offset) = frame.transform_to(&LocalFrame::at(radar.site));
-                RadarGeometry { radar: *radar, rotation, offset }
+                RadarGeometry {
+                    radar: *radar,
+                    rotation,
+                    offset,
+                }
             })
             .collect();
         Associator { config, radars }
@@ -303,7 +326,10 @@ impl Associator {
 
         self.join_code_changes(&mut tracks);
 
-        let mut association = Association { unidentified, ..Association::default() };
+        let mut association = Association {
+            unidentified,
+            ..Association::default()
+        };
         for track in tracks.into_iter().filter(|track| !track.merged) {
             association.tracks += 1;
             let mut plots_per_radar = vec![0; self.radars.len()];
@@ -312,14 +338,20 @@ impl Associator {
             }
             let mut sorted = track.plots;
             sorted.sort_by(|&a, &b| plots[a].time_s.total_cmp(&plots[b].time_s).then(a.cmp(&b)));
-            let built = AssociatedTrack { key: track.key, plots: sorted, plots_per_radar };
+            let built = AssociatedTrack {
+                key: track.key,
+                plots: sorted,
+                plots_per_radar,
+            };
             if built.radar_count() >= 2 {
                 association.shared.push(built);
             } else {
                 association.single_radar += built.plots.len();
             }
         }
-        association.shared.sort_by(|a, b| b.plots.len().cmp(&a.plots.len()).then(a.key.cmp(&b.key)));
+        association
+            .shared
+            .sort_by(|a, b| b.plots.len().cmp(&a.plots.len()).then(a.key.cmp(&b.key)));
         association
     }
 
@@ -397,7 +429,14 @@ mod tests {
 
     /// Plots of an aircraft flying east at 200 m/s along y = `north_m` in radar 0's frame, seen by both radars
     /// every 5 s, as (radar, time) pairs.
-    fn flight(associator: &Associator, north_m: f64, mode_s: Option<u32>, code: Option<u16>, t0: f64, n: usize) -> Vec<PlotInput> {
+    fn flight(
+        associator: &Associator,
+        north_m: f64,
+        mode_s: Option<u32>,
+        code: Option<u16>,
+        t0: f64,
+        n: usize,
+    ) -> Vec<PlotInput> {
         let mut plots = Vec::new();
         for k in 0..n {
             let t = t0 + 5.0 * k as f64;

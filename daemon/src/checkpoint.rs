@@ -42,15 +42,36 @@ pub struct Body {
 /// Why a checkpoint could not be written or read.
 #[derive(Debug)]
 pub enum CheckpointError {
-    Io { path: PathBuf, error: std::io::Error },
+    Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
     /// Not a checkpoint (wrong magic) or shorter than its header.
-    NotACheckpoint { path: PathBuf },
-    UnsupportedVersion { path: PathBuf, version: u16 },
+    NotACheckpoint {
+        path: PathBuf,
+    },
+    UnsupportedVersion {
+        path: PathBuf,
+        version: u16,
+    },
     /// The header says the payload is longer or shorter than what the file holds.
-    WrongLength { path: PathBuf, declared: u64, actual: usize },
-    ChecksumMismatch { path: PathBuf, stored: u32, computed: u32 },
-    Decode { path: PathBuf, error: postcard::Error },
-    Encode { error: postcard::Error },
+    WrongLength {
+        path: PathBuf,
+        declared: u64,
+        actual: usize,
+    },
+    ChecksumMismatch {
+        path: PathBuf,
+        stored: u32,
+        computed: u32,
+    },
+    Decode {
+        path: PathBuf,
+        error: postcard::Error,
+    },
+    Encode {
+        error: postcard::Error,
+    },
 }
 
 impl fmt::Display for CheckpointError {
@@ -109,7 +130,11 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Body, CheckpointError> {
     let declared = u64::from_le_bytes(length);
     let payload = &bytes[HEADER_LEN..];
     if declared != payload.len() as u64 {
-        return Err(CheckpointError::WrongLength { path, declared, actual: payload.len() });
+        return Err(CheckpointError::WrongLength {
+            path,
+            declared,
+            actual: payload.len(),
+        });
     }
     let stored = u32::from_le_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
     let computed = crc32fast::hash(payload);
@@ -121,11 +146,26 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Body, CheckpointError> {
 
 /// Writes the station's state to `path` atomically (temporary file, flush, rename).
 pub fn save(path: &Path, station: &Station, now: SystemTime) -> Result<(), CheckpointError> {
-    let saved_unix_ms = now.duration_since(SystemTime::UNIX_EPOCH).unwrap_or_default().as_millis() as u64;
-    let bytes = encode(&Body { saved_unix_ms, state: station.state() })?;
-    let io = |error| CheckpointError::Io { path: path.to_owned(), error };
-    let directory = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "checkpoint".into());
+    let saved_unix_ms = now
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .unwrap_or_default()
+        .as_millis() as u64;
+    let bytes = encode(&Body {
+        saved_unix_ms,
+        state: station.state(),
+    })?;
+    let io = |error| CheckpointError::Io {
+        path: path.to_owned(),
+        error,
+    };
+    let directory = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "checkpoint".into());
     let temporary = directory.join(format!(".{file_name}.tmp.{}", std::process::id()));
     let written = (|| {
         let mut file = std::fs::File::create(&temporary)?;
@@ -146,7 +186,10 @@ pub fn save(path: &Path, station: &Station, now: SystemTime) -> Result<(), Check
 
 /// Reads and checks a checkpoint.
 pub fn load(path: &Path) -> Result<Body, CheckpointError> {
-    let bytes = std::fs::read(path).map_err(|error| CheckpointError::Io { path: path.to_owned(), error })?;
+    let bytes = std::fs::read(path).map_err(|error| CheckpointError::Io {
+        path: path.to_owned(),
+        error,
+    })?;
     decode(&bytes, path)
 }
 
@@ -170,7 +213,10 @@ pub fn restore(station: &mut Station, path: &Path, now: SystemTime) -> Restored 
             let saved = SystemTime::UNIX_EPOCH + Duration::from_millis(body.saved_unix_ms);
             let age = now.duration_since(saved).unwrap_or_default();
             station.restore(body.state, age.as_secs_f64());
-            Restored::Restored { plots: station.buffered_plots(), age }
+            Restored::Restored {
+                plots: station.buffered_plots(),
+                age,
+            }
         }
         Err(CheckpointError::Io { error, .. }) if error.kind() == std::io::ErrorKind::NotFound => Restored::Missing,
         Err(error) => Restored::Ignored(error),
@@ -196,14 +242,31 @@ mod tests {
         let mut state = StationState {
             plots: vec![plot; 3],
             radars: vec![(0, 1), (0, 2)],
-            filters: vec![None, Some(crate::station::BiasFilter { bias_rad: 0.004, variance_rad2: 1e-9, time_s: 86_000.0 })],
-            filter_history: vec![vec![], vec![crate::station::BiasFilter { bias_rad: 0.004, variance_rad2: 1e-9, time_s: 86_000.0 }]],
+            filters: vec![
+                None,
+                Some(crate::station::BiasFilter {
+                    bias_rad: 0.004,
+                    variance_rad2: 1e-9,
+                    time_s: 86_000.0,
+                }),
+            ],
+            filter_history: vec![
+                vec![],
+                vec![crate::station::BiasFilter {
+                    bias_rad: 0.004,
+                    variance_rad2: 1e-9,
+                    time_s: 86_000.0,
+                }],
+            ],
             latest_s: Some(86_400.5),
             next_solve_s: Some(86_420.0),
             ..StationState::default()
         };
         state.counters.decode_error("truncated_block");
-        Body { saved_unix_ms: 1_700_000_000_000, state }
+        Body {
+            saved_unix_ms: 1_700_000_000_000,
+            state,
+        }
     }
 
     #[test]
@@ -220,13 +283,25 @@ mod tests {
         for i in [HEADER_LEN, bytes.len() / 2, bytes.len() - 1] {
             let mut damaged = bytes.clone();
             damaged[i] ^= 1;
-            assert!(matches!(decode(&damaged, path), Err(CheckpointError::ChecksumMismatch { .. })), "byte {i}");
+            assert!(
+                matches!(decode(&damaged, path), Err(CheckpointError::ChecksumMismatch { .. })),
+                "byte {i}"
+            );
         }
-        assert!(matches!(decode(&bytes[..bytes.len() - 1], path), Err(CheckpointError::WrongLength { .. })));
-        assert!(matches!(decode(&bytes[..10], path), Err(CheckpointError::NotACheckpoint { .. })));
+        assert!(matches!(
+            decode(&bytes[..bytes.len() - 1], path),
+            Err(CheckpointError::WrongLength { .. })
+        ));
+        assert!(matches!(
+            decode(&bytes[..10], path),
+            Err(CheckpointError::NotACheckpoint { .. })
+        ));
         let mut other_version = bytes.clone();
         other_version[8] = 99;
-        assert!(matches!(decode(&other_version, path), Err(CheckpointError::UnsupportedVersion { version: 99, .. })));
+        assert!(matches!(
+            decode(&other_version, path),
+            Err(CheckpointError::UnsupportedVersion { version: 99, .. })
+        ));
         // A payload that passes the checksum but is not a body.
         let mut nonsense = bytes[..HEADER_LEN].to_vec();
         nonsense.extend_from_slice(&[0xFF; 5]);
@@ -250,7 +325,10 @@ mod tests {
         let now = SystemTime::UNIX_EPOCH + Duration::from_millis(1_700_000_000_000);
         save(&path, &station, now).unwrap();
         // Only the checkpoint itself is left in the directory: the temporary file was renamed.
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("state.bin")]);
 
         let mut fresh = Station::new(config.clone());
@@ -265,9 +343,15 @@ mod tests {
         bytes[last] ^= 0x80;
         std::fs::write(&path, bytes).unwrap();
         let mut fresh = Station::new(config.clone());
-        assert!(matches!(restore(&mut fresh, &path, now), Restored::Ignored(CheckpointError::ChecksumMismatch { .. })));
+        assert!(matches!(
+            restore(&mut fresh, &path, now),
+            Restored::Ignored(CheckpointError::ChecksumMismatch { .. })
+        ));
         assert_eq!(fresh.buffered_plots(), 0);
         let mut fresh = Station::new(config);
-        assert!(matches!(restore(&mut fresh, &dir.path().join("none"), now), Restored::Missing));
+        assert!(matches!(
+            restore(&mut fresh, &dir.path().join("none"), now),
+            Restored::Missing
+        ));
     }
 }

@@ -198,7 +198,11 @@ pub struct AssociationConfig {
 
 impl Default for AssociationConfig {
     fn default() -> Self {
-        AssociationConfig { gate_m: DEFAULT_GATE_M, max_gap_s: DEFAULT_MAX_GAP_S, max_speed_mps: DEFAULT_MAX_SPEED_MPS }
+        AssociationConfig {
+            gate_m: DEFAULT_GATE_M,
+            max_gap_s: DEFAULT_MAX_GAP_S,
+            max_speed_mps: DEFAULT_MAX_SPEED_MPS,
+        }
     }
 }
 
@@ -288,9 +292,15 @@ pub struct Problem {
 /// Why a configuration could not be used.
 #[derive(Debug)]
 pub enum ConfigError {
-    Read { path: PathBuf, error: std::io::Error },
+    Read {
+        path: PathBuf,
+        error: std::io::Error,
+    },
     /// The file was read; these are its problems (at least one), in file order where lines are known.
-    Invalid { path: PathBuf, problems: Vec<Problem> },
+    Invalid {
+        path: PathBuf,
+        problems: Vec<Problem>,
+    },
 }
 
 impl ConfigError {
@@ -337,28 +347,40 @@ impl std::error::Error for ConfigError {}
 impl Config {
     /// Reads and checks a configuration file.
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|error| ConfigError::Read { path: path.to_owned(), error })?;
+        let text = std::fs::read_to_string(path).map_err(|error| ConfigError::Read {
+            path: path.to_owned(),
+            error,
+        })?;
         Config::parse(&text, path)
     }
 
     /// Parses and checks configuration text; `path` only names it in messages.
     pub fn parse(text: &str, path: &Path) -> Result<Config, ConfigError> {
-        let invalid = |problems| ConfigError::Invalid { path: path.to_owned(), problems };
+        let invalid = |problems| ConfigError::Invalid {
+            path: path.to_owned(),
+            problems,
+        };
         let file: File = toml::from_str(text).map_err(|error| invalid(vec![syntax_problem(text, &error)]))?;
-        let mut checker = Checker { text, problems: Vec::new() };
+        let mut checker = Checker {
+            text,
+            problems: Vec::new(),
+        };
         let config = checker.check(file, path);
         if checker.problems.is_empty() {
             Ok(config)
         } else {
-            checker.problems.sort_by_key(|problem| problem.line.unwrap_or(usize::MAX));
+            checker
+                .problems
+                .sort_by_key(|problem| problem.line.unwrap_or(usize::MAX));
             Err(invalid(checker.problems))
         }
     }
 
     /// The radar with this SAC/SIC and its index in [`Config::radars`].
     pub fn radar_index(&self, sac: u8, sic: u8) -> Option<usize> {
-        self.radars.iter().position(|radar| radar.sac == sac && radar.sic == sic)
+        self.radars
+            .iter()
+            .position(|radar| radar.sac == sac && radar.sic == sic)
     }
 }
 
@@ -366,7 +388,10 @@ impl Config {
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |newline| before.len() - newline - 1) + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |newline| before.len() - newline - 1)
+        + 1;
     (line, column)
 }
 
@@ -381,10 +406,12 @@ fn syntax_problem(text: &str, error: &toml::de::Error) -> Problem {
     };
     let message = error.message().trim().to_owned();
     // serde's messages name the key in backticks: "unknown field `x`, expected ...", "missing field `x`".
-    let key = ["unknown field `", "missing field `", "duplicate field `"].iter().find_map(|prefix| {
-        let rest = message.strip_prefix(prefix)?;
-        Some(rest[..rest.find('`')?].to_owned())
-    });
+    let key = ["unknown field `", "missing field `", "duplicate field `"]
+        .iter()
+        .find_map(|prefix| {
+            let rest = message.strip_prefix(prefix)?;
+            Some(rest[..rest.find('`')?].to_owned())
+        });
     let key = key.or_else(|| {
         // For a wrong value, the key is the text the span starts on the line of (`sac = "x"` -> `sac`).
         let span = error.span()?;
@@ -394,7 +421,12 @@ fn syntax_problem(text: &str, error: &toml::de::Error) -> Problem {
         let key = key.trim();
         (!key.is_empty() && !key.starts_with('[') && !key.contains(char::is_whitespace)).then(|| key.to_owned())
     });
-    Problem { line, column, key, message }
+    Problem {
+        line,
+        column,
+        key,
+        message,
+    }
 }
 
 struct Checker<'a> {
@@ -405,7 +437,12 @@ struct Checker<'a> {
 impl Checker<'_> {
     fn at(&mut self, span: &Range<usize>, key: Option<&str>, message: String) {
         let (line, column) = line_column(self.text, span.start);
-        self.problems.push(Problem { line: Some(line), column: Some(column), key: key.map(str::to_owned), message });
+        self.problems.push(Problem {
+            line: Some(line),
+            column: Some(column),
+            key: key.map(str::to_owned),
+            message,
+        });
     }
 
     fn check(&mut self, file: File, path: &Path) -> Config {
@@ -420,7 +457,11 @@ impl Checker<'_> {
         }
         if file.radar.len() > MAX_RADARS {
             let span = file.radar[MAX_RADARS].span();
-            self.at(&span, None, format!("{} radars; a station estimates at most {MAX_RADARS}", file.radar.len()));
+            self.at(
+                &span,
+                None,
+                format!("{} radars; a station estimates at most {MAX_RADARS}", file.radar.len()),
+            );
         }
         let mut names: HashMap<String, usize> = HashMap::new();
         let mut sources: HashMap<(u8, u8), usize> = HashMap::new();
@@ -432,17 +473,28 @@ impl Checker<'_> {
             if radar.name.trim().is_empty() {
                 self.at(&span, Some("name"), format!("[[radar]] {index}: name is empty"));
             } else if let Some(first) = names.insert(radar.name.clone(), line) {
-                self.at(&span, Some("name"), format!("{which}: name already used by the radar at line {first}"));
+                self.at(
+                    &span,
+                    Some("name"),
+                    format!("{which}: name already used by the radar at line {first}"),
+                );
             }
             if let Some(first) = sources.insert((radar.sac, radar.sic), line) {
                 self.at(
                     &span,
                     Some("sic"),
-                    format!("{which}: SAC/SIC {}/{} already used by the radar at line {first}", radar.sac, radar.sic),
+                    format!(
+                        "{which}: SAC/SIC {}/{} already used by the radar at line {first}",
+                        radar.sac, radar.sic
+                    ),
                 );
             }
             if !(-90.0..=90.0).contains(&radar.latitude_deg) {
-                self.at(&span, Some("latitude_deg"), format!("{which}: {} is outside [-90, 90]", radar.latitude_deg));
+                self.at(
+                    &span,
+                    Some("latitude_deg"),
+                    format!("{which}: {} is outside [-90, 90]", radar.latitude_deg),
+                );
             }
             if !(-180.0..=360.0).contains(&radar.longitude_deg) {
                 self.at(
@@ -455,17 +507,27 @@ impl Checker<'_> {
                 self.at(
                     &span,
                     Some("height_m"),
-                    format!("{which}: {} m is not an antenna height above the ellipsoid (-500 to 10 000 m)", radar.height_m),
+                    format!(
+                        "{which}: {} m is not an antenna height above the ellipsoid (-500 to 10 000 m)",
+                        radar.height_m
+                    ),
                 );
             }
             if !(radar.range_sigma_m > 0.0 && radar.range_sigma_m < 10_000.0) {
-                self.at(&span, Some("range_sigma_m"), format!("{which}: {} must be positive (m)", radar.range_sigma_m));
+                self.at(
+                    &span,
+                    Some("range_sigma_m"),
+                    format!("{which}: {} must be positive (m)", radar.range_sigma_m),
+                );
             }
             if !(radar.azimuth_sigma_deg > 0.0 && radar.azimuth_sigma_deg < 10.0) {
                 self.at(
                     &span,
                     Some("azimuth_sigma_deg"),
-                    format!("{which}: {} must be positive and below 10 degrees", radar.azimuth_sigma_deg),
+                    format!(
+                        "{which}: {} must be positive and below 10 degrees",
+                        radar.azimuth_sigma_deg
+                    ),
                 );
             }
             radars.push(radar);
@@ -511,7 +573,11 @@ impl Checker<'_> {
                 let span = spanned.span();
                 let report = spanned.into_inner();
                 if report.path.trim().is_empty() {
-                    self.at(&span, Some("path"), "[report]: path is empty (use \"-\" for stdout)".to_owned());
+                    self.at(
+                        &span,
+                        Some("path"),
+                        "[report]: path is empty (use \"-\" for stdout)".to_owned(),
+                    );
                 }
                 report
             }
@@ -524,20 +590,40 @@ impl Checker<'_> {
                 self.at(&span, Some("path"), "[checkpoint]: path is empty".to_owned());
             }
             if !(checkpoint.interval_s > 0.0 && checkpoint.interval_s.is_finite()) {
-                self.at(&span, Some("interval_s"), format!("[checkpoint]: {} must be positive", checkpoint.interval_s));
+                self.at(
+                    &span,
+                    Some("interval_s"),
+                    format!("[checkpoint]: {} must be positive", checkpoint.interval_s),
+                );
             }
             checkpoint
         });
-        Config { path: path.to_owned(), radars, feeds, estimator, association, report, checkpoint }
+        Config {
+            path: path.to_owned(),
+            radars,
+            feeds,
+            estimator,
+            association,
+            report,
+            checkpoint,
+        }
     }
 
     fn check_estimator(&mut self, span: &Range<usize>, estimator: &EstimatorConfig) {
         let positive = |value: f64| value > 0.0 && value.is_finite();
         if !positive(estimator.window_s) {
-            self.at(span, Some("window_s"), format!("[estimator]: {} must be positive", estimator.window_s));
+            self.at(
+                span,
+                Some("window_s"),
+                format!("[estimator]: {} must be positive", estimator.window_s),
+            );
         }
         if !positive(estimator.period_s) {
-            self.at(span, Some("period_s"), format!("[estimator]: {} must be positive", estimator.period_s));
+            self.at(
+                span,
+                Some("period_s"),
+                format!("[estimator]: {} must be positive", estimator.period_s),
+            );
         }
         if positive(estimator.window_s) && positive(estimator.period_s) && estimator.window_s < estimator.period_s {
             self.at(
@@ -550,7 +636,11 @@ impl Checker<'_> {
             );
         }
         if !positive(estimator.vertex_spacing_s) {
-            self.at(span, Some("vertex_spacing_s"), format!("[estimator]: {} must be positive", estimator.vertex_spacing_s));
+            self.at(
+                span,
+                Some("vertex_spacing_s"),
+                format!("[estimator]: {} must be positive", estimator.vertex_spacing_s),
+            );
         } else if positive(estimator.window_s) && estimator.vertex_spacing_s > estimator.window_s / 2.0 {
             self.at(
                 span,
@@ -562,13 +652,20 @@ impl Checker<'_> {
             );
         }
         if estimator.max_plots < 1000 {
-            self.at(span, Some("max_plots"), format!("[estimator]: {} is too few (at least 1000)", estimator.max_plots));
+            self.at(
+                span,
+                Some("max_plots"),
+                format!("[estimator]: {} is too few (at least 1000)", estimator.max_plots),
+            );
         }
         if !(estimator.bias_drift_deg_per_sqrt_h >= 0.0 && estimator.bias_drift_deg_per_sqrt_h.is_finite()) {
             self.at(
                 span,
                 Some("bias_drift_deg_per_sqrt_h"),
-                format!("[estimator]: {} must be zero or positive", estimator.bias_drift_deg_per_sqrt_h),
+                format!(
+                    "[estimator]: {} must be zero or positive",
+                    estimator.bias_drift_deg_per_sqrt_h
+                ),
             );
         }
     }
@@ -586,7 +683,11 @@ impl Checker<'_> {
                 .into_iter()
                 .flatten()
                 {
-                    self.at(span, Some(key), format!("{which}: `{key}` is for serial feeds, this one is udp"));
+                    self.at(
+                        span,
+                        Some(key),
+                        format!("{which}: `{key}` is for serial feeds, this one is udp"),
+                    );
                 }
                 let address = match feed.address.as_deref().map(str::parse::<SocketAddr>) {
                     Some(Ok(address)) => Some(address),
@@ -594,33 +695,57 @@ impl Checker<'_> {
                         self.at(
                             span,
                             Some("address"),
-                            format!("{which}: {:?} is not an IP address and port", feed.address.unwrap_or_default()),
+                            format!(
+                                "{which}: {:?} is not an IP address and port",
+                                feed.address.unwrap_or_default()
+                            ),
                         );
                         None
                     }
                     None => {
-                        self.at(span, Some("address"), format!("{which}: udp feed needs an address to bind"));
+                        self.at(
+                            span,
+                            Some("address"),
+                            format!("{which}: udp feed needs an address to bind"),
+                        );
                         None
                     }
                 };
                 let group = match feed.group.as_deref().map(str::parse::<IpAddr>) {
                     Some(Ok(group)) if group.is_multicast() => {
                         if address.is_some_and(|address| address.is_ipv4() != group.is_ipv4()) {
-                            self.at(span, Some("group"), format!("{which}: group and address are of different IP versions"));
+                            self.at(
+                                span,
+                                Some("group"),
+                                format!("{which}: group and address are of different IP versions"),
+                            );
                         }
                         Some(group)
                     }
                     Some(_) => {
                         let written = feed.group.clone().unwrap_or_default();
-                        self.at(span, Some("group"), format!("{which}: {written:?} is not a multicast group address"));
+                        self.at(
+                            span,
+                            Some("group"),
+                            format!("{which}: {written:?} is not a multicast group address"),
+                        );
                         None
                     }
                     None => None,
                 };
                 if feed.interface.is_some() && feed.group.is_none() {
-                    self.at(span, Some("interface"), format!("{which}: `interface` only applies with `group`"));
+                    self.at(
+                        span,
+                        Some("interface"),
+                        format!("{which}: `interface` only applies with `group`"),
+                    );
                 }
-                Some(FeedConfig::Udp(UdpFeed { name: feed.name, address: address?, group, interface: feed.interface }))
+                Some(FeedConfig::Udp(UdpFeed {
+                    name: feed.name,
+                    address: address?,
+                    group,
+                    interface: feed.interface,
+                }))
             }
             FeedKind::Serial => {
                 for key in [
@@ -631,7 +756,11 @@ impl Checker<'_> {
                 .into_iter()
                 .flatten()
                 {
-                    self.at(span, Some(key), format!("{which}: `{key}` is for udp feeds, this one is serial"));
+                    self.at(
+                        span,
+                        Some(key),
+                        format!("{which}: `{key}` is for udp feeds, this one is serial"),
+                    );
                 }
                 let baud = feed.baud.unwrap_or(DEFAULT_BAUD);
                 if baud == 0 {
@@ -645,7 +774,11 @@ impl Checker<'_> {
                         framing: feed.framing.unwrap_or_default(),
                     })),
                     _ => {
-                        self.at(span, Some("path"), format!("{which}: serial feed needs the device path"));
+                        self.at(
+                            span,
+                            Some("path"),
+                            format!("{which}: serial feed needs the device path"),
+                        );
                         None
                     }
                 }
@@ -751,7 +884,9 @@ path = "biases.jsonl"
                 interface: Some("10.0.0.5".to_owned()),
             })
         );
-        assert!(matches!(&config.feeds[2], FeedConfig::Serial(s) if s.framing == SerialFraming::Hdlc && s.baud == 115_200));
+        assert!(
+            matches!(&config.feeds[2], FeedConfig::Serial(s) if s.framing == SerialFraming::Hdlc && s.baud == 115_200)
+        );
         assert_eq!(config.estimator.window_s, 1800.0);
         assert_eq!(config.report.path, "biases.jsonl");
         assert_eq!(config.radar_index(0, 2), Some(1));
@@ -759,7 +894,10 @@ path = "biases.jsonl"
 
     #[test]
     fn unknown_key_names_line_and_key() {
-        let text = GOOD.replace("height_m = 300.0\nrange_sigma_m", "height_m = 300.0\nheigth_m = 1\nrange_sigma_m");
+        let text = GOOD.replace(
+            "height_m = 300.0\nrange_sigma_m",
+            "height_m = 300.0\nheigth_m = 1\nrange_sigma_m",
+        );
         let error = parse(&text).unwrap_err();
         let problem = &error.problems()[0];
         assert_eq!(problem.key.as_deref(), Some("heigth_m"));
@@ -795,7 +933,10 @@ path = "biases.jsonl"
             .replace("range_sigma_m = 50.0", "range_sigma_m = -5.0")
             .replace("window_s = 1800", "window_s = 30")
             .replace("group = \"239.1.1.1\"", "group = \"10.1.1.1\"")
-            .replace("path = \"/dev/ttyUSB0\"", "path = \"/dev/ttyUSB0\"\naddress = \"1.2.3.4:5\"");
+            .replace(
+                "path = \"/dev/ttyUSB0\"",
+                "path = \"/dev/ttyUSB0\"\naddress = \"1.2.3.4:5\"",
+            );
         let error = parse(&text).unwrap_err();
         let keys: Vec<_> = error.problems().iter().filter_map(|p| p.key.clone()).collect();
         for key in ["sic", "latitude_deg", "range_sigma_m", "window_s", "group", "address"] {

@@ -130,7 +130,10 @@ pub fn run(args: &DemoArgs) -> ExitCode {
 }
 
 fn print_table(output: &DemoOutput) {
-    println!("azbias demo: 3 radars, one aircraft for 20 min (straight, 180 deg turn, straight), seed {}", output.seed);
+    println!(
+        "azbias demo: 3 radars, one aircraft for 20 min (straight, 180 deg turn, straight), seed {}",
+        output.seed
+    );
     println!(
         "{} plots, {} unknowns; {} {} after {} iterations in {:.2} ms; residual variance {:.3}",
         output.plots,
@@ -142,7 +145,10 @@ fn print_table(output: &DemoOutput) {
         output.residual_variance
     );
     println!();
-    println!("{:<16} {:>6} {:>12} {:>12} {:>12} {:>8}", "radar", "plots", "true (deg)", "est. (deg)", "1-sigma", "error/s");
+    println!(
+        "{:<16} {:>6} {:>12} {:>12} {:>12} {:>8}",
+        "radar", "plots", "true (deg)", "est. (deg)", "1-sigma", "error/s"
+    );
     for radar in &output.radars {
         match (radar.azimuth_bias_deg, radar.azimuth_bias_sigma_deg) {
             (Some(bias), Some(sigma)) => println!(

@@ -80,17 +80,27 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
             Some(checkpoint) => match checkpoint::restore(&mut station, &checkpoint.path, SystemTime::now()) {
                 Restored::Missing => eprintln!("{}: no checkpoint yet, starting empty", checkpoint.path.display()),
                 Restored::Restored { plots, age } => {
-                    eprintln!("{}: restored {plots} plots ({} s old)", checkpoint.path.display(), age.as_secs())
+                    eprintln!(
+                        "{}: restored {plots} plots ({} s old)",
+                        checkpoint.path.display(),
+                        age.as_secs()
+                    )
                 }
                 Restored::Ignored(error) => eprintln!("{error}; ignored, starting empty"),
             },
-            None => eprintln!("azbias estimate: --resume needs a [checkpoint] in {}", args.config.display()),
+            None => eprintln!(
+                "azbias estimate: --resume needs a [checkpoint] in {}",
+                args.config.display()
+            ),
         }
     }
 
     // A fixed instant: the quiet-feed fallback runs on wall time, which has no meaning for a recording.
     let started = Instant::now();
-    let now = || Now { instant: started, utc: SystemTime::now() };
+    let now = || Now {
+        instant: started,
+        utc: SystemTime::now(),
+    };
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut readable = 0;
@@ -104,7 +114,10 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
         };
         readable += 1;
         let format = args.format.or_else(|| Format::detect(&bytes)).unwrap_or_else(|| {
-            eprintln!("{}: format not recognised, reading it as raw data blocks (see --format)", path.display());
+            eprintln!(
+                "{}: format not recognised, reading it as raw data blocks (see --format)",
+                path.display()
+            );
             Format::Raw
         });
         let source = Source(index.min(usize::from(u16::MAX)) as u16);

@@ -19,7 +19,11 @@ mod station;
 mod svg;
 
 #[derive(Debug, Parser)]
-#[command(name = "azbias", version, about = "Finds radars' azimuth biases from their plots of shared aircraft")]
+#[command(
+    name = "azbias",
+    version,
+    about = "Finds radars' azimuth biases from their plots of shared aircraft"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -158,7 +158,10 @@ mod tests {
     fn schema_field_names_and_nulls() {
         let report = Report {
             time_utc: format_utc(SystemTime::UNIX_EPOCH),
-            window: Window { start_tod_s: 86_000.0, end_tod_s: 100.0 },
+            window: Window {
+                start_tod_s: 86_000.0,
+                end_tod_s: 100.0,
+            },
             radars: vec![RadarReport {
                 name: "R1".into(),
                 sac: 0,
@@ -187,7 +190,15 @@ mod tests {
         assert_eq!(value["time_utc"], "1970-01-01T00:00:00.000Z");
         assert_eq!(value["window"]["start_tod_s"], 86_000.0);
         let radar = &value["radars"][0];
-        for key in ["name", "sac", "sic", "azimuth_bias_deg", "azimuth_bias_sigma_deg", "plots", "status"] {
+        for key in [
+            "name",
+            "sac",
+            "sic",
+            "azimuth_bias_deg",
+            "azimuth_bias_sigma_deg",
+            "plots",
+            "status",
+        ] {
             assert!(radar.get(key).is_some(), "{key}");
         }
         assert!(radar["azimuth_bias_deg"].is_null());

@@ -128,7 +128,11 @@ impl ReportOut {
 fn daemon(args: &RunArgs) -> Result<(), String> {
     tracing::info!(config = %args.config.display(), version = env!("CARGO_PKG_VERSION"), "azbias run starting");
     let config = Config::load(&args.config).map_err(|e| e.to_string())?;
-    tracing::info!(radars = config.radars.len(), feeds = config.feeds.len(), "configuration loaded");
+    tracing::info!(
+        radars = config.radars.len(),
+        feeds = config.feeds.len(),
+        "configuration loaded"
+    );
 
     let stop = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -197,7 +201,11 @@ fn ingest(station: &mut Station, payload: &Payload) {
     let source = Source(u16::try_from(payload.feed).unwrap_or(u16::MAX));
     let ingested = station.ingest(&payload.bytes, source);
     if ingested.errors > 0 {
-        tracing::debug!(feed = payload.feed, errors = ingested.errors, "payload with decode errors");
+        tracing::debug!(
+            feed = payload.feed,
+            errors = ingested.errors,
+            "payload with decode errors"
+        );
     }
 }
 
@@ -223,7 +231,11 @@ fn poll(station: &mut Station, reports: &mut ReportOut, feeds: &Feeds, last_stat
 }
 
 fn log_report(report: &Report) {
-    let ok = report.radars.iter().filter(|radar| radar.status == crate::report::Status::Ok).count();
+    let ok = report
+        .radars
+        .iter()
+        .filter(|radar| radar.status == crate::report::Status::Ok)
+        .count();
     tracing::info!(
         window_end_tod_s = report.window.end_tod_s,
         plots = report.plots,

@@ -192,7 +192,10 @@ fn simulate(args: &SimulateArgs) -> Result<Truth, String> {
         Preset::Demo => emit(args, &Scenario::<3, 1, 3>::demo().map_err(sim)?),
         Preset::Paper => emit(args, &Scenario::<4, 3, 5>::paper_size().map_err(sim)?),
         Preset::Mixed => {
-            let options = TestOptions { radars: 4, ..TestOptions::default() };
+            let options = TestOptions {
+                radars: 4,
+                ..TestOptions::default()
+            };
             emit(args, &Scenario::<4, 8, 4>::mixed(&options, 5).map_err(sim)?)
         }
         Preset::Busy => emit(args, &busy(args.seed).map_err(sim)?),
@@ -221,7 +224,10 @@ fn emit<const R: usize, const F: usize, const S: usize>(
         return Err("more than 255 radars".into());
     }
     let sources: Vec<DataSource> = (0..radar_count)
-        .map(|index| DataSource { sac: args.sac, sic: index as u8 + 1 })
+        .map(|index| DataSource {
+            sac: args.sac,
+            sic: index as u8 + 1,
+        })
         .collect();
 
     let mut outputs = Outputs::open(args)?;
@@ -332,8 +338,16 @@ fn config_text<const R: usize, const F: usize, const S: usize>(
         let _ = write!(text, "\n[[feed]]\nkind = \"udp\"\n");
         match address.ip() {
             group if group.is_multicast() => {
-                let any: IpAddr = if group.is_ipv4() { [0, 0, 0, 0].into() } else { [0u16; 8].into() };
-                let _ = writeln!(text, "address = \"{}\"\ngroup = \"{group}\"", SocketAddr::new(any, address.port()));
+                let any: IpAddr = if group.is_ipv4() {
+                    [0, 0, 0, 0].into()
+                } else {
+                    [0u16; 8].into()
+                };
+                let _ = writeln!(
+                    text,
+                    "address = \"{}\"\ngroup = \"{group}\"",
+                    SocketAddr::new(any, address.port())
+                );
             }
             _ => {
                 let _ = writeln!(text, "address = \"{address}\"");
@@ -357,7 +371,11 @@ fn config_text<const R: usize, const F: usize, const S: usize>(
         toml_string(&args.config_report)
     );
     if let Some(path) = &args.config_checkpoint {
-        let _ = write!(text, "\n[checkpoint]\npath = {}\n", toml_string(&path.to_string_lossy()));
+        let _ = write!(
+            text,
+            "\n[checkpoint]\npath = {}\n",
+            toml_string(&path.to_string_lossy())
+        );
     }
     text
 }
@@ -536,7 +554,9 @@ fn record(source: DataSource, simulated: &SimPlot) -> Result<cat048::Repr<'stati
         flight_level,
         aircraft_address: simulated.mode_s_address.map(AircraftAddress),
         aircraft_identification: callsign,
-        track_number: simulated.aircraft.map(|index| TrackNumber((index as u16 + 1) & TrackNumber::MASK)),
+        track_number: simulated
+            .aircraft
+            .map(|index| TrackNumber((index as u16 + 1) & TrackNumber::MASK)),
         ..Default::default()
     })
 }
@@ -627,7 +647,12 @@ impl Outputs {
                 Some((path.clone(), port, args.framing))
             }
         };
-        Ok(Outputs { recording, udp, serial, frame: Vec::new() })
+        Ok(Outputs {
+            recording,
+            udp,
+            serial,
+            frame: Vec::new(),
+        })
     }
 
     fn write(&mut self, packet: &Packet<'_>) -> Result<(), String> {
@@ -649,7 +674,9 @@ impl Outputs {
             }
         }
         if let Some((socket, destination)) = &self.udp {
-            socket.send_to(packet.blocks, *destination).map_err(|e| format!("udp {destination}: {e}"))?;
+            socket
+                .send_to(packet.blocks, *destination)
+                .map_err(|e| format!("udp {destination}: {e}"))?;
         }
         if let Some((path, port, framing)) = &mut self.serial {
             let bytes = match framing {

@@ -75,7 +75,10 @@ pub struct Now {
 impl Now {
     /// The system's clocks now.
     pub fn system() -> Now {
-        Now { instant: Instant::now(), utc: SystemTime::now() }
+        Now {
+            instant: Instant::now(),
+            utc: SystemTime::now(),
+        }
     }
 }
 
@@ -113,9 +116,19 @@ impl BiasFilter {
     /// count the shared plots over and over). The prior's variance grows by the random walk
     /// `drift_rad2_per_s * dt` first. Without a prior the window's estimate stands alone; one beyond
     /// [`FILTER_RESET_SIGMAS`] of the prior restarts from it (the radar was realigned, or the prior was wrong).
-    pub fn combine(prior: Option<BiasFilter>, bias_rad: f64, sigma_rad: f64, time_s: f64, drift_rad2_per_s: f64) -> BiasFilter {
+    pub fn combine(
+        prior: Option<BiasFilter>,
+        bias_rad: f64,
+        sigma_rad: f64,
+        time_s: f64,
+        drift_rad2_per_s: f64,
+    ) -> BiasFilter {
         let measurement = sigma_rad * sigma_rad;
-        let alone = BiasFilter { bias_rad, variance_rad2: measurement, time_s };
+        let alone = BiasFilter {
+            bias_rad,
+            variance_rad2: measurement,
+            time_s,
+        };
         let Some(prior) = prior else {
             return alone;
         };
@@ -125,7 +138,11 @@ impl BiasFilter {
             return alone;
         }
         let gain = predicted / (predicted + measurement);
-        BiasFilter { bias_rad: prior.bias_rad + gain * innovation, variance_rad2: (1.0 - gain) * predicted, time_s }
+        BiasFilter {
+            bias_rad: prior.bias_rad + gain * innovation,
+            variance_rad2: (1.0 - gain) * predicted,
+            time_s,
+        }
     }
 }
 
@@ -331,7 +348,10 @@ impl Station {
                     .data_source()
                     .and_then(|source| self.radar_index(source))
                     .and_then(|index| self.cat002_time.get(&index).copied())
-                    .or_else(|| self.latest_s.and_then(|t| TimeOfDay::from_seconds(t.rem_euclid(SECONDS_PER_DAY)).ok()));
+                    .or_else(|| {
+                        self.latest_s
+                            .and_then(|t| TimeOfDay::from_seconds(t.rem_euclid(SECONDS_PER_DAY)).ok())
+                    });
                 TargetReport::from_cat001(record, reference)
             }
             Record::Cat002(record) => {
@@ -468,7 +488,9 @@ impl Station {
         let quiet = now.instant.saturating_duration_since(last_report).as_secs_f64();
         if quiet >= period {
             let latest = self.latest_s?;
-            let since_latest = self.latest_wall.map_or(0.0, |wall| now.instant.saturating_duration_since(wall).as_secs_f64());
+            let since_latest = self
+                .latest_wall
+                .map_or(0.0, |wall| now.instant.saturating_duration_since(wall).as_secs_f64());
             return Some(self.solve_at(latest + since_latest, now));
         }
         None
@@ -487,11 +509,20 @@ impl Station {
         self.trim(end_s);
         let window_s = self.config.estimator.window_s;
         let start_s = end_s - window_s;
-        let window: Vec<PlotInput> =
-            self.plots.iter().filter(|plot| plot.time_s >= start_s && plot.time_s <= end_s).copied().collect();
+        let window: Vec<PlotInput> = self
+            .plots
+            .iter()
+            .filter(|plot| plot.time_s >= start_s && plot.time_s <= end_s)
+            .copied()
+            .collect();
         let biases: Vec<f64> = self.filters.iter().map(|f| f.map_or(0.0, |f| f.bias_rad)).collect();
         let association = self.associator.associate(&window, &biases);
-        let selection = select(&association, &window, self.radars.len(), self.config.estimator.vertex_spacing_s);
+        let selection = select(
+            &association,
+            &window,
+            self.radars.len(),
+            self.config.estimator.vertex_spacing_s,
+        );
         let mut summary = AssociationSummary {
             window_plots: window.len(),
             tracks: association.tracks,
@@ -545,7 +576,9 @@ impl Station {
                 status,
                 window_azimuth_bias_deg: None,
                 window_azimuth_bias_sigma_deg: None,
-                azimuth_residual_rms_deg: estimate.filter(|e| e.plots > 0).map(|e| e.azimuth_residual_rms_rad.to_degrees()),
+                azimuth_residual_rms_deg: estimate
+                    .filter(|e| e.plots > 0)
+                    .map(|e| e.azimuth_residual_rms_rad.to_degrees()),
                 range_residual_rms_m: estimate.filter(|e| e.plots > 0).map(|e| e.range_residual_rms_m),
             };
             match (status, window_estimate) {
@@ -563,7 +596,13 @@ impl Station {
         }
 
         let (aircraft, plots, termination, iterations, residual_variance) = match &outcome {
-            Some(o) => (o.aircraft, o.plots, termination_name(o.termination), o.iterations, Some(o.residual_variance)),
+            Some(o) => (
+                o.aircraft,
+                o.plots,
+                termination_name(o.termination),
+                o.iterations,
+                Some(o.residual_variance),
+            ),
             None => (0, 0, "no_aircraft", 0, None),
         };
         if outcome.is_none() {
@@ -621,7 +660,11 @@ impl Station {
             plots: self.plots.iter().copied().collect(),
             radars: self.config.radars.iter().map(|radar| (radar.sac, radar.sic)).collect(),
             filters: self.filters.clone(),
-            filter_history: self.history.iter().map(|history| history.iter().copied().collect()).collect(),
+            filter_history: self
+                .history
+                .iter()
+                .map(|history| history.iter().copied().collect())
+                .collect(),
             latest_s: self.latest_s,
             next_solve_s: self.next_solve_s,
             counters: self.counters.clone(),
@@ -633,8 +676,11 @@ impl Station {
     /// checkpoint's plots are older than a window (`age_s` of wall time since it was written), only the filters
     /// are kept, their variance grown by the drift over that time.
     pub fn restore(&mut self, state: StationState, age_s: f64) {
-        let map: Vec<Option<u8>> =
-            state.radars.iter().map(|&(sac, sic)| self.config.radar_index(sac, sic).map(|i| i as u8)).collect();
+        let map: Vec<Option<u8>> = state
+            .radars
+            .iter()
+            .map(|&(sac, sic)| self.config.radar_index(sac, sic).map(|i| i as u8))
+            .collect();
         let drift = self.config.estimator.bias_drift_deg_per_sqrt_h.to_radians();
         for (old, filter) in state.filters.iter().enumerate() {
             if let (Some(Some(new)), Some(filter)) = (map.get(old), filter) {
@@ -727,11 +773,10 @@ fn select(association: &Association, plots: &[PlotInput], radar_count: usize, ve
                 .map(|(&n, &s)| (1.0 + s + n as f64).ln() - (1.0 + s).ln())
                 .sum()
         };
-        let (best, _) = remaining
-            .iter()
-            .enumerate()
-            .map(|(i, track)| (i, gain(track)))
-            .fold((0, f64::NEG_INFINITY), |best, next| if next.1 > best.1 { next } else { best });
+        let (best, _) = remaining.iter().enumerate().map(|(i, track)| (i, gain(track))).fold(
+            (0, f64::NEG_INFINITY),
+            |best, next| if next.1 > best.1 { next } else { best },
+        );
         let track = remaining.swap_remove(best);
         for (s, &n) in chosen_per_radar.iter_mut().zip(&track.plots_per_radar) {
             *s += n as f64;
@@ -753,7 +798,13 @@ fn select(association: &Association, plots: &[PlotInput], radar_count: usize, ve
             .filter(|(k, _)| k % step == 0)
             .map(|(_, &i)| {
                 let p = &plots[i];
-                Plot { radar: p.radar, time_s: p.time_s, range_m: p.range_m, azimuth_rad: p.azimuth_rad, altitude: p.altitude }
+                Plot {
+                    radar: p.radar,
+                    time_s: p.time_s,
+                    range_m: p.range_m,
+                    azimuth_rad: p.azimuth_rad,
+                    altitude: p.altitude,
+                }
             })
             .collect();
         over_capacity += track.plots.len() - kept.len();
@@ -764,7 +815,11 @@ fn select(association: &Association, plots: &[PlotInput], radar_count: usize, ve
     }
     let usable_vertices = MAX_VERTICES.saturating_sub(3 * tracks.len()).max(1) as f64;
     let vertex_spacing_s = vertex_spacing_s.max(duration / usable_vertices);
-    Selection { tracks, vertex_spacing_s, over_capacity }
+    Selection {
+        tracks,
+        vertex_spacing_s,
+        over_capacity,
+    }
 }
 
 struct SolveInput<'a> {
@@ -790,13 +845,13 @@ struct SolveOutcome {
 /// thread with a stack large enough for the core's fixed-size values.
 fn solve_dispatch(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> {
     std::thread::scope(|scope| {
-        let handle = std::thread::Builder::new().stack_size(SOLVE_STACK_BYTES).spawn_scoped(scope, || {
-            match input.radars.len() {
+        let handle = std::thread::Builder::new()
+            .stack_size(SOLVE_STACK_BYTES)
+            .spawn_scoped(scope, || match input.radars.len() {
                 0..=4 => solve::<4>(input),
                 5..=8 => solve::<8>(input),
                 _ => solve::<MAX_RADARS>(input),
-            }
-        });
+            });
         match handle {
             Ok(handle) => handle.join().unwrap_or(Err(ProblemError::InvalidConfig)),
             // No thread: solve here (fine in optimised builds).
@@ -811,7 +866,10 @@ fn solve_dispatch(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> 
 
 fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> {
     type Capacity<const R: usize> = Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>;
-    let config = ProblemConfig { vertex_spacing_s: input.vertex_spacing_s, ..ProblemConfig::default() };
+    let config = ProblemConfig {
+        vertex_spacing_s: input.vertex_spacing_s,
+        ..ProblemConfig::default()
+    };
     let mut problem: Box<Capacity<R>> = Box::new(Problem::new(input.radars, config)?);
     let mut keys = Vec::new();
     for (key, plots) in input.tracks {
@@ -857,9 +915,14 @@ fn warm_start<const R: usize>(
     let mut estimate = Estimate::from_plots(problem);
     if let Some(warm) = input.warm {
         let same = warm.tracks.len() == keys.len()
-            && warm.tracks.iter().zip(keys).zip(problem.tracks()).all(|((old, key), track)| {
-                old.key == *key && old.vertex_times_s.as_slice() == &problem.vertex_times()[track.vertices()]
-            });
+            && warm
+                .tracks
+                .iter()
+                .zip(keys)
+                .zip(problem.tracks())
+                .all(|((old, key), track)| {
+                    old.key == *key && old.vertex_times_s.as_slice() == &problem.vertex_times()[track.vertices()]
+                });
         if same {
             for (old, track) in warm.tracks.iter().zip(problem.tracks()) {
                 for (k, vertex) in track.vertices().zip(&old.vertices) {
@@ -909,8 +972,12 @@ fn solution_of<const R: usize>(
                     SolvedPlot {
                         radar: plot.radar,
                         time_s: plot.time_s,
-                        measured: radar.system_from_polar(plot.range_m, plot.azimuth_rad, elevation).into(),
-                        corrected: radar.system_from_polar(plot.range_m, plot.azimuth_rad - bias, elevation).into(),
+                        measured: radar
+                            .system_from_polar(plot.range_m, plot.azimuth_rad, elevation)
+                            .into(),
+                        corrected: radar
+                            .system_from_polar(plot.range_m, plot.azimuth_rad - bias, elevation)
+                            .into(),
                     }
                 })
                 .collect(),
@@ -919,7 +986,10 @@ fn solution_of<const R: usize>(
     Solution {
         tracks,
         biases_rad: report.radars.iter().map(|radar| radar.azimuth_bias_rad).collect(),
-        sites: geometries.iter().map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into()).collect(),
+        sites: geometries
+            .iter()
+            .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())
+            .collect(),
     }
 }
 
@@ -1006,7 +1076,12 @@ mod tests {
         let _ = station.ingest(&[0xFF; 40], Source(0));
         let _ = station.ingest(&[], Source(0));
         let _ = station.ingest(&[48, 0, 5, 0x80, 0x00], Source(0));
-        assert_eq!(station.counters().decode_error_total(), 3, "{:?}", station.counters().decode_errors);
+        assert_eq!(
+            station.counters().decode_error_total(),
+            3,
+            "{:?}",
+            station.counters().decode_errors
+        );
         assert_eq!(station.counters().plots_by_source.get(&0), Some(&2));
     }
 
@@ -1014,7 +1089,9 @@ mod tests {
     fn the_buffer_is_bounded() {
         let mut station = Station::new(config("[estimator]\nmax_plots = 1000\n"));
         for k in 0..15 {
-            let plots: Vec<_> = (0..100).map(|i| (1, 1000.0 + k as f64 * 10.0 + i as f64 * 0.05, 50.0, i as f64)).collect();
+            let plots: Vec<_> = (0..100)
+                .map(|i| (1, 1000.0 + k as f64 * 10.0 + i as f64 * 0.05, 50.0, i as f64))
+                .collect();
             let _ = station.ingest(&payload(&plots), Source(0));
         }
         assert_eq!(station.buffered_plots(), 1000);
@@ -1027,7 +1104,10 @@ mod tests {
         let _ = station.ingest(&payload(&[(1, 1000.0, 50.0, 10.0), (2, 1001.0, 60.0, 20.0)]), Source(0));
         let start = Now::system();
         assert!(station.poll(start).is_none());
-        let later = |s: u64| Now { instant: start.instant + Duration::from_secs(s), utc: start.utc };
+        let later = |s: u64| Now {
+            instant: start.instant + Duration::from_secs(s),
+            utc: start.utc,
+        };
         assert!(station.poll(later(30)).is_none());
         let report = station.poll(later(61)).expect("a report after a quiet period");
         assert_eq!(report.radars[0].status, Status::NoData);

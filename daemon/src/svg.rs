@@ -24,7 +24,10 @@ fn colour(radar: usize) -> &'static str {
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// Maps system-frame metres to picture pixels.
@@ -48,11 +51,18 @@ impl Projection {
         }
         let span = (max_x - min_x).max(max_y - min_y).max(1000.0) * 1.08;
         let centre = [(min_x + max_x) / 2.0, (min_y + max_y) / 2.0];
-        Projection { min_x: centre[0] - span / 2.0, max_y: centre[1] + span / 2.0, scale: MAP_PX / span }
+        Projection {
+            min_x: centre[0] - span / 2.0,
+            max_y: centre[1] + span / 2.0,
+            scale: MAP_PX / span,
+        }
     }
 
     fn px(&self, point: &[f64; 3]) -> (f64, f64) {
-        (MARGIN_PX + (point[0] - self.min_x) * self.scale, MARGIN_PX + (self.max_y - point[1]) * self.scale)
+        (
+            MARGIN_PX + (point[0] - self.min_x) * self.scale,
+            MARGIN_PX + (self.max_y - point[1]) * self.scale,
+        )
     }
 }
 
@@ -62,7 +72,12 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
         .sites
         .iter()
         .copied()
-        .chain(solution.tracks.iter().flat_map(|track| track.plots.iter().map(|plot| plot.measured)))
+        .chain(
+            solution
+                .tracks
+                .iter()
+                .flat_map(|track| track.plots.iter().map(|plot| plot.measured)),
+        )
         .map(|p| [p[0], p[1]]);
     let projection = Projection::of(points);
     let width = MAP_PX + 2.0 * MARGIN_PX + LEGEND_PX;
@@ -83,11 +98,18 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
         report.aircraft, report.plots, report.window.start_tod_s, report.window.end_tod_s
     );
 
-    let _ = writeln!(svg, r#"<g id="measured" fill="none" stroke-width="0.8" opacity="0.55">"#);
+    let _ = writeln!(
+        svg,
+        r#"<g id="measured" fill="none" stroke-width="0.8" opacity="0.55">"#
+    );
     for track in &solution.tracks {
         for plot in &track.plots {
             let (x, y) = projection.px(&plot.measured);
-            let _ = writeln!(svg, r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.2" stroke="{}"/>"#, colour(usize::from(plot.radar)));
+            let _ = writeln!(
+                svg,
+                r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.2" stroke="{}"/>"#,
+                colour(usize::from(plot.radar))
+            );
         }
     }
     let _ = writeln!(svg, "</g>");
@@ -95,7 +117,11 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
     for track in &solution.tracks {
         for plot in &track.plots {
             let (x, y) = projection.px(&plot.corrected);
-            let _ = writeln!(svg, r#"<circle cx="{x:.1}" cy="{y:.1}" r="1.2" fill="{}"/>"#, colour(usize::from(plot.radar)));
+            let _ = writeln!(
+                svg,
+                r#"<circle cx="{x:.1}" cy="{y:.1}" r="1.2" fill="{}"/>"#,
+                colour(usize::from(plot.radar))
+            );
         }
     }
     let _ = writeln!(svg, "</g>");
@@ -112,7 +138,10 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
     let _ = writeln!(svg, r#"<g id="sites">"#);
     for (index, site) in solution.sites.iter().enumerate() {
         let (x, y) = projection.px(site);
-        let name = config.radars.get(index).map_or_else(|| format!("radar {index}"), |radar| radar.name.clone());
+        let name = config
+            .radars
+            .get(index)
+            .map_or_else(|| format!("radar {index}"), |radar| radar.name.clone());
         let _ = writeln!(
             svg,
             r#"<path d="M {x:.1} {:.1} L {:.1} {:.1} L {:.1} {:.1} Z" fill="{}" stroke="black"/><text x="{:.1}" y="{:.1}">{}</text>"#,
@@ -132,7 +161,11 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
     // Scale bar: a round number of km near a fifth of the map.
     let target_m = MAP_PX / projection.scale / 5.0;
     let magnitude = 10f64.powf(target_m.log10().floor());
-    let bar_m = [1.0, 2.0, 5.0, 10.0].iter().map(|f| f * magnitude).rfind(|m| *m <= target_m).unwrap_or(magnitude);
+    let bar_m = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|f| f * magnitude)
+        .rfind(|m| *m <= target_m)
+        .unwrap_or(magnitude);
     let bar_px = bar_m * projection.scale;
     let (bx, by) = (MARGIN_PX + 15.0, MARGIN_PX + MAP_PX - 15.0);
     let _ = writeln!(
@@ -148,7 +181,10 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
     // Legend.
     let lx = MARGIN_PX * 2.0 + MAP_PX;
     let mut ly = MARGIN_PX + 10.0;
-    let _ = writeln!(svg, r#"<g id="legend"><text x="{lx}" y="{ly}" font-weight="bold">Radars (azimuth bias)</text>"#);
+    let _ = writeln!(
+        svg,
+        r#"<g id="legend"><text x="{lx}" y="{ly}" font-weight="bold">Radars (azimuth bias)</text>"#
+    );
     for (index, radar) in report.radars.iter().enumerate() {
         ly += 22.0;
         let bias = match (radar.status, radar.azimuth_bias_deg, radar.azimuth_bias_sigma_deg) {
@@ -169,10 +205,22 @@ pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
     ly += 36.0;
     let _ = writeln!(svg, r#"<text x="{lx}" y="{ly}" font-weight="bold">Symbols</text>"#);
     let symbols = [
-        (r##"<circle cx="{x}" cy="{y}" r="3" fill="none" stroke="#555"/>"##, "plot as measured"),
-        (r##"<circle cx="{x}" cy="{y}" r="2" fill="#555"/>"##, "plot after bias correction"),
-        (r##"<line x1="{x0}" y1="{y}" x2="{x1}" y2="{y}" stroke="#222" stroke-width="1.5"/>"##, "reconstructed track"),
-        (r##"<path d="M {x} {ya} L {x0} {yb} L {x1} {yb} Z" fill="#999" stroke="black"/>"##, "radar site"),
+        (
+            r##"<circle cx="{x}" cy="{y}" r="3" fill="none" stroke="#555"/>"##,
+            "plot as measured",
+        ),
+        (
+            r##"<circle cx="{x}" cy="{y}" r="2" fill="#555"/>"##,
+            "plot after bias correction",
+        ),
+        (
+            r##"<line x1="{x0}" y1="{y}" x2="{x1}" y2="{y}" stroke="#222" stroke-width="1.5"/>"##,
+            "reconstructed track",
+        ),
+        (
+            r##"<path d="M {x} {ya} L {x0} {yb} L {x1} {yb} Z" fill="#999" stroke="black"/>"##,
+            "radar site",
+        ),
     ];
     for (shape, label) in symbols {
         ly += 22.0;

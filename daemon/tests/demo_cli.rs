@@ -4,7 +4,12 @@
 use std::process::Command;
 
 fn demo(args: &[&str]) -> serde_json::Value {
-    let output = Command::new(env!("CARGO_BIN_EXE_azbias")).arg("demo").arg("--json").args(args).output().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_azbias"))
+        .arg("demo")
+        .arg("--json")
+        .args(args)
+        .output()
+        .unwrap();
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     serde_json::from_slice(&output.stdout).unwrap()
 }
@@ -31,6 +36,12 @@ fn demo_estimates_match_the_truth() {
 fn seed_changes_the_draw() {
     let first = demo(&["--seed", "5"]);
     let second = demo(&["--seed", "6"]);
-    assert_ne!(first["radars"][0]["azimuth_bias_deg"], second["radars"][0]["azimuth_bias_deg"]);
-    assert_eq!(first["radars"][0]["azimuth_bias_deg"], demo(&["--seed", "5"])["radars"][0]["azimuth_bias_deg"]);
+    assert_ne!(
+        first["radars"][0]["azimuth_bias_deg"],
+        second["radars"][0]["azimuth_bias_deg"]
+    );
+    assert_eq!(
+        first["radars"][0]["azimuth_bias_deg"],
+        demo(&["--seed", "5"])["radars"][0]["azimuth_bias_deg"]
+    );
 }

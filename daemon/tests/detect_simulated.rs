@@ -14,7 +14,12 @@ fn busy_raw_recording_is_detected_as_raw_and_decodes_every_record() {
         .status()
         .unwrap();
     assert!(status.success());
-    let detected = Command::new(env!("CARGO_BIN_EXE_azbias")).arg("decode").arg("--stats").arg(&recording).output().unwrap();
+    let detected = Command::new(env!("CARGO_BIN_EXE_azbias"))
+        .arg("decode")
+        .arg("--stats")
+        .arg(&recording)
+        .output()
+        .unwrap();
     let forced = Command::new(env!("CARGO_BIN_EXE_azbias"))
         .args(["decode", "--stats", "--format", "raw"])
         .arg(&recording)

@@ -13,7 +13,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use azbias_core::asterix::{cat048, AircraftAddress, BlockWriter, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay};
+use azbias_core::asterix::{
+    cat048, AircraftAddress, BlockWriter, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
+};
 use azbias_core::plot::{Altitude, METRES_PER_FOOT};
 use azbias_core::sim::{Scenario, SimPlot, TestOptions};
 use rand_core::SeedableRng;
@@ -26,13 +28,22 @@ const RECORDS_PER_BLOCK: usize = 12;
 type Mixed = Scenario<4, 8, 4>;
 
 fn scenario() -> Mixed {
-    Mixed::mixed(&TestOptions { radars: 4, ..TestOptions::default() }, 4).expect("mixed scenario")
+    Mixed::mixed(
+        &TestOptions {
+            radars: 4,
+            ..TestOptions::default()
+        },
+        4,
+    )
+    .expect("mixed scenario")
 }
 
 fn plots(scenario: &Mixed, seed: u64) -> Vec<SimPlot> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut plots = Vec::new();
-    let _summary = scenario.run(&mut rng, |plot| plots.push(plot)).expect("simulation runs");
+    let _summary = scenario
+        .run(&mut rng, |plot| plots.push(plot))
+        .expect("simulation runs");
     plots
 }
 
@@ -68,7 +79,10 @@ fn block(records: &[cat048::Repr<'_>]) -> Vec<u8> {
 
 /// The recording's data blocks: the radars' plots in time order, `RECORDS_PER_BLOCK` to a block.
 fn blocks(plots: &[SimPlot], shift_s: f64) -> Vec<Vec<u8>> {
-    let records: Vec<_> = plots.iter().map(|plot| record(plot, 1 + plot.plot.radar, shift_s)).collect();
+    let records: Vec<_> = plots
+        .iter()
+        .map(|plot| record(plot, 1 + plot.plot.radar, shift_s))
+        .collect();
     records.chunks(RECORDS_PER_BLOCK).map(block).collect()
 }
 
@@ -110,17 +124,28 @@ impl Files {
 }
 
 fn azbias(args: &[&Path]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_azbias")).args(args).output().expect("azbias runs")
+    Command::new(env!("CARGO_BIN_EXE_azbias"))
+        .args(args)
+        .output()
+        .expect("azbias runs")
 }
 
 fn estimate(config: &Path, recordings: &[&Path], extra: &[&str]) -> (Value, String) {
     let mut command = Command::new(env!("CARGO_BIN_EXE_azbias"));
-    command.arg("estimate").arg("--config").arg(config).args(extra).args(recordings);
+    command
+        .arg("estimate")
+        .arg("--config")
+        .arg(config)
+        .args(extra)
+        .args(recordings);
     let output = command.output().expect("azbias runs");
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
     assert!(output.status.success(), "estimate failed: {stderr}");
     let stdout = String::from_utf8(output.stdout).expect("utf-8");
-    let last = stdout.lines().last().unwrap_or_else(|| panic!("no report; stderr: {stderr}"));
+    let last = stdout
+        .lines()
+        .last()
+        .unwrap_or_else(|| panic!("no report; stderr: {stderr}"));
     (serde_json::from_str(last).expect("report is JSON"), stderr)
 }
 
@@ -153,10 +178,16 @@ fn recording_gives_the_simulated_biases() {
     let svg = files.root.join("map.svg");
     let (report, _) = estimate(&config, &[&recording], &["--svg", svg.to_str().expect("utf-8 path")]);
     assert_biases(&report, &scenario);
-    assert_eq!(report["plots"].as_u64(), Some(plots.len() as u64), "every plot used: {report}");
+    assert_eq!(
+        report["plots"].as_u64(),
+        Some(plots.len() as u64),
+        "every plot used: {report}"
+    );
     assert_eq!(report["aircraft"].as_u64(), Some(7), "{report}");
     let picture = std::fs::read_to_string(&svg).expect("svg written");
-    assert!(picture.starts_with("<svg") && picture.contains("id=\"legend\"") && picture.contains("reconstructed track"));
+    assert!(
+        picture.starts_with("<svg") && picture.contains("id=\"legend\"") && picture.contains("reconstructed track")
+    );
 }
 
 #[test]
@@ -209,7 +240,11 @@ fn damage_is_counted_and_the_good_plots_still_give_the_biases() {
     assert_eq!(counters["duplicates"].as_u64(), Some(duplicated), "{counters}");
     let errors = &counters["decode_errors"];
     // The garbage's first bytes read as a block header whose LEN runs past the datagram, like a cut block.
-    assert_eq!(errors["truncated_block"].as_u64(), Some(garbages + truncated), "{counters}");
+    assert_eq!(
+        errors["truncated_block"].as_u64(),
+        Some(garbages + truncated),
+        "{counters}"
+    );
     let record_errors: u64 = errors
         .as_object()
         .expect("map")
@@ -218,7 +253,11 @@ fn damage_is_counted_and_the_good_plots_still_give_the_biases() {
         .filter_map(|(_, n)| n.as_u64())
         .sum();
     assert_eq!(record_errors, undecodables, "{counters}");
-    assert_eq!(report["plots"].as_u64(), Some(plots.len() as u64), "every good plot used: {report}");
+    assert_eq!(
+        report["plots"].as_u64(),
+        Some(plots.len() as u64),
+        "every good plot used: {report}"
+    );
 }
 
 /// Ethernet/IPv4/UDP packets to port 8600, one per datagram, a millisecond apart.
@@ -242,7 +281,9 @@ fn write_pcap(path: &Path, datagrams: &[Vec<u8>]) {
 }
 
 fn block_records(block: &[u8]) -> u64 {
-    azbias_core::asterix::Records::new(cat048::CATEGORY, &block[3..]).filter(Result::is_ok).count() as u64
+    azbias_core::asterix::Records::new(cat048::CATEGORY, &block[3..])
+        .filter(Result::is_ok)
+        .count() as u64
 }
 
 #[test]
@@ -257,7 +298,10 @@ fn a_recording_across_midnight_is_one_window() {
     let (report, _) = estimate(&config, &[&recording], &[]);
     assert_biases(&report, &scenario);
     let window = &report["window"];
-    let (start, end) = (window["start_tod_s"].as_f64().expect("start"), window["end_tod_s"].as_f64().expect("end"));
+    let (start, end) = (
+        window["start_tod_s"].as_f64().expect("start"),
+        window["end_tod_s"].as_f64().expect("end"),
+    );
     assert!(start > 86_000.0 && end < 400.0, "{window}");
 }
 
@@ -266,12 +310,18 @@ fn the_schedule_does_not_depend_on_how_plots_are_packed() {
     let scenario = scenario();
     let plots = plots(&scenario, 10);
     let files = Files::new();
-    let records: Vec<_> = plots.iter().map(|plot| record(plot, 1 + plot.plot.radar, 0.0)).collect();
+    let records: Vec<_> = plots
+        .iter()
+        .map(|plot| record(plot, 1 + plot.plot.radar, 0.0))
+        .collect();
     let one_per_block: Vec<u8> = records.chunks(1).map(block).collect::<Vec<_>>().concat();
     let big_blocks: Vec<u8> = records.chunks(40).map(block).collect::<Vec<_>>().concat();
     let a = files.write("a.ast", &one_per_block);
     let b = files.write("b.ast", &big_blocks);
-    let config = files.write("station.toml", config(&scenario, "[estimator]\nwindow_s = 300\nperiod_s = 60\n").as_bytes());
+    let config = files.write(
+        "station.toml",
+        config(&scenario, "[estimator]\nwindow_s = 300\nperiod_s = 60\n").as_bytes(),
+    );
     let lines = |recording: &Path| -> Vec<Value> {
         let output = Command::new(env!("CARGO_BIN_EXE_azbias"))
             .args(["estimate", "--window-s", "300", "--config"])
@@ -294,7 +344,11 @@ fn the_schedule_does_not_depend_on_how_plots_are_packed() {
             .collect()
     };
     let (from_a, from_b) = (lines(&a), lines(&b));
-    assert!(from_a.len() >= 9, "a report a minute over ten minutes, and the final one: {}", from_a.len());
+    assert!(
+        from_a.len() >= 9,
+        "a report a minute over ten minutes, and the final one: {}",
+        from_a.len()
+    );
     assert_eq!(from_a, from_b);
     // Successive windows combined: the last report's biases are right.
     let last = from_a.last().expect("reports");
@@ -318,7 +372,12 @@ fn a_damaged_checkpoint_is_reported_and_ignored() {
     // Intact: the plots come back, so the recording's plots are all duplicates the second time.
     let (second, stderr) = estimate(&config, &[&recording], &["--resume"]);
     assert!(stderr.contains("restored"), "{stderr}");
-    assert_eq!(second["counters"]["duplicates"].as_u64(), Some(plots.len() as u64), "{}", second["counters"]);
+    assert_eq!(
+        second["counters"]["duplicates"].as_u64(),
+        Some(plots.len() as u64),
+        "{}",
+        second["counters"]
+    );
     assert_biases(&second, &scenario);
 
     // Damaged: reported, ignored, and the recording alone still gives the biases.
@@ -327,8 +386,16 @@ fn a_damaged_checkpoint_is_reported_and_ignored() {
     bytes[middle] ^= 0x5a;
     std::fs::write(&checkpoint, &bytes).expect("damage");
     let (third, stderr) = estimate(&config, &[&recording], &["--resume"]);
-    assert!(stderr.contains("damaged checkpoint") && stderr.contains("ignored"), "{stderr}");
-    assert_eq!(third["counters"]["duplicates"].as_u64(), Some(0), "{}", third["counters"]);
+    assert!(
+        stderr.contains("damaged checkpoint") && stderr.contains("ignored"),
+        "{stderr}"
+    );
+    assert_eq!(
+        third["counters"]["duplicates"].as_u64(),
+        Some(0),
+        "{}",
+        third["counters"]
+    );
     assert_eq!(third["plots"].as_u64(), Some(plots.len() as u64));
     assert_biases(&third, &scenario);
 
@@ -346,7 +413,10 @@ fn a_bad_config_names_file_line_and_key() {
     let line = text.lines().position(|l| l.starts_with("period_sec")).expect("line") + 1;
     let bad = files.write("bad.toml", text.as_bytes());
     let recording = files.write("empty.ast", b"");
-    for args in [vec![Path::new("validate"), &bad], vec![Path::new("estimate"), Path::new("--config"), &bad, &recording]] {
+    for args in [
+        vec![Path::new("validate"), &bad],
+        vec![Path::new("estimate"), Path::new("--config"), &bad, &recording],
+    ] {
         let output = azbias(&args);
         assert!(!output.status.success());
         let stderr = String::from_utf8_lossy(&output.stderr);

@@ -47,7 +47,11 @@ fn encode(payload: &[u8]) -> Vec<u8> {
 #[test]
 fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
     let scratch = Scratch::new("serial");
-    let (truth, config, report_path) = (scratch.join("truth.json"), scratch.join("azbias.toml"), scratch.join("biases.jsonl"));
+    let (truth, config, report_path) = (
+        scratch.join("truth.json"),
+        scratch.join("azbias.toml"),
+        scratch.join("biases.jsonl"),
+    );
     let link = scratch.join("ttyRADAR");
     let checkpoint = scratch.join("state.ckpt");
 
@@ -57,14 +61,24 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
     let simulator_path = simulator_slave.name().expect("slave name");
 
     simulate(&[
-        "--scenario", "paper", "--seed", "5",
-        "--truth", truth.to_str().unwrap(),
-        "--config", config.to_str().unwrap(),
-        "--config-feed-path", link.to_str().unwrap(),
-        "--framing", "hdlc",
-        "--config-report", report_path.to_str().unwrap(),
-        "--config-checkpoint", checkpoint.to_str().unwrap(),
-        "--config-period-s", "120",
+        "--scenario",
+        "paper",
+        "--seed",
+        "5",
+        "--truth",
+        truth.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--config-feed-path",
+        link.to_str().unwrap(),
+        "--framing",
+        "hdlc",
+        "--config-report",
+        report_path.to_str().unwrap(),
+        "--config-checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--config-period-s",
+        "120",
         // No output on this first run: the scenario is only described.
         "--fast",
     ]);
@@ -75,8 +89,16 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
     // its port missing (a warning, and retries), and the port appears a moment later.
     let mut daemon = Daemon::start(&config, &scratch.join("azbias.log"));
     let mut simulator = spawn_simulate(&[
-        "--scenario", "paper", "--seed", "5",
-        "--serial", simulator_path.as_str(), "--framing", "hdlc", "--speed", "200",
+        "--scenario",
+        "paper",
+        "--seed",
+        "5",
+        "--serial",
+        simulator_path.as_str(),
+        "--framing",
+        "hdlc",
+        "--speed",
+        "200",
     ]);
     let mut port = Some(Port::new(&link));
     daemon.wait_for_log("serial port open", 1, Duration::from_secs(20));
@@ -103,10 +125,8 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
             gone_since = None;
             outage_done = true;
         }
-        let len = match from_simulator.read(&mut sink) {
-            Ok(len) => len,
-            Err(_) => 0,
-        };
+        // A read error (the pty has no writer yet, or a timeout) counts as nothing read.
+        let len = from_simulator.read(&mut sink).unwrap_or_default();
         if len == 0 {
             if simulator.try_wait().unwrap().is_some() && gone_since.is_none() {
                 let since = *quiet_since.get_or_insert_with(Instant::now);
@@ -120,7 +140,10 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
         pending.extend_from_slice(&sink[..len]);
         // Whole frames: from a flag to the next flag.
         while let Some(start) = pending.iter().position(|&byte| byte == hdlc::FLAG) {
-            let Some(end) = pending[start + 1..].iter().position(|&byte| byte == hdlc::FLAG).map(|at| start + 1 + at)
+            let Some(end) = pending[start + 1..]
+                .iter()
+                .position(|&byte| byte == hdlc::FLAG)
+                .map(|at| start + 1 + at)
             else {
                 break;
             };
@@ -137,7 +160,11 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
             };
             let mut out = Vec::new();
             if frames % NOISE_EVERY == 0 {
-                out.extend(garbage(frames as u64, 30).into_iter().filter(|&byte| byte != hdlc::FLAG));
+                out.extend(
+                    garbage(frames as u64, 30)
+                        .into_iter()
+                        .filter(|&byte| byte != hdlc::FLAG),
+                );
                 noise_bursts += 1;
             }
             let mut relayed = frame.clone();
@@ -186,13 +213,34 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
     eprintln!("final report: {last}");
     assert_biases_match(last, &read_json(&truth));
 
-    assert_eq!(counter(last, "unknown_radar"), unknown, "unknown radar plots are counted");
-    assert!(decode_errors(last) >= truncated, "truncated blocks are counted: {}", last["counters"]);
+    assert_eq!(
+        counter(last, "unknown_radar"),
+        unknown,
+        "unknown radar plots are counted"
+    );
+    assert!(
+        decode_errors(last) >= truncated,
+        "truncated blocks are counted: {}",
+        last["counters"]
+    );
     // The feed's own counters, as the daemon logs them when it stops.
-    let stats = log.lines().rev().find(|line| line.contains("feed stats")).unwrap_or_else(|| panic!("no feed stats:\n{log}"));
+    let stats = log
+        .lines()
+        .rev()
+        .find(|line| line.contains("feed stats"))
+        .unwrap_or_else(|| panic!("no feed stats:\n{log}"));
     let field = |name: &str| -> u64 {
-        let at = stats.find(&format!("{name}=")).unwrap_or_else(|| panic!("no {name} in {stats}")) + name.len() + 1;
-        stats[at..].chars().take_while(char::is_ascii_digit).collect::<String>().parse().unwrap()
+        let at = stats
+            .find(&format!("{name}="))
+            .unwrap_or_else(|| panic!("no {name} in {stats}"))
+            + name.len()
+            + 1;
+        stats[at..]
+            .chars()
+            .take_while(char::is_ascii_digit)
+            .collect::<String>()
+            .parse()
+            .unwrap()
     };
     // Noise after a frame's closing flag reads as the start of a frame, which then fails its FCS or its shape;
     // noise that a reopened port sees first is skipped while hunting for a flag instead.

@@ -18,7 +18,11 @@ const UNKNOWN_RADAR_EVERY: usize = 17;
 #[test]
 fn udp_feed_with_bad_datagrams_gives_true_biases() {
     let scratch = Scratch::new("udp");
-    let (truth, config, report_path) = (scratch.join("truth.json"), scratch.join("azbias.toml"), scratch.join("biases.jsonl"));
+    let (truth, config, report_path) = (
+        scratch.join("truth.json"),
+        scratch.join("azbias.toml"),
+        scratch.join("biases.jsonl"),
+    );
     let checkpoint = scratch.join("state.ckpt");
 
     // The daemon's port: a free one, found by binding and letting go.
@@ -32,12 +36,18 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
     // The truth and a config whose feed is the daemon's socket; nothing is sent yet.
     let mut first = scenario.to_vec();
     first.extend([
-        "--truth", truth.to_str().unwrap(),
-        "--config", config.to_str().unwrap(),
-        "--config-feed-address", daemon_text.as_str(),
-        "--config-report", report_path.to_str().unwrap(),
-        "--config-period-s", "120",
-        "--config-checkpoint", checkpoint.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--config-feed-address",
+        daemon_text.as_str(),
+        "--config-report",
+        report_path.to_str().unwrap(),
+        "--config-period-s",
+        "120",
+        "--config-checkpoint",
+        checkpoint.to_str().unwrap(),
         "--fast",
     ]);
     simulate(&first);
@@ -66,17 +76,23 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
                 sender.send_to(datagram, daemon_address).unwrap();
                 forwarded += 1;
                 if forwarded % GARBAGE_EVERY == 0 {
-                    sender.send_to(&garbage(forwarded as u64, 40 + forwarded % 50), daemon_address).unwrap();
+                    sender
+                        .send_to(&garbage(forwarded as u64, 40 + forwarded % 50), daemon_address)
+                        .unwrap();
                     garbage_sent += 1;
                 }
                 if forwarded % TRUNCATED_EVERY == 0 {
                     // Cut half way into the first block (whose LEN then claims more than there is).
                     let first_len = usize::from(u16::from_be_bytes([datagram[1], datagram[2]]));
-                    sender.send_to(&datagram[..3 + (first_len - 3) / 2], daemon_address).unwrap();
+                    sender
+                        .send_to(&datagram[..3 + (first_len - 3) / 2], daemon_address)
+                        .unwrap();
                     truncated_sent += 1;
                 }
                 if forwarded % UNKNOWN_RADAR_EVERY == 0 {
-                    sender.send_to(&unknown_radar_block(last_time_s), daemon_address).unwrap();
+                    sender
+                        .send_to(&unknown_radar_block(last_time_s), daemon_address)
+                        .unwrap();
                     unknown_sent += 1;
                 }
             }
@@ -113,13 +129,21 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
         forwarded as u64 + garbage_sent + truncated_sent + unknown_sent,
         "every datagram reaches the station"
     );
-    assert_eq!(counter(last, "unknown_radar"), unknown_sent, "unknown radar plots are counted");
+    assert_eq!(
+        counter(last, "unknown_radar"),
+        unknown_sent,
+        "unknown radar plots are counted"
+    );
     assert!(
         decode_errors(last) >= garbage_sent + truncated_sent,
         "garbage and truncated datagrams are counted as decode errors: {}",
         last["counters"]
     );
     // Several solves on the plots' own schedule (17 min of plots, a solve every 120 s of plot time).
-    assert!(lines.len() >= 5, "{} reports for 17 min of plots with period 120 s", lines.len());
+    assert!(
+        lines.len() >= 5,
+        "{} reports for 17 min of plots with period 120 s",
+        lines.len()
+    );
     assert!(checkpoint.exists(), "a final checkpoint is written");
 }

@@ -160,16 +160,13 @@ impl Leg {
         let north = chord * cos(mean_heading);
         let heading = self.heading_rad + 2.0 * half_turn;
         let speed = self.speed_mps + self.acceleration_mps2 * tau;
-        let height = self.height_m
-            + self.vertical_rate_mps * tau
-            + 0.5 * self.vertical_acceleration_mps2 * tau * tau;
+        let height = self.height_m + self.vertical_rate_mps * tau + 0.5 * self.vertical_acceleration_mps2 * tau * tau;
         let vertical_rate = self.vertical_rate_mps + self.vertical_acceleration_mps2 * tau;
         (east, north, heading, speed, height, vertical_rate)
     }
 
     fn geodetic(&self, east: f64, north: f64, height: f64) -> Geodetic {
-        let mut position =
-            Geodetic::from_ecef(&self.frame.ecef_from_enu(&Vector3::new(east, north, 0.0)));
+        let mut position = Geodetic::from_ecef(&self.frame.ecef_from_enu(&Vector3::new(east, north, 0.0)));
         position.height_m = height;
         position
     }
@@ -183,8 +180,7 @@ impl Leg {
         let (east, north, heading, speed, height, vertical_rate) = self.kinematics(tau);
         let position = self.geodetic(east, north, height);
         // The heading direction of the leg's plane, seen in the horizontal plane at the point reached.
-        let direction_ecef =
-            self.frame.ecef_to_enu().transpose() * Vector3::new(sin(heading), cos(heading), 0.0);
+        let direction_ecef = self.frame.ecef_to_enu().transpose() * Vector3::new(sin(heading), cos(heading), 0.0);
         let local = LocalFrame::at(Geodetic {
             height_m: 0.0,
             ..position
@@ -259,8 +255,7 @@ impl<const S: usize> Flight<S> {
             Turn::Bank(_) => return Err(SimError::InvalidSegment),
         };
         if !turn_rate_rad_s.is_finite()
-            || (turn_rate_rad_s != 0.0
-                && (segment.end_speed_mps != from.speed_mps || from.speed_mps <= 0.0))
+            || (turn_rate_rad_s != 0.0 && (segment.end_speed_mps != from.speed_mps || from.speed_mps <= 0.0))
         {
             return Err(SimError::InvalidSegment);
         }
@@ -281,8 +276,7 @@ impl<const S: usize> Flight<S> {
             turn_rate_rad_s,
             height_m: from.position.height_m,
             vertical_rate_mps,
-            vertical_acceleration_mps2: (end_vertical_rate - vertical_rate_mps)
-                / segment.duration_s,
+            vertical_acceleration_mps2: (end_vertical_rate - vertical_rate_mps) / segment.duration_s,
         };
         self.legs.push(leg).map_err(|_| SimError::TooManySegments)?;
         let mut end = leg.state(segment.duration_s);
@@ -305,11 +299,7 @@ impl<const S: usize> Flight<S> {
     }
 
     /// Straight and level, speed changing linearly to `end_speed_mps`.
-    pub fn accelerate(
-        &mut self,
-        duration_s: f64,
-        end_speed_mps: f64,
-    ) -> Result<&mut Self, SimError> {
+    pub fn accelerate(&mut self, duration_s: f64, end_speed_mps: f64) -> Result<&mut Self, SimError> {
         self.segment(Segment {
             duration_s,
             end_speed_mps,
@@ -319,11 +309,7 @@ impl<const S: usize> Flight<S> {
     }
 
     /// Straight at constant speed with a constant vertical rate (negative descends).
-    pub fn climb(
-        &mut self,
-        duration_s: f64,
-        vertical_rate_mps: f64,
-    ) -> Result<&mut Self, SimError> {
+    pub fn climb(&mut self, duration_s: f64, vertical_rate_mps: f64) -> Result<&mut Self, SimError> {
         let end_speed_mps = self.end.speed_mps;
         let vertical = Vertical::Rate(vertical_rate_mps);
         self.segment(Segment {
@@ -361,12 +347,7 @@ impl<const S: usize> Flight<S> {
 
     /// A take-off from `runway` (the brake-release point, at runway height above the ellipsoid) on `heading_rad`,
     /// releasing brakes at `time_s`: three segments.
-    pub fn takeoff(
-        runway: Geodetic,
-        heading_rad: f64,
-        time_s: f64,
-        takeoff: &TakeOff,
-    ) -> Result<Self, SimError> {
+    pub fn takeoff(runway: Geodetic, heading_rad: f64, time_s: f64, takeoff: &TakeOff) -> Result<Self, SimError> {
         let start = FlightState {
             time_s,
             position: runway,
@@ -411,11 +392,7 @@ impl<const S: usize> Flight<S> {
             height_m: 0.0,
             ..touchdown
         });
-        let back = Vector3::new(
-            -distance * sin(heading_rad),
-            -distance * cos(heading_rad),
-            0.0,
-        );
+        let back = Vector3::new(-distance * sin(heading_rad), -distance * cos(heading_rad), 0.0);
         let mut position = runway_frame.geodetic_from_enu(&back);
         position.height_m = touchdown.height_m + height_loss;
         let towards = LocalFrame::at(Geodetic {

@@ -40,9 +40,7 @@ use crate::geo::{Geodetic, LocalFrame};
 use crate::math::{atan2, sqrt, wrap_pi, wrap_two_pi};
 use crate::plot::{Altitude, Plot};
 
-pub use flight::{
-    Flight, FlightState, Landing, Segment, TakeOff, Turn, Vertical, STANDARD_GRAVITY_MPS2,
-};
+pub use flight::{Flight, FlightState, Landing, Segment, TakeOff, Turn, Vertical, STANDARD_GRAVITY_MPS2};
 pub use presets::TestOptions;
 pub use radar::SimRadar;
 
@@ -163,17 +161,13 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         if !radar.is_valid() {
             return Err(SimError::InvalidRadar);
         }
-        self.radars
-            .push(radar)
-            .map_err(|_| SimError::TooManyRadars)?;
+        self.radars.push(radar).map_err(|_| SimError::TooManyRadars)?;
         Ok(self.radars.len() - 1)
     }
 
     /// Add a flight; its index in plots is its position in this order.
     pub fn add_flight(&mut self, flight: Flight<S>) -> Result<usize, SimError> {
-        self.flights
-            .push(flight)
-            .map_err(|_| SimError::TooManyFlights)?;
+        self.flights.push(flight).map_err(|_| SimError::TooManyFlights)?;
         Ok(self.flights.len() - 1)
     }
 
@@ -196,10 +190,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
 
     /// The true azimuth biases, by radar index.
     pub fn biases_rad(&self) -> heapless::Vec<f64, R> {
-        self.radars
-            .iter()
-            .map(|radar| radar.azimuth_bias_rad)
-            .collect()
+        self.radars.iter().map(|radar| radar.azimuth_bias_rad).collect()
     }
 
     /// Set every radar's range and azimuth sigma to zero (biases stay).
@@ -221,16 +212,8 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
 
     /// The window plots are emitted in: `[start_s, end_s]` cut to the flights' spans.
     fn window(&self) -> (f64, f64) {
-        let first = self
-            .flights
-            .iter()
-            .map(Flight::start_s)
-            .fold(f64::INFINITY, f64::min);
-        let last = self
-            .flights
-            .iter()
-            .map(Flight::end_s)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let first = self.flights.iter().map(Flight::start_s).fold(f64::INFINITY, f64::min);
+        let last = self.flights.iter().map(Flight::end_s).fold(f64::NEG_INFINITY, f64::max);
         (self.start_s.max(first), self.end_s.min(last))
     }
 
@@ -265,9 +248,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
                 let end = flight.end_s().min(window_end);
                 let alpha = azimuth_of(&frames[r], flight, from);
                 let guess = from
-                    + wrap_two_pi(alpha - radar.unwrapped_azimuth_rad(from))
-                        * radar.rotation_period_s
-                        / (2.0 * PI);
+                    + wrap_two_pi(alpha - radar.unwrapped_azimuth_rad(from)) * radar.rotation_period_s / (2.0 * PI);
                 next[r][f] = crossing(radar, &frames[r], flight, guess, from, end, &mut summary);
             }
             next_false[r] = false_plot_after(radar, window_start, window_end, rng);
@@ -297,16 +278,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             match aircraft {
                 Some(f) => {
                     let flight = &self.flights[f];
-                    if let Some(plot) = self.aircraft_plot(
-                        r,
-                        radar,
-                        &frames[r],
-                        f,
-                        flight,
-                        time_s,
-                        rng,
-                        &mut summary,
-                    ) {
+                    if let Some(plot) = self.aircraft_plot(r, radar, &frames[r], f, flight, time_s, rng, &mut summary) {
                         summary.plots += 1;
                         emit(plot);
                     }
@@ -424,9 +396,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         let range_noise: f64 = StandardNormal.sample(rng);
         let azimuth_noise: f64 = StandardNormal.sample(rng);
         let range = range_m + radar.sigma_range_m * range_noise;
-        let azimuth = wrap_two_pi(
-            azimuth_rad + radar.azimuth_bias_rad + radar.sigma_azimuth_rad * azimuth_noise,
-        );
+        let azimuth = wrap_two_pi(azimuth_rad + radar.azimuth_bias_rad + radar.sigma_azimuth_rad * azimuth_noise);
         let (time_s, range_m, azimuth_rad) = if self.quantise {
             (
                 quantise::time_s(time_s),
@@ -454,17 +424,12 @@ fn azimuth_of<const S: usize>(frame: &LocalFrame, flight: &Flight<S>, time_s: f6
 }
 
 /// The beam crossing nearest `guess` (within half a revolution): `theta(t) = alpha(t)`.
-fn solve_crossing<const S: usize>(
-    radar: &SimRadar,
-    frame: &LocalFrame,
-    flight: &Flight<S>,
-    guess: f64,
-) -> Option<f64> {
+fn solve_crossing<const S: usize>(radar: &SimRadar, frame: &LocalFrame, flight: &Flight<S>, guess: f64) -> Option<f64> {
     let seconds_per_radian = radar.rotation_period_s / (2.0 * PI);
     let mut time_s = guess;
     for _ in 0..MAX_CROSSING_ITERATIONS {
-        let step = wrap_pi(radar.unwrapped_azimuth_rad(time_s) - azimuth_of(frame, flight, time_s))
-            * seconds_per_radian;
+        let step =
+            wrap_pi(radar.unwrapped_azimuth_rad(time_s) - azimuth_of(frame, flight, time_s)) * seconds_per_radian;
         time_s -= step;
         if step.abs() < CROSSING_TOLERANCE_S {
             return Some(time_s);
@@ -498,12 +463,7 @@ fn crossing<const S: usize>(
 }
 
 /// The next false plot of a radar after `time_s`, or `None` past `end`.
-fn false_plot_after<G: RngCore + ?Sized>(
-    radar: &SimRadar,
-    time_s: f64,
-    end: f64,
-    rng: &mut G,
-) -> Option<f64> {
+fn false_plot_after<G: RngCore + ?Sized>(radar: &SimRadar, time_s: f64, end: f64, rng: &mut G) -> Option<f64> {
     if radar.false_plots_per_scan <= 0.0 || !time_s.is_finite() {
         return None;
     }

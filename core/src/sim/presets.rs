@@ -118,9 +118,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         if !(1..=4).contains(&count) {
             return Err(SimError::TooManyRadars);
         }
-        for (i, &(latitude, longitude, height, period, initial_azimuth_rad)) in
-            SITES[..count].iter().enumerate()
-        {
+        for (i, &(latitude, longitude, height, period, initial_azimuth_rad)) in SITES[..count].iter().enumerate() {
             let period = periods_s.map_or(period, |periods| periods[i]);
             scenario.add_radar(SimRadar {
                 initial_azimuth_rad,
@@ -161,10 +159,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         let mut scenario = Self::with_test_sites(&options)?;
         let mut flight = Flight::new(start(TEN_OCLOCK_S, 56.35, 60.05, 9000.0, 45.0, 230.0))
             .with_identity(Some(0x155A01), Some(0o2301));
-        flight
-            .straight(480.0)?
-            .turn(deg(-180.0), deg(1.5))?
-            .straight(600.0)?;
+        flight.straight(480.0)?.turn(deg(-180.0), deg(1.5))?.straight(600.0)?;
         scenario.add_flight(flight)?;
         Ok(scenario)
     }
@@ -196,21 +191,11 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
 
         let mut first = Flight::new(start(TEN_OCLOCK_S, 56.40, 60.20, 10_000.0, 70.0, 240.0))
             .with_identity(Some(0x155A02), Some(0o2302));
-        first
-            .straight(400.0)?
-            .turn(deg(90.0), deg(1.5))?
-            .straight(440.0)?;
+        first.straight(400.0)?.turn(deg(90.0), deg(1.5))?.straight(440.0)?;
         scenario.add_flight(first)?;
 
-        let mut second = Flight::new(start(
-            TEN_OCLOCK_S + 60.0,
-            57.10,
-            61.40,
-            11_000.0,
-            220.0,
-            220.0,
-        ))
-        .with_identity(Some(0x155A03), Some(0o2303));
+        let mut second = Flight::new(start(TEN_OCLOCK_S + 60.0, 57.10, 61.40, 11_000.0, 220.0, 220.0))
+            .with_identity(Some(0x155A03), Some(0o2303));
         second
             .straight(300.0)?
             .climb(300.0, -8.0)?
@@ -218,15 +203,8 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             .straight(240.0)?;
         scenario.add_flight(second)?;
 
-        let mut third = Flight::new(start(
-            TEN_OCLOCK_S + 120.0,
-            56.30,
-            61.60,
-            7000.0,
-            320.0,
-            200.0,
-        ))
-        .with_identity(None, Some(0o4521));
+        let mut third = Flight::new(start(TEN_OCLOCK_S + 120.0, 56.30, 61.60, 7000.0, 320.0, 200.0))
+            .with_identity(None, Some(0o4521));
         third
             .straight(200.0)?
             .turn(deg(60.0), deg(1.0))?
@@ -266,10 +244,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         let mut scenario = Self::with_test_sites(options)?;
         let mut flight = Flight::new(start(TEN_OCLOCK_S, 56.60, 60.80, 8000.0, 10.0, 200.0))
             .with_identity(Some(0x155C01), Some(0o3001));
-        flight
-            .straight(120.0)?
-            .turn(deg(270.0), deg(3.0))?
-            .straight(120.0)?;
+        flight.straight(120.0)?.turn(deg(270.0), deg(3.0))?.straight(120.0)?;
         scenario.add_flight(flight)?;
         Ok(scenario)
     }
@@ -313,18 +288,9 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
     /// `F >= straight_aircraft + 3, S >= 4`.
     pub fn mixed(options: &TestOptions, straight_aircraft: usize) -> Result<Self, SimError> {
         let mut scenario = Self::straight(options, straight_aircraft)?;
-        let turn: Scenario<1, 1, S> = Scenario::turn(&TestOptions {
-            radars: 1,
-            ..*options
-        })?;
-        let takeoff: Scenario<1, 1, S> = Scenario::takeoff(&TestOptions {
-            radars: 1,
-            ..*options
-        })?;
-        let landing: Scenario<1, 1, S> = Scenario::landing(&TestOptions {
-            radars: 1,
-            ..*options
-        })?;
+        let turn: Scenario<1, 1, S> = Scenario::turn(&TestOptions { radars: 1, ..*options })?;
+        let takeoff: Scenario<1, 1, S> = Scenario::takeoff(&TestOptions { radars: 1, ..*options })?;
+        let landing: Scenario<1, 1, S> = Scenario::landing(&TestOptions { radars: 1, ..*options })?;
         for source in [turn, takeoff, landing] {
             for flight in source.flights() {
                 scenario.add_flight(flight.clone())?;

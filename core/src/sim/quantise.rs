@@ -49,14 +49,8 @@ mod tests {
     fn steps_and_rounding() {
         assert!((RANGE_LSB_M - 7.234_375).abs() < 1e-12);
         assert!((ALTITUDE_LSB_M - 7.62).abs() < 1e-12);
-        assert_eq!(
-            range_m(100.0 * RANGE_LSB_M + 0.49 * RANGE_LSB_M),
-            100.0 * RANGE_LSB_M
-        );
-        assert_eq!(
-            range_m(100.0 * RANGE_LSB_M + 0.51 * RANGE_LSB_M),
-            101.0 * RANGE_LSB_M
-        );
+        assert_eq!(range_m(100.0 * RANGE_LSB_M + 0.49 * RANGE_LSB_M), 100.0 * RANGE_LSB_M);
+        assert_eq!(range_m(100.0 * RANGE_LSB_M + 0.51 * RANGE_LSB_M), 101.0 * RANGE_LSB_M);
         assert_eq!(time_s(10.0 + 0.6 / 128.0), 10.0 + 1.0 / 128.0);
         assert_eq!(altitude_m(3.7), 0.0);
         assert_eq!(altitude_m(3.9), ALTITUDE_LSB_M);

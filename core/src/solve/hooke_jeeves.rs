@@ -103,7 +103,11 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         let active_bias: [bool; R] = core::array::from_fn(|i| plots_per_radar[i] > 0);
         let mut scale = 1.0;
         let mut cost = self.refresh(problem, estimate);
-        let mut termination = if cost.is_finite() { Termination::IterationLimit } else { Termination::Diverged };
+        let mut termination = if cost.is_finite() {
+            Termination::IterationLimit
+        } else {
+            Termination::Diverged
+        };
         let mut sweeps = 0;
         while termination == Termination::IterationLimit && sweeps < config.max_sweeps {
             sweeps += 1;
@@ -145,7 +149,15 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
             termination = Termination::Diverged;
         }
         let cost = self.normal.assemble(problem, estimate, problem.final_loss());
-        finish(problem, estimate, &mut self.normal, cost, Solver::HookeJeeves, termination, sweeps)
+        finish(
+            problem,
+            estimate,
+            &mut self.normal,
+            cost,
+            Solver::HookeJeeves,
+            termination,
+            sweeps,
+        )
     }
 
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
@@ -159,7 +171,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         self.prior_costs.clear();
         for (t, track) in problem.tracks().iter().enumerate() {
             for k in track.vertices() {
-                let _ = self.prior_costs.push(problem.vertex_prior_cost(t, &estimate.vertices[k]));
+                let _ = self
+                    .prior_costs
+                    .push(problem.vertex_prior_cost(t, &estimate.vertices[k]));
             }
         }
         self.plot_costs.iter().sum::<f64>() + self.prior_costs.iter().sum::<f64>()
@@ -177,7 +191,12 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         for (t, track) in problem.tracks().iter().enumerate() {
             for vertex in track.vertices() {
                 for axis in 0..3 {
-                    cost += self.try_move(problem, estimate, Unknown::Vertex { track: t, vertex, axis }, steps.position_m);
+                    cost += self.try_move(
+                        problem,
+                        estimate,
+                        Unknown::Vertex { track: t, vertex, axis },
+                        steps.position_m,
+                    );
                 }
             }
             if track.has_pressure_altitude {
@@ -292,7 +311,9 @@ fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usi
 ) {
     match unknown {
         Unknown::Vertex { track, vertex, .. } => {
-            problem.plots_touching_vertex(&problem.tracks()[track], vertex).for_each(f);
+            problem
+                .plots_touching_vertex(&problem.tracks()[track], vertex)
+                .for_each(f);
         }
         Unknown::Bias { radar } => {
             for (j, tracked) in problem.plots().iter().enumerate() {
@@ -337,7 +358,11 @@ fn value<const R: usize, const T: usize, const V: usize>(estimate: &Estimate<R, 
     }
 }
 
-fn set_value<const R: usize, const T: usize, const V: usize>(estimate: &mut Estimate<R, T, V>, unknown: Unknown, to: f64) {
+fn set_value<const R: usize, const T: usize, const V: usize>(
+    estimate: &mut Estimate<R, T, V>,
+    unknown: Unknown,
+    to: f64,
+) {
     match unknown {
         Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis] = to,
         Unknown::Bias { radar } => estimate.radar_errors[radar].azimuth_bias_rad = to,
@@ -358,7 +383,11 @@ fn pattern_point<const R: usize, const T: usize, const V: usize>(
     for (p, b) in pattern.radar_errors.iter_mut().zip(base.radar_errors.iter()) {
         p.azimuth_bias_rad += p.azimuth_bias_rad - b.azimuth_bias_rad;
     }
-    for (p, b) in pattern.altitude_offsets_m.iter_mut().zip(base.altitude_offsets_m.iter()) {
+    for (p, b) in pattern
+        .altitude_offsets_m
+        .iter_mut()
+        .zip(base.altitude_offsets_m.iter())
+    {
         *p += *p - b;
     }
 }

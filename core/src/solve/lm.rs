@@ -18,7 +18,11 @@ pub struct LmConfig {
 
 impl Default for LmConfig {
     fn default() -> Self {
-        LmConfig { max_iterations: 500, relative_cost_tolerance: 1e-12, initial_damping: 1e-4 }
+        LmConfig {
+            max_iterations: 500,
+            relative_cost_tolerance: 1e-12,
+            initial_damping: 1e-4,
+        }
     }
 }
 
@@ -49,7 +53,11 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
             radar_errors: [Default::default(); R],
             altitude_offsets_m: [0.0; T],
         };
-        LevenbergMarquardt { normal: NormalEquations::new(), step: empty.clone(), trial: empty }
+        LevenbergMarquardt {
+            normal: NormalEquations::new(),
+            step: empty.clone(),
+            trial: empty,
+        }
     }
 
     /// Refines `estimate` (from [`Estimate::from_plots`] or a previous solution) to the cost's minimum: first
@@ -70,7 +78,10 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         let mut termination = Termination::Converged;
         if let Some(loss) = problem.first_phase_loss() {
             // The first phase only has to bring the estimate where the final loss tells outliers apart.
-            let rough = LmConfig { relative_cost_tolerance: FIRST_PHASE_TOLERANCE.max(config.relative_cost_tolerance), ..*config };
+            let rough = LmConfig {
+                relative_cost_tolerance: FIRST_PHASE_TOLERANCE.max(config.relative_cost_tolerance),
+                ..*config
+            };
             let phase = self.minimise(problem, estimate, &rough, loss);
             iterations += phase.iterations;
             termination = phase.termination;
@@ -85,7 +96,15 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         if termination == Termination::Diverged {
             cost = self.normal.assemble(problem, estimate, problem.final_loss());
         }
-        finish(problem, estimate, &mut self.normal, cost, Solver::LevenbergMarquardt, termination, iterations)
+        finish(
+            problem,
+            estimate,
+            &mut self.normal,
+            cost,
+            Solver::LevenbergMarquardt,
+            termination,
+            iterations,
+        )
     }
 
     /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`.
@@ -99,7 +118,11 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         let mut cost = self.normal.assemble(problem, estimate, loss);
         // Whether `normal` holds the system at `estimate`, not yet consumed by a solve.
         let mut assembled_at_estimate = true;
-        let mut termination = if cost.is_finite() { Termination::IterationLimit } else { Termination::Diverged };
+        let mut termination = if cost.is_finite() {
+            Termination::IterationLimit
+        } else {
+            Termination::Diverged
+        };
         let mut damping = config.initial_damping;
         let mut iterations = 0;
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
@@ -137,7 +160,11 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         if !assembled_at_estimate {
             cost = self.normal.assemble(problem, estimate, loss);
         }
-        Phase { termination, iterations, cost }
+        Phase {
+            termination,
+            iterations,
+            cost,
+        }
     }
 }
 

@@ -66,7 +66,11 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
                 }
             }
         }
-        Estimate { vertices, radar_errors: [RadarErrors::default(); R], altitude_offsets_m: [0.0; T] }
+        Estimate {
+            vertices,
+            radar_errors: [RadarErrors::default(); R],
+            altitude_offsets_m: [0.0; T],
+        }
     }
 
     /// The track point at a plot's time.
@@ -93,17 +97,29 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// The loss of the cost the solvers minimise in the end: outliers capped, or Huber, or plain squares.
     pub fn final_loss(&self) -> Loss {
-        match (self.config().outlier_threshold_sigma, self.config().huber_threshold_sigma) {
-            (Some(threshold), _) => Loss::Capped { threshold: threshold * self.sigma_unit() },
-            (None, Some(threshold)) => Loss::Huber { threshold: threshold * self.sigma_unit() },
+        match (
+            self.config().outlier_threshold_sigma,
+            self.config().huber_threshold_sigma,
+        ) {
+            (Some(threshold), _) => Loss::Capped {
+                threshold: threshold * self.sigma_unit(),
+            },
+            (None, Some(threshold)) => Loss::Huber {
+                threshold: threshold * self.sigma_unit(),
+            },
             (None, None) => Loss::Squared,
         }
     }
 
     /// The loss of the first, convex phase of a solve, when there is one before the final loss.
     pub fn first_phase_loss(&self) -> Option<Loss> {
-        match (self.config().outlier_threshold_sigma, self.config().huber_threshold_sigma) {
-            (Some(_), Some(threshold)) => Some(Loss::Huber { threshold: threshold * self.sigma_unit() }),
+        match (
+            self.config().outlier_threshold_sigma,
+            self.config().huber_threshold_sigma,
+        ) {
+            (Some(_), Some(threshold)) => Some(Loss::Huber {
+                threshold: threshold * self.sigma_unit(),
+            }),
             _ => None,
         }
     }

@@ -65,7 +65,11 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             offset: Vector3::zeros(),
             rhs: Vector3::zeros(),
         };
-        let track = TrackBlock { offset_diagonal: 0.0, offset_bias: SVector::zeros(), offset_rhs: 0.0 };
+        let track = TrackBlock {
+            offset_diagonal: 0.0,
+            offset_bias: SVector::zeros(),
+            offset_rhs: 0.0,
+        };
         NormalEquations {
             vertices: [vertex; V],
             tracks: [track; T],
@@ -90,7 +94,11 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             block.rhs = Vector3::zeros();
         }
         for block in self.tracks.iter_mut() {
-            *block = TrackBlock { offset_diagonal: 0.0, offset_bias: SVector::zeros(), offset_rhs: 0.0 };
+            *block = TrackBlock {
+                offset_diagonal: 0.0,
+                offset_bias: SVector::zeros(),
+                offset_rhs: 0.0,
+            };
         }
         self.bias = SMatrix::zeros();
         self.bias_rhs = SVector::zeros();
@@ -208,7 +216,12 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
 
     /// Solves the damped system into `step`, holding fixed biases at a zero step. Consumes the assembled
     /// system. Returns false when a pivot is not positive definite.
-    pub fn solve<const P: usize>(&mut self, problem: &Problem<R, T, V, P>, lambda: f64, step: &mut Step<R, T, V>) -> bool {
+    pub fn solve<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        lambda: f64,
+        step: &mut Step<R, T, V>,
+    ) -> bool {
         let Some(mut reduced) = self.reduce(problem, lambda) else {
             return false;
         };
@@ -234,7 +247,11 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             for k in track.vertices().rev() {
                 let block = &self.vertices[k];
                 let z = block.rhs - block.bias * bias_step - block.offset * offset_step;
-                next = if k == last { block.diagonal * z } else { block.diagonal * (z - block.upper * next) };
+                next = if k == last {
+                    block.diagonal * z
+                } else {
+                    block.diagonal * (z - block.upper * next)
+                };
                 step.vertices[k] = next;
             }
         }

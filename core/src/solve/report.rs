@@ -134,7 +134,9 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
     let offsets = problem.tracks().iter().filter(|t| t.has_pressure_altitude).count();
     let unknowns = 3 * problem.vertex_count() + offsets + observable.iter().filter(|o| **o).count();
     // The height priors add one pseudo-residual per vertex.
-    let degrees_of_freedom = (residual_count + problem.vertex_count()).saturating_sub(unknowns).max(1);
+    let degrees_of_freedom = (residual_count + problem.vertex_count())
+        .saturating_sub(unknowns)
+        .max(1);
     let residual_variance = (inlier_squares + prior_cost) / degrees_of_freedom as f64;
     // Data noisier than their sigmas say (variance above 1) widen the uncertainty; quieter data do not narrow it
     // below what the sigmas give, since a small variance usually means one conservative sigma (Mode C, say)
@@ -153,7 +155,13 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         };
         let ok = status == BiasStatus::Ok;
         let inliers = count - outliers[i];
-        let mean = |sum: f64| if inliers > 0 { libm::sqrt(sum / inliers as f64) } else { 0.0 };
+        let mean = |sum: f64| {
+            if inliers > 0 {
+                libm::sqrt(sum / inliers as f64)
+            } else {
+                0.0
+            }
+        };
         let _ = radars.push(RadarEstimate {
             status,
             azimuth_bias_rad: ok.then(|| estimate.radar_errors[i].azimuth_bias_rad),

@@ -60,11 +60,7 @@ pub enum FeedSpec {
         interface: Option<String>,
     },
     /// A serial port.
-    Serial {
-        path: PathBuf,
-        baud: u32,
-        framing: Framing,
-    },
+    Serial { path: PathBuf, baud: u32, framing: Framing },
 }
 
 impl fmt::Display for FeedSpec {

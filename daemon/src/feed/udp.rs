@@ -31,7 +31,10 @@ pub fn open(bind: SocketAddr, group: Option<IpAddr>, interface: Option<&str>) ->
         None => {}
         Some(IpAddr::V4(group)) => {
             if !group.is_multicast() {
-                return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("{group} is not a multicast group")));
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!("{group} is not a multicast group"),
+                ));
             }
             let interface = match interface {
                 None => Ipv4Addr::UNSPECIFIED,
@@ -48,7 +51,10 @@ pub fn open(bind: SocketAddr, group: Option<IpAddr>, interface: Option<&str>) ->
         }
         Some(IpAddr::V6(group)) => {
             if !group.is_multicast() {
-                return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("{group} is not a multicast group")));
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!("{group} is not a multicast group"),
+                ));
             }
             let index = interface.map(interface_index).transpose()?.unwrap_or(0);
             socket.join_multicast_v6(&group, index)?;
@@ -60,7 +66,10 @@ pub fn open(bind: SocketAddr, group: Option<IpAddr>, interface: Option<&str>) ->
 /// The index of a network interface by name, from sysfs (Linux); no `unsafe` call to `if_nametoindex` needed.
 fn interface_index(name: &str) -> io::Result<u32> {
     if name.is_empty() || name.contains('/') || name.starts_with('.') {
-        return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("bad interface name {name:?}")));
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("bad interface name {name:?}"),
+        ));
     }
     let path = format!("/sys/class/net/{name}/ifindex");
     let text = std::fs::read_to_string(&path)
@@ -90,7 +99,11 @@ fn receive(socket: &UdpSocket, sink: &Sink) {
             Err(e) if matches!(e.kind(), io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut) => {}
             // ICMP port-unreachable echoes and the like: counted, and the socket goes on.
             Err(e) => {
-                let errors = sink.counters.read_errors.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                let errors = sink
+                    .counters
+                    .read_errors
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+                    + 1;
                 if errors == 1 || errors % 1000 == 0 {
                     tracing::warn!(feed = %sink.name, errors, "receive error: {e}");
                 }

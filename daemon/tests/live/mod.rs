@@ -46,7 +46,11 @@ impl Drop for Scratch {
 
 /// Runs `azbias simulate` with these arguments to completion; panics unless it succeeds.
 pub fn simulate(args: &[&str]) {
-    let output = Command::new(AZBIAS).arg("simulate").args(args).output().expect("azbias simulate runs");
+    let output = Command::new(AZBIAS)
+        .arg("simulate")
+        .args(args)
+        .output()
+        .expect("azbias simulate runs");
     assert!(
         output.status.success(),
         "azbias simulate {args:?} failed: {}",
@@ -99,7 +103,10 @@ impl Daemon {
             .stderr(file)
             .spawn()
             .expect("azbias run starts");
-        Daemon { child, log: log.to_owned() }
+        Daemon {
+            child,
+            log: log.to_owned(),
+        }
     }
 
     pub fn log_text(&self) -> String {
@@ -114,7 +121,10 @@ impl Daemon {
                 return;
             }
             if let Some(status) = self.child.try_wait().expect("try_wait") {
-                panic!("azbias run exited ({status}) before logging {needle:?}:\n{}", self.log_text());
+                panic!(
+                    "azbias run exited ({status}) before logging {needle:?}:\n{}",
+                    self.log_text()
+                );
             }
             assert!(
                 start.elapsed() < deadline,
@@ -141,7 +151,10 @@ impl Daemon {
         assert!(status.success(), "kill -TERM failed");
         let status = wait_with_deadline(&mut self.child, Duration::from_secs(20), "azbias run after SIGTERM");
         let log = self.log_text();
-        assert!(status.success(), "azbias run exited with {status} after SIGTERM:\n{log}");
+        assert!(
+            status.success(),
+            "azbias run exited with {status} after SIGTERM:\n{log}"
+        );
         log
     }
 }
@@ -185,9 +198,10 @@ pub fn assert_biases_match(report: &Value, truth: &Value) {
             .find(|radar| &radar["sac"] == sac && &radar["sic"] == sic)
             .unwrap_or_else(|| panic!("radar {sac}/{sic} missing from {report}"));
         let truth_deg = expected["azimuth_bias_deg"].as_f64().expect("true bias");
-        let (Some(bias), Some(sigma)) =
-            (reported["azimuth_bias_deg"].as_f64(), reported["azimuth_bias_sigma_deg"].as_f64())
-        else {
+        let (Some(bias), Some(sigma)) = (
+            reported["azimuth_bias_deg"].as_f64(),
+            reported["azimuth_bias_sigma_deg"].as_f64(),
+        ) else {
             failures.push(format!("radar {sac}/{sic}: status {} and no bias", reported["status"]));
             continue;
         };
@@ -196,8 +210,11 @@ pub fn assert_biases_match(report: &Value, truth: &Value) {
             "radar {sac}/{sic}: true {truth_deg:+.4} reported {bias:+.4} sigma {sigma:.4} ({z:+.2} sigma), {} plots\n",
             reported["plots"]
         );
-        if reported["status"] != "ok" || z.abs() > 3.0 || !(sigma > 0.0) {
-            failures.push(format!("radar {sac}/{sic}: {z:+.2} sigma, status {}", reported["status"]));
+        if reported["status"] != "ok" || z.abs() > 3.0 || sigma.is_nan() || sigma <= 0.0 {
+            failures.push(format!(
+                "radar {sac}/{sic}: {z:+.2} sigma, status {}",
+                reported["status"]
+            ));
         }
     }
     eprint!("{table}");
