@@ -63,9 +63,12 @@ pub struct RadarReport {
     /// Extras: this window's own estimate, before combining with earlier windows (`null` unless `ok`).
     pub window_azimuth_bias_deg: Option<f64>,
     pub window_azimuth_bias_sigma_deg: Option<f64>,
-    /// RMS azimuth residual after bias correction (deg) and RMS range residual (m), over its plots in the solve.
+    /// RMS azimuth residual after bias correction (deg) and RMS range residual (m), over its inlier plots.
     pub azimuth_residual_rms_deg: Option<f64>,
     pub range_residual_rms_m: Option<f64>,
+    /// Plots of this radar beyond the outlier threshold at the solution (reflections, false plots on a track):
+    /// they do not pull the estimate.
+    pub outliers: usize,
 }
 
 /// Whether a radar's bias could be estimated in this window.
@@ -174,6 +177,7 @@ mod tests {
                 window_azimuth_bias_sigma_deg: None,
                 azimuth_residual_rms_deg: None,
                 range_residual_rms_m: None,
+                outliers: 0,
             }],
             aircraft: 0,
             plots: 0,

@@ -580,6 +580,7 @@ impl Station {
                     .filter(|e| e.plots > 0)
                     .map(|e| e.azimuth_residual_rms_rad.to_degrees()),
                 range_residual_rms_m: estimate.filter(|e| e.plots > 0).map(|e| e.range_residual_rms_m),
+                outliers: estimate.map_or(0, |e| e.outliers),
             };
             match (status, window_estimate) {
                 (Status::Ok, Some((bias, sigma))) if sigma.is_finite() && sigma > 0.0 => {
