@@ -247,15 +247,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         if !positive(config.vertex_spacing_s) || !positive(config.altitude_sigma_m) || !threshold_ok {
             return Err(ProblemError::InvalidConfig);
         }
-        let mut centroid = Vector3::zeros();
-        for radar in radars {
-            centroid += radar.site.to_ecef();
-        }
-        centroid /= radars.len().max(1) as f64;
-        let frame = LocalFrame::at(Geodetic {
-            height_m: 0.0,
-            ..Geodetic::from_ecef(&centroid)
-        });
+        let frame = system_frame(radars);
         let mut geometries = Vec::new();
         for radar in radars {
             let (rotation, offset) = frame.transform_to(&LocalFrame::at(radar.site));
@@ -456,6 +448,20 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let (height, up) = Geodetic::height_and_up_from_ecef(&self.frame.ecef_from_enu(system));
         (height, self.frame.ecef_to_enu() * up)
     }
+}
+
+/// The system frame of a set of radars: the ENU frame on the ellipsoid below the centroid of their sites. The
+/// daemon's association works in the same frame as the problems it builds.
+pub fn system_frame(radars: &[Radar]) -> LocalFrame {
+    let mut centroid = Vector3::zeros();
+    for radar in radars {
+        centroid += radar.site.to_ecef();
+    }
+    centroid /= radars.len().max(1) as f64;
+    LocalFrame::at(Geodetic {
+        height_m: 0.0,
+        ..Geodetic::from_ecef(&centroid)
+    })
 }
 
 /// Norm of a 3-vector without nalgebra's `ComplexField` dispatch (which is slow in unoptimised builds).

@@ -106,6 +106,17 @@ fn geometric_jacobian_matches_finite_differences() {
     check_derivatives(Weighting::Geometric);
 }
 
+fn geometric_problem() -> Small {
+    Small::new(
+        &radars(),
+        ProblemConfig {
+            weighting: Weighting::Geometric,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
 /// Distance from `local` (radar ENU) to the half circle of radius `range` in the vertical half-plane at
 /// `azimuth`, by dense sampling of the elevation and golden-section refinement.
 fn brute_force_distance(local: &Vector3<f64>, range: f64, azimuth: f64) -> f64 {
@@ -139,14 +150,7 @@ fn brute_force_distance(local: &Vector3<f64>, range: f64, azimuth: f64) -> f64 {
 
 #[test]
 fn geometric_residual_is_the_distance_to_the_half_circle() {
-    let mut problem = Small::new(
-        &radars(),
-        ProblemConfig {
-            weighting: Weighting::Geometric,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let mut problem = geometric_problem();
     let plots: Vec<Plot> = (0..6)
         .map(|i| Plot {
             radar: 0,
@@ -180,14 +184,7 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
 
 #[test]
 fn geometric_residual_tells_azimuth_from_its_reciprocal() {
-    let mut problem = Small::new(
-        &radars(),
-        ProblemConfig {
-            weighting: Weighting::Geometric,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let mut problem = geometric_problem();
     let plots: Vec<Plot> = (0..6)
         .map(|i| Plot {
             radar: 0,

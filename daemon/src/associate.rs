@@ -25,7 +25,7 @@
 
 use std::collections::HashMap;
 
-use azbias_core::geo::{Geodetic, LocalFrame};
+use azbias_core::geo::LocalFrame;
 use azbias_core::plot::Altitude;
 use azbias_core::problem::{RadarGeometry, ASSUMED_HEIGHT_M};
 use azbias_core::radar::Radar;
@@ -212,15 +212,7 @@ impl Building {
 impl Associator {
     /// An associator for these radars (configuration order), in the same system frame as the core's problem.
     pub fn new(radars: &[Radar], config: AssociationConfig) -> Self {
-        let mut centroid = Vector3::zeros();
-        for radar in radars {
-            centroid += radar.site.to_ecef();
-        }
-        centroid /= radars.len().max(1) as f64;
-        let frame = LocalFrame::at(Geodetic {
-            height_m: 0.0,
-            ..Geodetic::from_ecef(&centroid)
-        });
+        let frame = azbias_core::problem::system_frame(radars);
         let radars = radars
             .iter()
             .map(|radar| {
