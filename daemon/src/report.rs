@@ -38,6 +38,17 @@ pub struct Report {
     pub association: AssociationSummary,
     /// Counts since the station started (or since its checkpoint was made).
     pub counters: Counters,
+    /// Per live feed (`azbias run`), its counters since start: payloads, drops, serial reopens, FCS errors, ...
+    /// Empty from `azbias estimate`.
+    pub feeds: Vec<FeedReport>,
+}
+
+/// One feed's counters in a report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FeedReport {
+    pub name: String,
+    #[serde(flatten)]
+    pub stats: crate::feed::FeedStats,
 }
 
 /// The plot-time window of a solve, seconds of day (UTC). `end_tod_s < start_tod_s` when it spans midnight.
@@ -189,6 +200,7 @@ mod tests {
             residual_variance: None,
             association: AssociationSummary::default(),
             counters: Counters::default(),
+            feeds: Vec::new(),
         };
         let value: serde_json::Value = serde_json::from_str(&report.to_json_line()).unwrap();
         assert_eq!(value["time_utc"], "1970-01-01T00:00:00.000Z");

@@ -184,7 +184,7 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
     tracing::info!("signal received: stopping");
     feeds.stop();
     drain(&mut station, &queue);
-    let report = station.solve_now(Now::system());
+    let report = with_feed_stats(station.solve_now(Now::system()), &feeds);
     reports.write(&report);
     log_report(&report);
     if let Some(checkpoint) = &checkpoint {
@@ -223,11 +223,25 @@ fn drain(station: &mut Station, queue: &Receiver<Payload>) {
 
 fn poll(station: &mut Station, reports: &mut ReportOut, feeds: &Feeds, last_stats: &mut Instant) {
     if let Some(report) = station.poll(Now::system()) {
+        let report = with_feed_stats(report, feeds);
         reports.write(&report);
         log_report(&report);
         log_feed_stats(feeds);
         *last_stats = Instant::now();
     }
+}
+
+/// The report with every feed's counters, which only the run loop knows.
+fn with_feed_stats(mut report: Report, feeds: &Feeds) -> Report {
+    report.feeds = feeds
+        .stats()
+        .into_iter()
+        .map(|(name, stats)| crate::report::FeedReport {
+            name: name.to_string(),
+            stats,
+        })
+        .collect();
+    report
 }
 
 fn log_report(report: &Report) {

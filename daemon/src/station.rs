@@ -630,6 +630,7 @@ impl Station {
             residual_variance,
             association: summary,
             counters: self.counters.clone(),
+            feeds: Vec::new(),
         }
     }
 

@@ -250,6 +250,15 @@ fn serial_hdlc_feed_with_errors_and_a_lost_port_gives_true_biases() {
     assert!(fcs + malformed + 1 >= fcs_spoilt + noise_bursts, "{stats}");
     assert!(field("reopened") >= 1, "{stats}");
     assert!(field("read_errors") >= 1, "{stats}");
+    // The final report carries the same counters, feeds stopped before it was made.
+    let feed = &last["feeds"][0];
+    for name in ["fcs_errors", "malformed_frames", "reopened", "read_errors"] {
+        assert_eq!(
+            feed[name].as_u64(),
+            Some(field(name)),
+            "report feed counter {name}: {feed}"
+        );
+    }
     assert!(log.contains("serial port lost"), "the loss is a warning:\n{log}");
     assert!(checkpoint.exists(), "a final checkpoint is written");
 }

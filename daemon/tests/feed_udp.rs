@@ -130,6 +130,12 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
         "every datagram reaches the station"
     );
     assert_eq!(
+        last["feeds"][0]["payloads"].as_u64(),
+        Some(payloads),
+        "the report carries the feed's own count: {}",
+        last["feeds"]
+    );
+    assert_eq!(
         counter(last, "unknown_radar"),
         unknown_sent,
         "unknown radar plots are counted"

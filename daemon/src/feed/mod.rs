@@ -22,7 +22,7 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How often a blocked read returns to look at the stop flag.
 pub const POLL_INTERVAL: Duration = Duration::from_millis(200);
@@ -116,7 +116,7 @@ pub struct FeedCounters {
 }
 
 /// A snapshot of [`FeedCounters`] for logs and reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FeedStats {
     pub payloads: u64,
     pub bytes: u64,
