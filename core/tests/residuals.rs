@@ -106,15 +106,27 @@ fn geometric_jacobian_matches_finite_differences() {
     check_derivatives(Weighting::Geometric);
 }
 
-fn geometric_problem() -> Small {
-    Small::new(
+/// A geometric-residual problem with one track of six radar-0 plots at 90 km, the i-th at `azimuth(i)` (rad).
+fn geometric_problem_of(azimuth: impl Fn(usize) -> f64) -> Small {
+    let mut problem = Small::new(
         &radars(),
         ProblemConfig {
             weighting: Weighting::Geometric,
             ..Default::default()
         },
     )
-    .unwrap()
+    .unwrap();
+    let plots: Vec<Plot> = (0..6)
+        .map(|i| Plot {
+            radar: 0,
+            time_s: i as f64,
+            range_m: 90_000.0,
+            azimuth_rad: azimuth(i),
+            altitude: None,
+        })
+        .collect();
+    problem.add_track(&plots).unwrap();
+    problem
 }
 
 /// Distance from `local` (radar ENU) to the half circle of radius `range` in the vertical half-plane at
@@ -150,17 +162,7 @@ fn brute_force_distance(local: &Vector3<f64>, range: f64, azimuth: f64) -> f64 {
 
 #[test]
 fn geometric_residual_is_the_distance_to_the_half_circle() {
-    let mut problem = geometric_problem();
-    let plots: Vec<Plot> = (0..6)
-        .map(|i| Plot {
-            radar: 0,
-            time_s: i as f64,
-            range_m: 90_000.0,
-            azimuth_rad: 1.0 + 0.5 * i as f64,
-            altitude: None,
-        })
-        .collect();
-    problem.add_track(&plots).unwrap();
+    let problem = geometric_problem_of(|i| 1.0 + 0.5 * i as f64);
     let radar = problem.radars()[0];
     let bias = 0.003;
     for tracked in problem.plots() {
@@ -184,17 +186,7 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
 
 #[test]
 fn geometric_residual_tells_azimuth_from_its_reciprocal() {
-    let mut problem = geometric_problem();
-    let plots: Vec<Plot> = (0..6)
-        .map(|i| Plot {
-            radar: 0,
-            time_s: i as f64,
-            range_m: 90_000.0,
-            azimuth_rad: 1.0,
-            altitude: None,
-        })
-        .collect();
-    problem.add_track(&plots).unwrap();
+    let problem = geometric_problem_of(|_| 1.0);
     let radar = problem.radars()[0];
     let tracked = &problem.plots()[0];
     let on_circle = radar.system_from_polar(90_000.0, 1.0, 0.1);
