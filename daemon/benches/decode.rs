@@ -24,7 +24,7 @@ use std::time::Duration;
 
 use azbias_core::asterix::cat034::{self, MessageType};
 use azbias_core::asterix::cat048::{self, Communications, TargetDescriptor, TrackNumber, TrackStatus};
-use azbias_core::asterix::item::Extended;
+use azbias_core::asterix::item::{Extended, METRES_PER_NAUTICAL_MILE};
 use azbias_core::asterix::{
     AircraftAddress, BlockWriter, Callsign, DataSource, EncodeRecord, FlightLevel, OctalCode, PolarPosition,
     PolarVelocity, TimeOfDay,
@@ -40,7 +40,6 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 const RECORDS: usize = 1_000_000;
 /// Records per block, as a radar fills a datagram.
 const BLOCK_CAPACITY: usize = 1_400;
-const METRES_PER_NAUTICAL_MILE: f64 = 1852.0;
 const SECONDS_PER_HOUR: f64 = 3600.0;
 /// 2026-01-01T00:00:00Z.
 const CAPTURE_DAY: Duration = Duration::from_secs(1_767_225_600);

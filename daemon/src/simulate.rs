@@ -21,7 +21,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use azbias_core::asterix::cat048::{self, TargetDescriptor, TrackNumber};
-use azbias_core::asterix::item::{Extended, RotationPeriod};
+use azbias_core::asterix::item::{Extended, RotationPeriod, METRES_PER_NAUTICAL_MILE};
 use azbias_core::asterix::{
     cat034, AircraftAddress, BlockWriter, Callsign, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
 };
@@ -40,7 +40,6 @@ pub const FLUSH_S: f64 = 0.5;
 /// Records per data block at most (blocks then stay well under 1 kB).
 pub const MAX_RECORDS_PER_BLOCK: usize = 20;
 const BLOCK_BUFFER: usize = 2048;
-const METRES_PER_NAUTICAL_MILE: f64 = 1852.0;
 const SECONDS_PER_DAY: f64 = 86_400.0;
 /// 2024-01-01T00:00:00Z: the day pcap time stamps are put on (the plots carry only a time of day).
 const CAPTURE_DAY_UNIX_S: u64 = 1_704_067_200;

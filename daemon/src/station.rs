@@ -26,6 +26,7 @@
 use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
 use std::time::{Instant, SystemTime};
 
+use azbias_core::asterix::item::METRES_PER_NAUTICAL_MILE;
 use azbias_core::asterix::{self, DataSource, Record, TargetReport, TimeOfDay};
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, MIN_PLOTS_PER_SEGMENT};
@@ -230,7 +231,7 @@ impl PlotKey {
         PlotKey {
             radar: plot.radar,
             time: (plot.time_s.rem_euclid(SECONDS_PER_DAY) * 128.0).round() as i64,
-            range: (plot.range_m / 1852.0 * 256.0).round() as i64,
+            range: (plot.range_m / METRES_PER_NAUTICAL_MILE * 256.0).round() as i64,
             azimuth: (plot.azimuth_rad / std::f64::consts::TAU * 65_536.0).round() as i64,
         }
     }

@@ -13,6 +13,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use azbias_core::asterix::item::METRES_PER_NAUTICAL_MILE;
 use azbias_core::asterix::{
     cat048, AircraftAddress, BlockWriter, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
 };
@@ -23,7 +24,6 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
 
 const SAC: u8 = 9;
-const METRES_PER_NAUTICAL_MILE: f64 = 1852.0;
 const RECORDS_PER_BLOCK: usize = 12;
 type Mixed = Scenario<4, 8, 4>;
 

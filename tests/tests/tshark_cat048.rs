@@ -13,6 +13,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use azbias_core::asterix::cat048::{self, TrackNumber};
+use azbias_core::asterix::item::METRES_PER_NAUTICAL_MILE;
 use azbias_core::asterix::{
     AircraftAddress, BlockWriter, Callsign, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
 };
@@ -25,7 +26,6 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
 
 const ASTERIX_PORT: u16 = 8600;
-const METRES_PER_NAUTICAL_MILE: f64 = 1852.0;
 /// 2016-05-05T00:00:00Z: the capture's day (any day would do; the time of day comes from the plots).
 const CAPTURE_DAY_UNIX_S: u64 = 1_462_406_400;
 

@@ -3,8 +3,7 @@
 
 use core::f64::consts::PI;
 
-/// Metres per nautical mile (exact).
-pub const METRES_PER_NAUTICAL_MILE: f64 = 1852.0;
+pub use crate::asterix::item::METRES_PER_NAUTICAL_MILE;
 /// I048/040 slant range LSB: 1/256 NM (about 7.23 m).
 pub const RANGE_LSB_M: f64 = METRES_PER_NAUTICAL_MILE / 256.0;
 /// I048/040 azimuth LSB: 360/2^16 degrees (about 9.59e-5 rad).
