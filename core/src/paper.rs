@@ -8,8 +8,8 @@ use crate::problem::{Problem, ProblemConfig};
 use crate::scenario::{build_problem, ScenarioError};
 use crate::sim::PaperScenario;
 
-/// Capacities of the paper-size problem: 4 radars, 3 tracks, 200 vertices, 2048 plots.
-pub type PaperProblem = Problem<4, 3, 200, 2048>;
+/// Capacities of the paper-size problem: 4 radars, 3 tracks, 256 vertices, 2048 plots.
+pub type PaperProblem = Problem<4, 3, 256, 2048>;
 
 /// Vertex spacing that gives the paper's ~600 unknowns on [`PaperScenario::paper_size`].
 pub const PAPER_VERTEX_SPACING_S: f64 = 12.5;
@@ -24,10 +24,11 @@ pub fn paper_problem(seed: u64) -> Result<PaperProblem, ScenarioError> {
     build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(seed), config)
 }
 
-/// Solves the paper-size problem with both solvers and writes one line per solver and radar:
-/// `<solver> radar <i> bias_deg <value> sigma_deg <value>`, then each solver's termination and cost. The
+/// Solves the paper-size problem with both solvers and writes one line per solver, radar and term:
+/// `<solver> radar <i> <term> <value> sigma <value>` (angles in degrees), then each solver's termination and cost. The
 /// Cortex-M run and the host example print this same text, and CI compares the two.
 pub fn write_paper_results<W: core::fmt::Write>(out: &mut W, seed: u64) -> core::fmt::Result {
+    use crate::radar::Term;
     use crate::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
     use crate::solve::lm::{LevenbergMarquardt, LmConfig};
     use crate::solve::{Estimate, SolveReport};
@@ -45,14 +46,21 @@ pub fn write_paper_results<W: core::fmt::Write>(out: &mut W, seed: u64) -> core:
     )?;
     let write_report = |out: &mut W, name: &str, report: &SolveReport<4>| -> core::fmt::Result {
         for (i, radar) in report.radars.iter().enumerate() {
-            match (radar.azimuth_bias_rad, radar.azimuth_bias_sigma_rad) {
-                (Some(bias), Some(sigma)) => writeln!(
-                    out,
-                    "{name} radar {i} bias_deg {:.6} sigma_deg {:.6}",
-                    bias.to_degrees(),
-                    sigma.to_degrees()
-                )?,
-                _ => writeln!(out, "{name} radar {i} {:?}", radar.status)?,
+            writeln!(out, "{name} radar {i} {:?}", radar.status)?;
+            for term in Term::ALL {
+                let unit = if term.is_angle() {
+                    180.0 / core::f64::consts::PI
+                } else {
+                    1.0
+                };
+                if let (Some(value), Some(sigma)) = (radar.term(term), radar.sigma(term)) {
+                    writeln!(
+                        out,
+                        "{name} radar {i} {term:?} {:.6e} sigma {:.3e}",
+                        value * unit,
+                        sigma * unit
+                    )?;
+                }
             }
         }
         writeln!(

@@ -18,6 +18,15 @@ use crate::radar::Radar;
 /// that each segment holds plots of every radar that sees the aircraft, fine enough for a standard-rate turn.
 pub const DEFAULT_VERTEX_SPACING_S: f64 = 20.0;
 
+/// Largest distance (m) a straight segment may leave between itself and a manoeuvring track's arc. A segment of
+/// duration `T` under lateral acceleration `a` misses the arc by `a T^2 / 8` at its middle; vertices are spaced
+/// so that this stays below a third of the 50 m range noise, and turn plots fit as well as straight ones.
+pub const MAX_CHORD_ERROR_M: f64 = 15.0;
+
+/// Half-width (s) of the window over which a track's acceleration is measured from its plots, for vertex
+/// placement: long enough that plot noise does not look like a turn.
+const ACCELERATION_WINDOW_S: f64 = 20.0;
+
 /// Fewest plots a track segment may hold: with fewer, a vertex is pinned by too little data.
 pub const MIN_PLOTS_PER_SEGMENT: usize = 3;
 
@@ -208,14 +217,14 @@ impl Track {
     }
 }
 
-/// A stored plot with where it falls on its track: between vertices `vertex` and `vertex + 1`, at `weight` of
-/// the way (the track point is `(1 - weight) p[vertex] + weight p[vertex + 1]`).
+/// A stored plot with where its time stamp falls on its track: in the segment from vertex `vertex` to
+/// `vertex + 1`. A radar's time-stamp bias moves the plot along the track, possibly into a neighbouring segment:
+/// [`Problem::locate`] finds where it falls for a given bias.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackedPlot {
     pub plot: Plot,
     pub track: u16,
     pub vertex: u16,
-    pub weight: f64,
     /// Elevation of the measured 3-D point for the geometric residual (plots with an altitude only).
     pub elevation_rad: f64,
 }
@@ -310,19 +319,18 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 plot: *plot,
                 track: track_index as u16,
                 vertex: 0,
-                weight: 0.0,
                 elevation_rad,
             });
         }
-        let stored = &mut self.plots[first_plot..];
-        stored.sort_unstable_by(|a, b| a.plot.time_s.total_cmp(&b.plot.time_s));
+        self.plots[first_plot..].sort_unstable_by(|a, b| a.plot.time_s.total_cmp(&b.plot.time_s));
+        let stored = &self.plots[first_plot..];
         if stored[stored.len() - 1].plot.time_s <= stored[0].plot.time_s {
             self.plots.truncate(first_plot);
             return Err(ProblemError::TrackTooShort);
         }
 
         // Place vertices: the first at the first plot, the last at the last plot, and in between halfway between
-        // the plot that completes a segment and the next one.
+        // the plot that completes a segment and the next one; segments are shorter where the track manoeuvres.
         let mut times: Vec<f64, V> = Vec::new();
         let push_time = |times: &mut Vec<f64, V>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
         let result = (|| {
@@ -331,7 +339,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             for i in 0..stored.len() - 1 {
                 in_segment += 1;
                 let remaining = stored.len() - 1 - i;
-                let spans = stored[i].plot.time_s - times[times.len() - 1] >= self.config.vertex_spacing_s;
+                let segment_start = times[times.len() - 1];
+                let spans = stored[i].plot.time_s - segment_start >= self.spacing_at(stored, segment_start);
                 let gap_to_next = stored[i + 1].plot.time_s > stored[i].plot.time_s;
                 if spans && in_segment >= MIN_PLOTS_PER_SEGMENT && remaining >= MIN_PLOTS_PER_SEGMENT && gap_to_next {
                     push_time(&mut times, 0.5 * (stored[i].plot.time_s + stored[i + 1].plot.time_s))?;
@@ -351,8 +360,6 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 segment += 1;
             }
             tracked.vertex = (first_vertex + segment) as u16;
-            tracked.weight =
-                ((tracked.plot.time_s - times[segment]) / (times[segment + 1] - times[segment])).clamp(0.0, 1.0);
         }
         let mut next_plot = first_plot;
         for k in 0..times.len() {
@@ -388,6 +395,60 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             },
         });
         Ok(track_index)
+    }
+
+    /// Vertex spacing (s) for a segment starting at `time_s` of a track with `plots` (sorted by time): the
+    /// configured spacing, shortened where the track manoeuvres so that the chord error stays within
+    /// [`MAX_CHORD_ERROR_M`].
+    fn spacing_at(&self, plots: &[TrackedPlot], time_s: f64) -> f64 {
+        let acceleration = self.acceleration_at(plots, time_s);
+        if acceleration <= 0.0 {
+            return self.config.vertex_spacing_s;
+        }
+        sqrt(8.0 * MAX_CHORD_ERROR_M / acceleration).min(self.config.vertex_spacing_s)
+    }
+
+    /// The magnitude of a track's acceleration around `time_s` (m/s^2), from its plots: the change between the
+    /// velocities fitted to the plots before and after, using one radar's plots (each radar's bias offsets its
+    /// plots, and mixing radars would look like a jump). Zero when no radar has enough plots on both sides.
+    fn acceleration_at(&self, plots: &[TrackedPlot], time_s: f64) -> f64 {
+        let from = plots.partition_point(|p| p.plot.time_s < time_s - ACCELERATION_WINDOW_S);
+        let to = plots.partition_point(|p| p.plot.time_s <= time_s + ACCELERATION_WINDOW_S);
+        let window = &plots[from..to];
+        let mut counts = [0usize; R];
+        for tracked in window {
+            counts[usize::from(tracked.plot.radar)] += 1;
+        }
+        let Some(radar) = (0..R).max_by_key(|r| counts[*r]) else {
+            return 0.0;
+        };
+        let velocity = |before: bool| {
+            let mut fit = LineFit::default();
+            for tracked in window
+                .iter()
+                .filter(|p| usize::from(p.plot.radar) == radar && (p.plot.time_s < time_s) == before)
+            {
+                fit.add(tracked.plot.time_s - time_s, self.rough_position(tracked));
+            }
+            fit.slope()
+        };
+        match (velocity(true), velocity(false)) {
+            (Some(before), Some(after)) => norm(&(after - before)) / ACCELERATION_WINDOW_S,
+            _ => 0.0,
+        }
+    }
+
+    /// Where a plot puts its aircraft before any estimation: its altitude, or the assumed height, fixes the
+    /// elevation.
+    fn rough_position(&self, tracked: &TrackedPlot) -> Vector3<f64> {
+        let plot = &tracked.plot;
+        let radar = &self.radars[usize::from(plot.radar)];
+        let height = plot.altitude.map_or(ASSUMED_HEIGHT_M, |a| a.metres());
+        radar.system_from_polar(
+            plot.range_m,
+            plot.azimuth_rad,
+            radar.elevation_for_height(plot.range_m, height),
+        )
     }
 
     pub fn config(&self) -> &ProblemConfig {
@@ -434,6 +495,48 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         start..end
     }
 
+    /// Where `tracked` falls on its track once its time stamp is corrected by its radar's `time_bias_s`: the
+    /// segment's first vertex `k` and the fraction `w` of the way to `k + 1` (the track point is
+    /// `(1 - w) p[k] + w p[k + 1]`). Before the track's first vertex or after its last, `w` extrapolates the end
+    /// segment, so the point moves on smoothly with the bias.
+    pub fn locate(&self, tracked: &TrackedPlot, time_bias_s: f64) -> (usize, f64) {
+        let track = &self.tracks[usize::from(tracked.track)];
+        let time = tracked.plot.time_s - time_bias_s;
+        let last_segment = track.first_vertex + track.vertex_count - 2;
+        let mut k = usize::from(tracked.vertex);
+        while k > track.first_vertex && time < self.vertex_times[k] {
+            k -= 1;
+        }
+        while k < last_segment && time >= self.vertex_times[k + 1] {
+            k += 1;
+        }
+        let (start, end) = (self.vertex_times[k], self.vertex_times[k + 1]);
+        (k, (time - start) / (end - start))
+    }
+
+    /// The plots whose residuals depend on vertex `vertex` of `track` when no radar's time bias exceeds
+    /// `max_time_bias_s` in magnitude: a contiguous run, since a track's plots are sorted by time stamp.
+    pub fn plots_near_vertex(&self, track: &Track, vertex: usize, max_time_bias_s: f64) -> core::ops::Range<usize> {
+        if max_time_bias_s == 0.0 {
+            return self.plots_touching_vertex(track, vertex);
+        }
+        let plots = &self.plots[track.plots()];
+        let last = track.first_vertex + track.vertex_count - 1;
+        let start = if vertex == track.first_vertex {
+            0
+        } else {
+            let from = self.vertex_times[vertex - 1] - max_time_bias_s;
+            plots.partition_point(|p| p.plot.time_s < from)
+        };
+        let end = if vertex == last {
+            plots.len()
+        } else {
+            let to = self.vertex_times[vertex + 1] + max_time_bias_s;
+            plots.partition_point(|p| p.plot.time_s <= to)
+        };
+        track.first_plot + start..track.first_plot + end
+    }
+
     /// Number of plots of each radar.
     pub fn plots_per_radar(&self) -> [usize; R] {
         let mut counts = [0; R];
@@ -447,6 +550,33 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     pub fn height_and_gradient(&self, system: &Vector3<f64>) -> (f64, Vector3<f64>) {
         let (height, up) = Geodetic::height_and_up_from_ecef(&self.frame.ecef_from_enu(system));
         (height, self.frame.ecef_to_enu() * up)
+    }
+}
+
+/// Least-squares straight line through points over time: its slope is the velocity.
+#[derive(Clone, Copy, Debug, Default)]
+struct LineFit {
+    count: f64,
+    time_sum: f64,
+    time_squares: f64,
+    position_sum: Vector3<f64>,
+    product_sum: Vector3<f64>,
+}
+
+impl LineFit {
+    fn add(&mut self, time_s: f64, position: Vector3<f64>) {
+        self.count += 1.0;
+        self.time_sum += time_s;
+        self.time_squares += time_s * time_s;
+        self.position_sum += position;
+        self.product_sum += position * time_s;
+    }
+
+    /// The fitted velocity, with at least three points spread in time.
+    fn slope(&self) -> Option<Vector3<f64>> {
+        let spread = self.count * self.time_squares - self.time_sum * self.time_sum;
+        (self.count >= MIN_PLOTS_PER_SEGMENT as f64 && spread > 0.0)
+            .then(|| (self.product_sum * self.count - self.position_sum * self.time_sum) / spread)
     }
 }
 

@@ -1,9 +1,12 @@
 //! Residuals of one plot against the track point at its time, with their derivatives.
 //!
-//! Two formulations (see [`Weighting`]):
-//! - maximum likelihood: `(r_hat - r) / sigma_r`, `wrap(a_hat - (a - b)) / sigma_a` and, with an altitude,
-//!   `(h_hat - (h + offset)) / sigma_h`;
-//! - geometric, the source's: the distance from the point to the measurement circle. With `l` the point relative
+//! The track point is taken at the plot's time stamp less its radar's time bias, so every residual depends on the
+//! time bias through the track's velocity there. Two formulations (see [`Weighting`]):
+//! - maximum likelihood, the measurement the radar would report for the track point, less what it reported, over
+//!   the noise: `((1 + g) rho + b_r - r) / sigma_r`, `wrap(theta + b_a + a sin(theta) + b cos(theta) - az) /
+//!   sigma_a` ([`crate::radar`]) and, with an altitude, `(h_hat - (h + offset)) / sigma_h`;
+//! - geometric, the source's: the distance from the point to the measurement circle of the corrected plot (range
+//!   `(r - b_r) / (1 + g)`, azimuth `az - b_a - a sin(az) - b cos(az)`). With `l` the point relative
 //!   to the radar, `n` the horizontal normal of the circle's vertical plane and `r` the measured range,
 //!   `rho^2 = |l|^2 + r^2 - 2 r |n x l| = (|n x l| - r)^2 + (l . n)^2`, so the two components `|n x l| - r` and `l . n`
 //!   form a smooth residual vector whose norm is `rho`. The plain formula measures the distance to the full circle,
@@ -16,6 +19,7 @@ use nalgebra::Vector3;
 use crate::math::{atan2, cos, sin, sqrt, wrap_pi};
 use crate::plot::Altitude;
 use crate::problem::{norm, Problem, TrackedPlot, Weighting};
+use crate::radar::{RadarErrors, Term, TERMS};
 
 /// Up to three residual components of one plot and their derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,8 +28,8 @@ pub struct PlotResidual {
     pub values: [f64; 3],
     /// Gradient of each component with respect to the track point (system frame).
     pub d_point: [Vector3<f64>; 3],
-    /// Derivative of each component with respect to the plot's radar azimuth bias (per rad).
-    pub d_bias: [f64; 3],
+    /// Derivative of each component with respect to each of the plot's radar's error terms ([`Term::index`]).
+    pub d_terms: [[f64; TERMS]; 3],
     /// Derivative of each component with respect to the track's altitude offset (per m).
     pub d_offset: [f64; 3],
 }
@@ -36,15 +40,25 @@ impl PlotResidual {
             len: 0,
             values: [0.0; 3],
             d_point: [Vector3::zeros(); 3],
-            d_bias: [0.0; 3],
+            d_terms: [[0.0; TERMS]; 3],
             d_offset: [0.0; 3],
         }
     }
 
-    fn push(&mut self, value: f64, d_point: Vector3<f64>, d_bias: f64, d_offset: f64) {
+    /// Appends a component; its time-bias derivative follows from its point gradient and the track velocity.
+    fn push(
+        &mut self,
+        value: f64,
+        d_point: Vector3<f64>,
+        mut d_terms: [f64; TERMS],
+        d_offset: f64,
+        velocity: &Vector3<f64>,
+    ) {
+        // The point is p(t - b_t), so d/d(b_t) = -grad . velocity.
+        d_terms[Term::TimeBias.index()] = -d_point.dot(velocity);
         self.values[self.len] = value;
         self.d_point[self.len] = d_point;
-        self.d_bias[self.len] = d_bias;
+        self.d_terms[self.len] = d_terms;
         self.d_offset[self.len] = d_offset;
         self.len += 1;
     }
@@ -54,13 +68,29 @@ impl PlotResidual {
     }
 }
 
+/// Derivatives of one component with respect to the terms, all zero but the listed ones.
+fn terms_with(entries: &[(Term, f64)]) -> [f64; TERMS] {
+    let mut d = [0.0; TERMS];
+    for (term, value) in entries {
+        d[term.index()] = *value;
+    }
+    d
+}
+
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
-    /// The residual of `tracked` against the track point `point` (system frame), for its radar's azimuth bias
-    /// `bias_rad` and its track's altitude offset `offset_m` (pressure altitude + offset = height).
-    pub fn residual(&self, tracked: &TrackedPlot, point: &Vector3<f64>, bias_rad: f64, offset_m: f64) -> PlotResidual {
+    /// The residual of `tracked` against the track point `point` (system frame) moving at `velocity` (m/s), for
+    /// its radar's `errors` and its track's altitude offset `offset_m` (pressure altitude + offset = height).
+    pub fn residual(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        errors: &RadarErrors,
+        offset_m: f64,
+    ) -> PlotResidual {
         match self.config().weighting {
-            Weighting::MaximumLikelihood => self.likelihood_residual(tracked, point, bias_rad, offset_m),
-            Weighting::Geometric => self.geometric_residual(tracked, point, bias_rad),
+            Weighting::MaximumLikelihood => self.likelihood_residual(tracked, point, velocity, errors, offset_m),
+            Weighting::Geometric => self.geometric_residual(tracked, point, velocity, errors),
         }
     }
 
@@ -68,7 +98,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
-        bias_rad: f64,
+        velocity: &Vector3<f64>,
+        errors: &RadarErrors,
         offset_m: f64,
     ) -> PlotResidual {
         let plot = &tracked.plot;
@@ -79,22 +110,33 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
         let range = norm(&local);
         let sigma_r = radar.radar.range_sigma_m;
+        let gain = 1.0 + errors.range_gain;
         residual.push(
-            (range - plot.range_m) / sigma_r,
-            to_system * (local / (range * sigma_r)),
+            (gain * range + errors.range_bias_m - plot.range_m) / sigma_r,
+            to_system * (local * (gain / (range * sigma_r))),
+            terms_with(&[(Term::RangeBias, 1.0 / sigma_r), (Term::RangeGain, range / sigma_r)]),
             0.0,
-            0.0,
+            velocity,
         );
 
         let horizontal_squared = local.x * local.x + local.y * local.y;
-        let azimuth = atan2(local.x, local.y);
+        let theta = atan2(local.x, local.y);
+        let (sin_t, cos_t) = (sin(theta), cos(theta));
         let sigma_a = radar.radar.azimuth_sigma_rad;
-        let d_azimuth = Vector3::new(local.y, -local.x, 0.0) / (horizontal_squared * sigma_a);
+        let predicted = theta + errors.azimuth_bias_rad + errors.ecc_sin_rad * sin_t + errors.ecc_cos_rad * cos_t;
+        // d(predicted)/d(theta): the eccentricity turns with the azimuth.
+        let slope = 1.0 + errors.ecc_sin_rad * cos_t - errors.ecc_cos_rad * sin_t;
+        let d_theta = Vector3::new(local.y, -local.x, 0.0) / horizontal_squared;
         residual.push(
-            wrap_pi(azimuth - (plot.azimuth_rad - bias_rad)) / sigma_a,
-            to_system * d_azimuth,
-            1.0 / sigma_a,
+            wrap_pi(predicted - plot.azimuth_rad) / sigma_a,
+            to_system * (d_theta * (slope / sigma_a)),
+            terms_with(&[
+                (Term::AzimuthBias, 1.0 / sigma_a),
+                (Term::EccentricitySin, sin_t / sigma_a),
+                (Term::EccentricityCos, cos_t / sigma_a),
+            ]),
             0.0,
+            velocity,
         );
 
         if let Some(altitude) = plot.altitude {
@@ -104,17 +146,42 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 Altitude::Pressure { metres } => (metres + offset_m, -1.0 / sigma_h),
                 Altitude::Geometric { metres } => (metres, 0.0),
             };
-            residual.push((height - target) / sigma_h, d_height / sigma_h, 0.0, d_offset);
+            residual.push(
+                (height - target) / sigma_h,
+                d_height / sigma_h,
+                [0.0; TERMS],
+                d_offset,
+                velocity,
+            );
         }
         residual
     }
 
-    fn geometric_residual(&self, tracked: &TrackedPlot, point: &Vector3<f64>, bias_rad: f64) -> PlotResidual {
+    fn geometric_residual(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        errors: &RadarErrors,
+    ) -> PlotResidual {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
         let l = radar.local(point);
-        let corrected = plot.azimuth_rad - bias_rad;
+        let (sin_m, cos_m) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
+        let corrected = errors.corrected_azimuth_rad(plot.azimuth_rad);
+        let gain = 1.0 + errors.range_gain;
+        let range = errors.corrected_range_m(plot.range_m);
+        // d(corrected azimuth)/d(term) and d(corrected range)/d(term).
+        let d_azimuth = terms_with(&[
+            (Term::AzimuthBias, -1.0),
+            (Term::EccentricitySin, -sin_m),
+            (Term::EccentricityCos, -cos_m),
+        ]);
+        let d_range = terms_with(&[(Term::RangeBias, -1.0 / gain), (Term::RangeGain, -range / gain)]);
+        let combine = |per_azimuth: f64, per_range: f64| -> [f64; TERMS] {
+            core::array::from_fn(|i| per_azimuth * d_azimuth[i] + per_range * d_range[i])
+        };
         let (sin_a, cos_a) = (sin(corrected), cos(corrected));
         let direction = Vector3::new(sin_a, cos_a, 0.0);
         let normal = Vector3::new(cos_a, -sin_a, 0.0);
@@ -124,12 +191,18 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
         if plot.altitude.is_some() {
             let (sin_e, cos_e) = (sin(tracked.elevation_rad), cos(tracked.elevation_rad));
-            let measured = (direction * cos_e + Vector3::z() * sin_e) * plot.range_m;
-            let difference = l - measured;
-            // d(measured)/d(bias) = -range cos(e) normal, since d(direction)/d(azimuth) = normal.
-            let d_bias = normal * (plot.range_m * cos_e);
+            let unit = direction * cos_e + Vector3::z() * sin_e;
+            let difference = l - unit * range;
+            // The measured point moves by range cos(e) normal per radian of azimuth (d(direction)/d(azimuth) =
+            // normal) and along `unit` per metre of range; the residual is l minus it.
             for axis in 0..3 {
-                residual.push(difference[axis], to_system * Vector3::ith(axis, 1.0), d_bias[axis], 0.0);
+                residual.push(
+                    difference[axis],
+                    to_system * Vector3::ith(axis, 1.0),
+                    combine(-range * cos_e * normal[axis], -unit[axis]),
+                    0.0,
+                    velocity,
+                );
             }
             return residual;
         }
@@ -137,21 +210,30 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         if along >= 0.0 {
             let in_plane = sqrt((l.dot(&l) - across * across).max(0.0));
             let d_in_plane = (l - normal * across) / in_plane;
-            // d(across)/d(bias) = l . d(normal)/d(azimuth) * d(azimuth)/d(bias) = (l . -direction) * -1 = along.
+            // d(across)/d(azimuth) = l . d(normal)/d(azimuth) = -along; d(in_plane)/d(azimuth) = across along /
+            // in_plane, since in_plane^2 = |l|^2 - across^2.
             residual.push(
-                in_plane - plot.range_m,
+                in_plane - range,
                 to_system * d_in_plane,
-                -across * along / in_plane,
+                combine(across * along / in_plane, -1.0),
                 0.0,
+                velocity,
             );
-            residual.push(across, to_system * normal, along, 0.0);
+            residual.push(across, to_system * normal, combine(-along, 0.0), 0.0, velocity);
         } else {
             // Behind the radar: the nearest point of the half circle is its zenith or nadir end.
-            let end = Vector3::new(0.0, 0.0, if l.z >= 0.0 { plot.range_m } else { -plot.range_m });
-            let difference = l - end;
+            let sign = if l.z >= 0.0 { 1.0 } else { -1.0 };
+            let difference = l - Vector3::new(0.0, 0.0, sign * range);
             let distance = norm(&difference);
-            residual.push(distance, to_system * (difference / distance), 0.0, 0.0);
-            residual.push(0.0, Vector3::zeros(), 0.0, 0.0);
+            let gradient = difference / distance;
+            residual.push(
+                distance,
+                to_system * gradient,
+                combine(0.0, -sign * gradient.z),
+                0.0,
+                velocity,
+            );
+            residual.push(0.0, Vector3::zeros(), [0.0; TERMS], 0.0, &Vector3::zeros());
         }
         residual
     }

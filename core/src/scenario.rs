@@ -5,7 +5,7 @@ use rand_core::RngCore;
 
 use crate::plot::Plot;
 use crate::problem::{Problem, ProblemConfig, ProblemError};
-use crate::radar::Radar;
+use crate::radar::{Radar, TermSet};
 use crate::sim::{Scenario, SimError};
 
 /// Why a scenario could not become a problem.
@@ -26,8 +26,16 @@ impl core::fmt::Display for ScenarioError {
 
 impl core::error::Error for ScenarioError {}
 
-/// The scenario's radars as the estimator knows them: sites and noise sigmas, no biases.
+/// The scenario's radars as the estimator knows them: sites and noise sigmas, no errors, every term to estimate.
 pub fn radars<const R: usize, const F: usize, const S: usize>(scenario: &Scenario<R, F, S>) -> Vec<Radar, R> {
+    radars_estimating(scenario, TermSet::ALL)
+}
+
+/// The scenario's radars as the estimator knows them, each to have `terms` estimated.
+pub fn radars_estimating<const R: usize, const F: usize, const S: usize>(
+    scenario: &Scenario<R, F, S>,
+    terms: TermSet,
+) -> Vec<Radar, R> {
     scenario
         .radars()
         .iter()
@@ -35,6 +43,7 @@ pub fn radars<const R: usize, const F: usize, const S: usize>(scenario: &Scenari
             site: sim.site,
             range_sigma_m: sim.sigma_range_m,
             azimuth_sigma_rad: sim.sigma_azimuth_rad,
+            terms,
         })
         .collect()
 }
@@ -60,7 +69,28 @@ pub fn build_problem<
 where
     G: RngCore + Clone,
 {
-    let mut problem = Problem::new(&radars(scenario), config).map_err(ScenarioError::Problem)?;
+    build_problem_estimating(scenario, rng, config, TermSet::ALL)
+}
+
+/// [`build_problem`], every radar to have `terms` estimated.
+pub fn build_problem_estimating<
+    const R: usize,
+    const F: usize,
+    const S: usize,
+    const T: usize,
+    const V: usize,
+    const P: usize,
+    G,
+>(
+    scenario: &Scenario<R, F, S>,
+    rng: &G,
+    config: ProblemConfig,
+    terms: TermSet,
+) -> Result<Problem<R, T, V, P>, ScenarioError>
+where
+    G: RngCore + Clone,
+{
+    let mut problem = Problem::new(&radars_estimating(scenario, terms), config).map_err(ScenarioError::Problem)?;
     let mut plots: Vec<Plot, P> = Vec::new();
     for aircraft in 0..scenario.flights().len() {
         plots.clear();

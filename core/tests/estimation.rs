@@ -1,16 +1,29 @@
-//! Bias estimation on simulated scenarios: estimates within 3 reported sigmas of the truth, and the solvers
-//! agreeing on the minimum.
+//! The source's model on simulated scenarios: radars whose only error is an azimuth bias, estimated alone
+//! (`terms = ["azimuth_bias"]`), within 3 reported sigmas of the truth and 0.02 degrees. The whole error model is
+//! tested in `full_model.rs`.
 
 use azbias_core::geo::Geodetic;
 use azbias_core::problem::{Problem, ProblemConfig, Weighting};
-use azbias_core::scenario::build_problem;
-use azbias_core::sim::{Flight, FlightState, Scenario, TestOptions};
+use azbias_core::radar::TermSet;
+use azbias_core::radar::{RadarErrors, Term};
+use azbias_core::scenario::{build_problem_estimating, radars_estimating};
+use azbias_core::sim::{azimuth_bias_only, Flight, FlightState, Scenario, TestOptions, STANDARD_ERRORS};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
-use azbias_core::solve::{BiasStatus, Estimate, SolveReport, Termination};
+use azbias_core::solve::{BiasStatus, Estimate, SolveReport, Termination, TimeBiasGauge};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 type TestProblem = Problem<4, 8, 512, 4096>;
+
+const AZIMUTH_ONLY: TermSet = TermSet::of(&[Term::AzimuthBias]);
+
+/// The test options with radars whose only errors are the standard azimuth biases.
+fn options() -> TestOptions {
+    TestOptions {
+        errors: azimuth_bias_only(STANDARD_ERRORS),
+        ..TestOptions::default()
+    }
+}
 
 fn solve_lm(problem: &TestProblem) -> (SolveReport<4>, Estimate<4, 8, 512>) {
     let mut estimate = Estimate::from_plots(problem);
@@ -19,25 +32,27 @@ fn solve_lm(problem: &TestProblem) -> (SolveReport<4>, Estimate<4, 8, 512>) {
     (report, estimate)
 }
 
-/// Every radar's bias is reported Ok, within 3 reported sigmas of the truth and within 0.02 degrees.
-fn check_biases(report: &SolveReport<4>, truth_rad: &[f64], label: &str) {
+/// Every radar is reported Ok, its azimuth bias determined, and every term it reports within 3 reported sigmas
+/// of the truth; the azimuth bias within 0.02 degrees.
+fn check_biases(report: &SolveReport<4>, truth: &[RadarErrors], label: &str) {
     assert!(report.termination.was_successful(), "{label}: {report:?}");
-    for (i, (radar, truth)) in report.radars.iter().zip(truth_rad).enumerate() {
+    let truth = in_gauge(report, truth);
+    for (i, (radar, truth)) in report.radars.iter().zip(&truth).enumerate() {
         assert_eq!(radar.status, BiasStatus::Ok, "{label} radar {i}");
-        let estimate = radar.azimuth_bias_rad.unwrap();
-        let sigma = radar.azimuth_bias_sigma_rad.unwrap();
-        let error = estimate - truth;
-        assert!(
-            sigma > 0.0 && sigma < 0.01f64.to_radians(),
-            "{label} radar {i}: sigma {} deg",
-            sigma.to_degrees()
-        );
-        assert!(
-            error.abs() < 3.0 * sigma,
-            "{label} radar {i}: error {} deg, sigma {} deg",
-            error.to_degrees(),
-            sigma.to_degrees()
-        );
+        assert!(radar.azimuth_bias_rad().is_some(), "{label} radar {i}: {radar:?}");
+        for term in Term::ALL {
+            let (Some(estimate), Some(sigma)) = (radar.term(term), radar.sigma(term)) else {
+                continue;
+            };
+            let error = estimate - truth.get(term);
+            eprintln!("{label} radar {i} {term:?}: error {error:.3e} sigma {sigma:.3e}");
+            assert!(sigma > 0.0, "{label} radar {i} {term:?}: sigma {sigma}");
+            assert!(
+                error.abs() < 3.0 * sigma,
+                "{label} radar {i} {term:?}: error {error:e}, sigma {sigma:e}"
+            );
+        }
+        let error = radar.azimuth_bias_rad().unwrap() - truth.azimuth_bias_rad;
         assert!(
             error.abs() < 0.02f64.to_radians(),
             "{label} radar {i}: error {} deg",
@@ -46,17 +61,36 @@ fn check_biases(report: &SolveReport<4>, truth_rad: &[f64], label: &str) {
     }
 }
 
+/// The truth in the report's time gauge: with `mean_zero`, each time bias less the mean of those estimated.
+fn in_gauge(report: &SolveReport<4>, truth: &[RadarErrors]) -> Vec<RadarErrors> {
+    let mut truth = truth.to_vec();
+    if report.time_bias_gauge == TimeBiasGauge::MeanZero {
+        let members: Vec<usize> = (0..truth.len())
+            .filter(|i| report.radars[*i].estimated.contains(Term::TimeBias))
+            .collect();
+        let mean = members.iter().map(|i| truth[*i].time_bias_s).sum::<f64>() / members.len() as f64;
+        for i in members {
+            truth[i].time_bias_s -= mean;
+        }
+    }
+    truth
+}
+
+fn truth<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>) -> Vec<RadarErrors> {
+    scenario.radars().iter().map(|radar| radar.errors).collect()
+}
+
 fn run<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>, seed: u64, config: ProblemConfig, label: &str) {
     let rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let problem: Box<TestProblem> = Box::new(build_problem(scenario, &rng, config).unwrap());
+    let problem: Box<TestProblem> = Box::new(build_problem_estimating(scenario, &rng, config, AZIMUTH_ONLY).unwrap());
     let (report, _) = solve_lm(&problem);
-    check_biases(&report, &scenario.biases_rad(), label);
+    check_biases(&report, &truth(scenario), label);
 }
 
 #[test]
 fn demo_scenario() {
     run(
-        &Scenario::<4, 1, 3>::demo().unwrap(),
+        &Scenario::<4, 1, 3>::demo_with(&options()).unwrap(),
         1,
         ProblemConfig::default(),
         "demo",
@@ -66,10 +100,7 @@ fn demo_scenario() {
 #[test]
 fn straight_flights_two_to_four_radars() {
     for radars in 2..=4 {
-        let options = TestOptions {
-            radars,
-            ..TestOptions::default()
-        };
+        let options = TestOptions { radars, ..options() };
         let scenario = Scenario::<4, 4, 8>::straight(&options, 3).unwrap();
         run(
             &scenario,
@@ -120,7 +151,7 @@ fn turning_scenario(options: &TestOptions) -> Scenario<4, 4, 8> {
 fn turns_without_altitude() {
     let options = TestOptions {
         mode_c: false,
-        ..TestOptions::default()
+        ..options()
     };
     run(
         &turning_scenario(&options),
@@ -132,19 +163,14 @@ fn turns_without_altitude() {
 
 #[test]
 fn turns_with_altitude() {
-    run(
-        &turning_scenario(&TestOptions::default()),
-        4,
-        ProblemConfig::default(),
-        "turns",
-    );
+    run(&turning_scenario(&options()), 4, ProblemConfig::default(), "turns");
 }
 
 /// A take-off and a landing at Koltsovo, with one aircraft passing by at cruise height: the airport
 /// manoeuvres alone stay within 20 km of radar A, too close for its bias to show.
 #[test]
 fn takeoff_and_landing() {
-    let options = TestOptions::default();
+    let options = options();
     let mut scenario = Scenario::<4, 4, 8>::straight(&options, 1).unwrap();
     let takeoff = Scenario::<4, 1, 8>::takeoff(&options).unwrap();
     let landing = Scenario::<4, 1, 8>::landing(&options).unwrap();
@@ -155,10 +181,7 @@ fn takeoff_and_landing() {
 
 #[test]
 fn several_aircraft_mixed_manoeuvres() {
-    let options = TestOptions {
-        radars: 4,
-        ..TestOptions::default()
-    };
+    let options = TestOptions { radars: 4, ..options() };
     run(
         &Scenario::<4, 8, 8>::mixed(&options, 2).unwrap(),
         7,
@@ -174,7 +197,7 @@ fn geometric_weighting_also_finds_the_biases() {
         ..ProblemConfig::default()
     };
     run(
-        &Scenario::<4, 1, 3>::demo().unwrap(),
+        &Scenario::<4, 1, 3>::demo_with(&options()).unwrap(),
         8,
         config,
         "demo, geometric residual",
@@ -183,26 +206,21 @@ fn geometric_weighting_also_finds_the_biases() {
 
 #[test]
 fn one_radar_alone_is_unobservable() {
-    let options = TestOptions {
-        radars: 1,
-        ..TestOptions::default()
-    };
+    let options = TestOptions { radars: 1, ..options() };
     let scenario = Scenario::<4, 4, 8>::straight(&options, 2).unwrap();
     let rng = Xoshiro256PlusPlus::seed_from_u64(9);
-    let problem: Box<TestProblem> = Box::new(build_problem(&scenario, &rng, ProblemConfig::default()).unwrap());
+    let problem: Box<TestProblem> =
+        Box::new(build_problem_estimating(&scenario, &rng, ProblemConfig::default(), AZIMUTH_ONLY).unwrap());
     let (report, _) = solve_lm(&problem);
     assert_eq!(report.radars[0].status, BiasStatus::Unobservable);
-    assert_eq!(report.radars[0].azimuth_bias_rad, None);
+    assert_eq!(report.radars[0].azimuth_bias_rad(), None);
     assert_eq!(report.termination, Termination::Unobservable);
 }
 
 #[test]
 fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
     // Three radars, two aircraft: radar 0 and 1 share aircraft 0; radar 2 alone sees aircraft 1.
-    let options = TestOptions {
-        radars: 3,
-        ..TestOptions::default()
-    };
+    let options = TestOptions { radars: 3, ..options() };
     let scenario = Scenario::<4, 4, 8>::straight(&options, 2).unwrap();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(12);
     let mut tracks: [Vec<azbias_core::plot::Plot>; 2] = [Vec::new(), Vec::new()];
@@ -213,7 +231,7 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
             _ => {}
         })
         .unwrap();
-    let radars = azbias_core::scenario::radars(&scenario);
+    let radars = radars_estimating(&scenario, AZIMUTH_ONLY);
     let mut problem: Box<TestProblem> = Box::new(Problem::new(&radars, ProblemConfig::default()).unwrap());
     for plots in &tracks {
         problem.add_track(plots).unwrap();
@@ -222,12 +240,12 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
     assert_eq!(report.radars[0].status, BiasStatus::Ok);
     assert_eq!(report.radars[1].status, BiasStatus::Ok);
     assert_eq!(report.radars[2].status, BiasStatus::Unobservable);
-    let truth = scenario.biases_rad();
+    let truth = truth(&scenario);
     for i in 0..2 {
         let radar = &report.radars[i];
-        let error = radar.azimuth_bias_rad.unwrap() - truth[i];
+        let error = radar.azimuth_bias_rad().unwrap() - truth[i].azimuth_bias_rad;
         assert!(
-            error.abs() < 3.0 * radar.azimuth_bias_sigma_rad.unwrap(),
+            error.abs() < 3.0 * radar.azimuth_bias_sigma_rad().unwrap(),
             "radar {i}: {radar:?}"
         );
     }
@@ -235,8 +253,8 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
 
 /// Reflections: one plot in 25 of the demo aircraft moved 2 km out and 1.5 deg round (what multipath does to a
 /// Mode S reply, which association then rightly puts on the aircraft's track).
-fn demo_with_reflections(config: ProblemConfig) -> (SolveReport<4>, Vec<f64>) {
-    let scenario = Scenario::<4, 1, 3>::demo().unwrap();
+fn demo_with_reflections(config: ProblemConfig) -> (SolveReport<4>, Vec<RadarErrors>) {
+    let scenario = Scenario::<4, 1, 3>::demo_with(&options()).unwrap();
     let mut plots = Vec::new();
     let _ = scenario
         .run(&mut Xoshiro256PlusPlus::seed_from_u64(21), |sim| plots.push(sim.plot))
@@ -245,10 +263,10 @@ fn demo_with_reflections(config: ProblemConfig) -> (SolveReport<4>, Vec<f64>) {
         plot.range_m += 2000.0;
         plot.azimuth_rad += 1.5f64.to_radians();
     }
-    let radars = azbias_core::scenario::radars(&scenario);
+    let radars = radars_estimating(&scenario, AZIMUTH_ONLY);
     let mut problem: Box<TestProblem> = Box::new(Problem::new(&radars, config).unwrap());
     problem.add_track(&plots).unwrap();
-    (solve_lm(&problem).0, scenario.biases_rad().to_vec())
+    (solve_lm(&problem).0, truth(&scenario))
 }
 
 #[test]
@@ -269,7 +287,10 @@ fn robust_loss_keeps_the_biases_right_through_reflections() {
         .radars
         .iter()
         .zip(&truth)
-        .map(|(radar, truth)| ((radar.azimuth_bias_rad.unwrap() - truth) / radar.azimuth_bias_sigma_rad.unwrap()).abs())
+        .map(|(radar, truth)| {
+            ((radar.azimuth_bias_rad().unwrap() - truth.azimuth_bias_rad) / radar.azimuth_bias_sigma_rad().unwrap())
+                .abs()
+        })
         .fold(0.0, f64::max);
     assert!(worst > 3.0, "plain least squares stayed within {worst} sigma");
 }

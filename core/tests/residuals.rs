@@ -4,7 +4,8 @@
 use azbias_core::geo::Geodetic;
 use azbias_core::plot::{Altitude, Plot};
 use azbias_core::problem::{Problem, ProblemConfig, Weighting};
-use azbias_core::radar::Radar;
+use azbias_core::radar::{Radar, RadarErrors, Term};
+use azbias_core::solve::Estimate;
 use nalgebra::Vector3;
 
 type Small = Problem<2, 1, 16, 32>;
@@ -49,23 +50,40 @@ fn problem(weighting: Weighting) -> Small {
     problem
 }
 
+/// Errors of every term, large enough that every derivative is exercised.
+fn errors() -> RadarErrors {
+    RadarErrors {
+        azimuth_bias_rad: 0.004,
+        ecc_sin_rad: 0.002,
+        ecc_cos_rad: -0.003,
+        range_bias_m: 80.0,
+        range_gain: 3e-4,
+        time_bias_s: 0.4,
+    }
+}
+
 fn check_derivatives(weighting: Weighting) {
     let problem = problem(weighting);
-    let bias = 0.004;
+    let errors = errors();
     let offset = 75.0;
+    let velocity = Vector3::new(180.0, -120.0, 6.0);
     for tracked in problem.plots() {
         let radar = &problem.radars()[usize::from(tracked.plot.radar)];
         // A point near the plot's measured position, off the circle so no component is at a kink.
         let point = radar.system_from_polar(tracked.plot.range_m + 420.0, tracked.plot.azimuth_rad + 0.01, 0.1)
             + Vector3::new(120.0, -80.0, 60.0);
-        let at = problem.residual(tracked, &point, bias, offset);
+        let at = problem.residual(tracked, &point, &velocity, &errors, offset);
         for c in 0..at.len {
             let scale = at.d_point[c].norm().max(1e-9);
             for axis in 0..3 {
                 let h = 0.05;
                 let step = Vector3::ith(axis, h);
-                let plus = problem.residual(tracked, &(point + step), bias, offset).values[c];
-                let minus = problem.residual(tracked, &(point - step), bias, offset).values[c];
+                let plus = problem
+                    .residual(tracked, &(point + step), &velocity, &errors, offset)
+                    .values[c];
+                let minus = problem
+                    .residual(tracked, &(point - step), &velocity, &errors, offset)
+                    .values[c];
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(
                     (numeric - at.d_point[c][axis]).abs() < 1e-5 * scale,
@@ -73,25 +91,77 @@ fn check_derivatives(weighting: Weighting) {
                     at.d_point[c][axis]
                 );
             }
-            let h = 1e-7;
-            let plus = problem.residual(tracked, &point, bias + h, offset).values[c];
-            let minus = problem.residual(tracked, &point, bias - h, offset).values[c];
-            let numeric = (plus - minus) / (2.0 * h);
-            let tolerance = 1e-5 * at.d_bias[c].abs().max(1.0);
-            assert!(
-                (numeric - at.d_bias[c]).abs() < tolerance,
-                "{weighting:?} bias: {} vs {numeric}",
-                at.d_bias[c]
-            );
+            for term in Term::ALL {
+                let analytic = at.d_terms[c][term.index()];
+                let numeric = if term == Term::TimeBias {
+                    // The point is p(t - b_t): moving the bias by h moves the point by -h velocity.
+                    let h = 1e-3;
+                    let plus = problem.residual(tracked, &(point - velocity * h), &velocity, &errors, offset);
+                    let minus = problem.residual(tracked, &(point + velocity * h), &velocity, &errors, offset);
+                    (plus.values[c] - minus.values[c]) / (2.0 * h)
+                } else {
+                    let h = if term == Term::RangeBias { 1e-3 } else { 1e-8 };
+                    let (mut up, mut down) = (errors, errors);
+                    *up.get_mut(term) += h;
+                    *down.get_mut(term) -= h;
+                    let plus = problem.residual(tracked, &point, &velocity, &up, offset).values[c];
+                    let minus = problem.residual(tracked, &point, &velocity, &down, offset).values[c];
+                    (plus - minus) / (2.0 * h)
+                };
+                let tolerance = 1e-5 * analytic.abs().max(1.0);
+                assert!(
+                    (numeric - analytic).abs() < tolerance,
+                    "{weighting:?} component {c} {term:?}: analytic {analytic} numeric {numeric}"
+                );
+            }
             let h = 0.1;
-            let plus = problem.residual(tracked, &point, bias, offset + h).values[c];
-            let minus = problem.residual(tracked, &point, bias, offset - h).values[c];
+            let plus = problem.residual(tracked, &point, &velocity, &errors, offset + h).values[c];
+            let minus = problem.residual(tracked, &point, &velocity, &errors, offset - h).values[c];
             let numeric = (plus - minus) / (2.0 * h);
             assert!(
                 (numeric - at.d_offset[c]).abs() < 1e-8,
                 "{weighting:?} offset: {} vs {numeric}",
                 at.d_offset[c]
             );
+        }
+    }
+}
+
+/// The time bias moves each plot along the polyline, across vertices where it must: the residual through the
+/// estimate's track point changes with the bias as its derivative says, on either side of a vertex.
+#[test]
+fn time_bias_moves_plots_along_the_track() {
+    let problem = problem(Weighting::MaximumLikelihood);
+    let mut estimate = Estimate::from_plots(&problem);
+    for (k, vertex) in estimate.vertices.iter_mut().enumerate() {
+        *vertex += Vector3::new(40.0 * k as f64, -25.0 * (k * k) as f64, 3.0);
+    }
+    let vertex_times = problem.vertex_times().to_vec();
+    for tracked in problem.plots() {
+        // Biases that keep each plot in its segment and that move it across a vertex (never onto one, a kink).
+        for bias in [0.3, -2.2, 7.3] {
+            estimate.radar_errors[usize::from(tracked.plot.radar)].time_bias_s = bias;
+            let point = estimate.track_point(&problem, tracked);
+            let corrected = tracked.plot.time_s - bias;
+            let (start, end) = (vertex_times[point.vertex], vertex_times[point.vertex + 1]);
+            let inside = corrected >= start && corrected <= end;
+            let at_an_end = point.vertex == 0 || point.vertex + 2 == vertex_times.len();
+            assert!(inside || at_an_end, "time {corrected} outside segment {start}..{end}");
+            let analytic = problem.plot_residual(&estimate, tracked);
+            let h = 1e-4;
+            let mut at = |b: f64| {
+                estimate.radar_errors[usize::from(tracked.plot.radar)].time_bias_s = b;
+                problem.plot_residual(&estimate, tracked)
+            };
+            let (plus, minus) = (at(bias + h), at(bias - h));
+            for c in 0..analytic.len {
+                let numeric = (plus.values[c] - minus.values[c]) / (2.0 * h);
+                let derivative = analytic.d_terms[c][Term::TimeBias.index()];
+                assert!(
+                    (numeric - derivative).abs() < 1e-4 * derivative.abs().max(1.0),
+                    "component {c}: analytic {derivative} numeric {numeric}"
+                );
+            }
         }
     }
 }
@@ -177,7 +247,7 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
         ] {
             let system = radar.system_from_polar(range, corrected + azimuth_offset, elevation);
             let local = radar.local(&system);
-            let rho = problem.residual(tracked, &system, bias, 0.0).squared_norm().sqrt();
+            let rho = residual(&problem, tracked, &system, bias).squared_norm().sqrt();
             let expected = brute_force_distance(&local, tracked.plot.range_m, corrected);
             assert!((rho - expected).abs() < 1e-4, "rho {rho} vs brute force {expected}");
         }
@@ -191,8 +261,22 @@ fn geometric_residual_tells_azimuth_from_its_reciprocal() {
     let tracked = &problem.plots()[0];
     let on_circle = radar.system_from_polar(90_000.0, 1.0, 0.1);
     let reciprocal = radar.system_from_polar(90_000.0, 1.0 + std::f64::consts::PI, 0.1);
-    assert!(problem.residual(tracked, &on_circle, 0.0, 0.0).squared_norm().sqrt() < 1e-6);
+    assert!(residual(&problem, tracked, &on_circle, 0.0).squared_norm().sqrt() < 1e-6);
     // The plain formula gives 0 here; the half circle puts it ~ r * sqrt(2 - 2 sin 0.1) away.
-    let rho = problem.residual(tracked, &reciprocal, 0.0, 0.0).squared_norm().sqrt();
+    let rho = residual(&problem, tracked, &reciprocal, 0.0).squared_norm().sqrt();
     assert!(rho > 80_000.0, "{rho}");
+}
+
+/// The residual of a still target at `point` for an azimuth bias alone.
+fn residual(
+    problem: &Small,
+    tracked: &azbias_core::problem::TrackedPlot,
+    point: &Vector3<f64>,
+    azimuth_bias_rad: f64,
+) -> azbias_core::residual::PlotResidual {
+    let errors = RadarErrors {
+        azimuth_bias_rad,
+        ..RadarErrors::default()
+    };
+    problem.residual(tracked, point, &Vector3::zeros(), &errors, 0.0)
 }

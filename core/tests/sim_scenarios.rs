@@ -86,9 +86,15 @@ fn plot_time_is_the_beam_crossing() {
 fn plots_are_in_time_order_across_radars() {
     let plots = run(&PaperScenario::paper_size().unwrap(), 2);
     assert!(plots.windows(2).all(|pair| pair[0].true_time_s <= pair[1].true_time_s));
-    assert!(plots.windows(2).all(|pair| pair[0].plot.time_s <= pair[1].plot.time_s));
+    // Each radar's time stamps carry its own time bias, so only one radar's stamps are in order.
     for radar in 0..4u8 {
-        assert!(plots.iter().any(|plot| plot.plot.radar == radar));
+        let stamps: Vec<f64> = plots
+            .iter()
+            .filter(|p| p.plot.radar == radar)
+            .map(|p| p.plot.time_s)
+            .collect();
+        assert!(!stamps.is_empty());
+        assert!(stamps.windows(2).all(|pair| pair[0] <= pair[1]), "radar {radar}");
     }
 }
 
@@ -119,7 +125,7 @@ fn invert(site: &Geodetic, range: f64, azimuth: f64, height: f64) -> Vector3<f64
 fn noise_free_inversion(quantised: bool) {
     let options = TestOptions {
         radars: 4,
-        biases_rad: [0.0; 4],
+        errors: [Default::default(); 4],
         quantise: quantised,
         ..TestOptions::default()
     };
@@ -173,7 +179,7 @@ fn noise_free_unbiased_unquantised_plots_invert_exactly() {
 }
 
 #[test]
-fn azimuth_and_range_errors_have_the_commanded_bias_and_sigma() {
+fn azimuth_range_and_time_errors_have_the_commanded_model_and_sigma() {
     let scenario = PaperScenario::paper_size().unwrap();
     let plots = run(&scenario, 4);
     for (r, radar) in scenario.radars().iter().enumerate() {
@@ -181,12 +187,24 @@ fn azimuth_and_range_errors_have_the_commanded_bias_and_sigma() {
             .iter()
             .filter(|plot| usize::from(plot.plot.radar) == r)
             .map(|plot| {
+                // What is left once the commanded systematic errors are taken off: the noise.
+                let errors = &radar.errors;
                 (
-                    wrap_pi(plot.plot.azimuth_rad - plot.true_azimuth_rad),
-                    plot.plot.range_m - plot.true_range_m,
+                    wrap_pi(
+                        plot.plot.azimuth_rad - plot.true_azimuth_rad - errors.azimuth_error_rad(plot.true_azimuth_rad),
+                    ),
+                    plot.plot.range_m - errors.measured_range_m(plot.true_range_m),
                 )
             })
             .collect();
+        // Time stamps carry the time bias to within the 1/128 s quantisation.
+        for plot in plots.iter().filter(|plot| usize::from(plot.plot.radar) == r) {
+            let stamp_error = plot.plot.time_s - plot.true_time_s - radar.errors.time_bias_s;
+            assert!(
+                stamp_error.abs() <= 0.5 / 128.0 + 1e-9,
+                "radar {r}: time stamp off by {stamp_error} s"
+            );
+        }
         let n = errors.len() as f64;
         assert!(n > 250.0, "radar {r}: {n} plots");
         let statistics = |values: &mut dyn Iterator<Item = f64>| {
@@ -200,10 +218,7 @@ fn azimuth_and_range_errors_have_the_commanded_bias_and_sigma() {
         // Quantisation adds LSB^2/12 of variance; four standard errors of tolerance.
         let sigma_az = (radar.sigma_azimuth_rad.powi(2) + quantise::AZIMUTH_LSB_RAD.powi(2) / 12.0).sqrt();
         let sigma_range = (radar.sigma_range_m.powi(2) + quantise::RANGE_LSB_M.powi(2) / 12.0).sqrt();
-        assert!(
-            (mean_az - radar.azimuth_bias_rad).abs() < 4.0 * sigma_az / n.sqrt(),
-            "radar {r} mean {mean_az}"
-        );
+        assert!(mean_az.abs() < 4.0 * sigma_az / n.sqrt(), "radar {r} mean {mean_az}");
         assert!(
             (std_az - sigma_az).abs() < 4.0 * sigma_az / (2.0 * n).sqrt(),
             "radar {r} std {std_az}"
@@ -226,7 +241,8 @@ fn is_multiple(value: f64, lsb: f64) -> bool {
 
 #[test]
 fn plots_are_quantised_to_asterix_lsbs() {
-    let plots = run(&Big::mixed(&TestOptions::default(), 2).unwrap(), 5);
+    let scenario = Big::mixed(&TestOptions::default(), 2).unwrap();
+    let plots = run(&scenario, 5);
     assert!((quantise::AZIMUTH_LSB_RAD.to_degrees() - 360.0 / 65_536.0).abs() < 1e-15);
     assert!((quantise::RANGE_LSB_M - 1852.0 / 256.0).abs() < 1e-15);
     assert!((quantise::ALTITUDE_LSB_M - 25.0 * 0.3048).abs() < 1e-15);
@@ -240,7 +256,8 @@ fn plots_are_quantised_to_asterix_lsbs() {
         assert!(is_multiple(plot.plot.azimuth_rad, quantise::AZIMUTH_LSB_RAD));
         assert!((0.0..2.0 * PI).contains(&plot.plot.azimuth_rad));
         assert!(is_multiple(plot.plot.time_s, quantise::TIME_LSB_S));
-        assert!((plot.plot.time_s - plot.true_time_s).abs() <= 0.5 * quantise::TIME_LSB_S + 1e-9);
+        let time_bias = scenario.radars()[usize::from(plot.plot.radar)].errors.time_bias_s;
+        assert!((plot.plot.time_s - plot.true_time_s - time_bias).abs() <= 0.5 * quantise::TIME_LSB_S + 1e-9);
         assert!(is_multiple(
             plot.plot.altitude.unwrap().metres(),
             quantise::ALTITUDE_LSB_M

@@ -2,6 +2,7 @@
 //! same minimum.
 
 use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::radar::Term;
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::PaperScenario;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
@@ -10,7 +11,7 @@ use azbias_core::solve::Estimate;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-type PaperProblem = Problem<4, 3, 200, 2048>;
+type PaperProblem = Problem<4, 3, 256, 2048>;
 
 #[test]
 fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
@@ -47,9 +48,17 @@ fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
         lm.cost,
         hj.cost
     );
-    for (a, b) in lm.radars.iter().zip(hj.radars.iter()) {
-        let (a, b) = (a.azimuth_bias_rad.unwrap(), b.azimuth_bias_rad.unwrap());
-        // Same minimum: the biases agree to a small fraction of their uncertainty.
-        assert!((a - b).abs() < 1e-3f64.to_radians(), "LM {a} vs HJ {b}");
+    for (i, (a, b)) in lm.radars.iter().zip(hj.radars.iter()).enumerate() {
+        assert!(a.azimuth_bias_rad().is_some(), "radar {i}: {a:?}");
+        assert_eq!(a.unobservable, b.unobservable, "radar {i}");
+        for term in Term::ALL {
+            if let (Some(x), Some(y), Some(sigma)) = (a.term(term), b.term(term), a.sigma(term)) {
+                // Same minimum: every term agrees to a small fraction of its uncertainty.
+                assert!(
+                    (x - y).abs() < 0.05 * sigma,
+                    "radar {i} {term:?}: LM {x} vs HJ {y}, sigma {sigma}"
+                );
+            }
+        }
     }
 }

@@ -88,6 +88,7 @@ impl RadarConfig {
             site: azbias_core::geo::Geodetic::from_degrees(self.latitude_deg, self.longitude_deg, self.height_m),
             range_sigma_m: self.range_sigma_m,
             azimuth_sigma_rad: self.azimuth_sigma_deg.to_radians(),
+            terms: azbias_core::radar::TermSet::of(&[azbias_core::radar::Term::AzimuthBias]),
         }
     }
 }

@@ -109,8 +109,8 @@ pub fn run(args: &DemoArgs) -> ExitCode {
                 name,
                 status: format!("{:?}", radar.status),
                 plots: radar.plots,
-                azimuth_bias_deg: radar.azimuth_bias_rad.map(f64::to_degrees),
-                azimuth_bias_sigma_deg: radar.azimuth_bias_sigma_rad.map(f64::to_degrees),
+                azimuth_bias_deg: radar.azimuth_bias_rad().map(f64::to_degrees),
+                azimuth_bias_sigma_deg: radar.azimuth_bias_sigma_rad().map(f64::to_degrees),
                 true_azimuth_bias_deg: truth.to_degrees(),
             })
             .collect(),

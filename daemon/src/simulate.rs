@@ -287,7 +287,7 @@ fn emit<const R: usize, const F: usize, const S: usize>(
                 longitude_deg: radar.site.longitude_deg(),
                 height_m: radar.site.height_m,
                 rotation_period_s: radar.rotation_period_s,
-                azimuth_bias_deg: radar.azimuth_bias_rad.to_degrees(),
+                azimuth_bias_deg: radar.errors.azimuth_bias_rad.to_degrees(),
                 range_sigma_m: radar.sigma_range_m,
                 azimuth_sigma_deg: radar.sigma_azimuth_rad.to_degrees(),
                 plots,
@@ -741,7 +741,10 @@ pub fn busy(seed: u64) -> Result<BusyScenario, SimError> {
     for (index, &(latitude, longitude, height, period)) in SITES.iter().enumerate() {
         scenario.add_radar(SimRadar {
             initial_azimuth_rad: index as f64 * 0.8,
-            azimuth_bias_rad: BIASES_DEG[index].to_radians(),
+            errors: azbias_core::radar::RadarErrors {
+                azimuth_bias_rad: BIASES_DEG[index].to_radians(),
+                ..Default::default()
+            },
             ..SimRadar::new(Geodetic::from_degrees(latitude, longitude, height), period)
         })?;
     }

@@ -564,9 +564,9 @@ impl Station {
             let status = match estimate.map(|e| e.status) {
                 Some(BiasStatus::Ok) => Status::Ok,
                 Some(BiasStatus::Unobservable) => Status::Unobservable,
-                Some(BiasStatus::NoData) | None => Status::NoData,
+                Some(BiasStatus::NoData | BiasStatus::Reference) | None => Status::NoData,
             };
-            let window_estimate = estimate.and_then(|e| e.azimuth_bias_rad.zip(e.azimuth_bias_sigma_rad));
+            let window_estimate = estimate.and_then(|e| e.azimuth_bias_rad().zip(e.azimuth_bias_sigma_rad()));
             let mut line = RadarReport {
                 name: radar.name.clone(),
                 sac: radar.sac,
@@ -746,6 +746,7 @@ fn termination_name(termination: Termination) -> &'static str {
         Termination::Converged => "converged",
         Termination::IterationLimit => "iteration_limit",
         Termination::Diverged => "diverged",
+        Termination::Stalled => "stalled",
         Termination::Unobservable => "unobservable",
     }
 }
@@ -969,9 +970,9 @@ fn solution_of<const R: usize>(
                 .map(|tracked| {
                     let plot = &tracked.plot;
                     let radar = &geometries[usize::from(plot.radar)];
-                    let local = radar.local(&estimate.point_at(tracked));
+                    let local = radar.local(&estimate.track_point(problem, tracked).position);
                     let elevation = local.z.atan2(local.x.hypot(local.y));
-                    let bias = estimate.radar_errors[usize::from(plot.radar)].azimuth_bias_rad;
+                    let errors = &estimate.radar_errors[usize::from(plot.radar)];
                     SolvedPlot {
                         radar: plot.radar,
                         time_s: plot.time_s,
@@ -979,7 +980,11 @@ fn solution_of<const R: usize>(
                             .system_from_polar(plot.range_m, plot.azimuth_rad, elevation)
                             .into(),
                         corrected: radar
-                            .system_from_polar(plot.range_m, plot.azimuth_rad - bias, elevation)
+                            .system_from_polar(
+                                errors.corrected_range_m(plot.range_m),
+                                errors.corrected_azimuth_rad(plot.azimuth_rad),
+                                elevation,
+                            )
                             .into(),
                     }
                 })
@@ -988,7 +993,7 @@ fn solution_of<const R: usize>(
         .collect();
     Solution {
         tracks,
-        biases_rad: report.radars.iter().map(|radar| radar.azimuth_bias_rad).collect(),
+        biases_rad: report.radars.iter().map(|radar| radar.azimuth_bias_rad()).collect(),
         sites: geometries
             .iter()
             .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())

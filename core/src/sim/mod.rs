@@ -41,7 +41,7 @@ use crate::math::{atan2, sqrt, wrap_pi, wrap_two_pi};
 use crate::plot::{Altitude, Plot};
 
 pub use flight::{Flight, FlightState, Landing, Segment, TakeOff, Turn, Vertical, STANDARD_GRAVITY_MPS2};
-pub use presets::TestOptions;
+pub use presets::{azimuth_bias_only, TestOptions, STANDARD_ERRORS};
 pub use radar::SimRadar;
 
 /// The capacities [`Scenario::demo`] needs.
@@ -95,7 +95,7 @@ pub struct SimPlot {
     pub aircraft: Option<usize>,
     pub mode_s_address: Option<u32>,
     pub mode3a: Option<u16>,
-    /// The exact beam-crossing instant (`plot.time_s` is this quantised).
+    /// The exact beam-crossing instant (`plot.time_s` is this plus the radar's time bias, quantised).
     pub true_time_s: f64,
     /// The aircraft's true position at `true_time_s` (ECEF, m); for a false plot, the clutter point.
     pub true_position_ecef: Vector3<f64>,
@@ -190,7 +190,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
 
     /// The true azimuth biases, by radar index.
     pub fn biases_rad(&self) -> heapless::Vec<f64, R> {
-        self.radars.iter().map(|radar| radar.azimuth_bias_rad).collect()
+        self.radars.iter().map(|radar| radar.errors.azimuth_bias_rad).collect()
     }
 
     /// Set every radar's range and azimuth sigma to zero (biases stay).
@@ -395,8 +395,11 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
     ) -> Plot {
         let range_noise: f64 = StandardNormal.sample(rng);
         let azimuth_noise: f64 = StandardNormal.sample(rng);
-        let range = range_m + radar.sigma_range_m * range_noise;
-        let azimuth = wrap_two_pi(azimuth_rad + radar.azimuth_bias_rad + radar.sigma_azimuth_rad * azimuth_noise);
+        let errors = &radar.errors;
+        let range = errors.measured_range_m(range_m) + radar.sigma_range_m * range_noise;
+        let azimuth =
+            wrap_two_pi(azimuth_rad + errors.azimuth_error_rad(azimuth_rad) + radar.sigma_azimuth_rad * azimuth_noise);
+        let time_s = time_s + errors.time_bias_s;
         let (time_s, range_m, azimuth_rad) = if self.quantise {
             (
                 quantise::time_s(time_s),

@@ -16,6 +16,7 @@
 use core::f64::consts::PI;
 
 use crate::geo::Geodetic;
+use crate::radar::RadarErrors;
 
 use super::{Flight, FlightState, Landing, Scenario, SimError, SimRadar, TakeOff};
 
@@ -39,6 +40,62 @@ const RUNWAY_HEIGHT_M: f64 = 230.0;
 /// Ten o'clock, seconds of day: when the preset flights start.
 const TEN_OCLOCK_S: f64 = 36_000.0;
 
+/// The standard sites' systematic errors: azimuth biases +0.30/-0.20/+0.15/-0.10 degrees, eccentricities of
+/// 0.02-0.06 degrees, range biases of 20-100 m, gains of 1-5e-4 and time-stamp biases of 20-150 ms, the sizes
+/// seen on real radars.
+pub const STANDARD_ERRORS: [RadarErrors; 4] = [
+    RadarErrors {
+        azimuth_bias_rad: deg(0.30),
+        ecc_sin_rad: deg(0.04),
+        ecc_cos_rad: deg(-0.02),
+        range_bias_m: 60.0,
+        range_gain: 2e-4,
+        time_bias_s: 0.12,
+    },
+    RadarErrors {
+        azimuth_bias_rad: deg(-0.20),
+        ecc_sin_rad: deg(-0.03),
+        ecc_cos_rad: deg(0.05),
+        range_bias_m: -40.0,
+        range_gain: 5e-4,
+        time_bias_s: -0.05,
+    },
+    RadarErrors {
+        azimuth_bias_rad: deg(0.15),
+        ecc_sin_rad: deg(0.02),
+        ecc_cos_rad: deg(0.03),
+        range_bias_m: 100.0,
+        range_gain: -1e-4,
+        time_bias_s: 0.02,
+    },
+    RadarErrors {
+        azimuth_bias_rad: deg(-0.10),
+        ecc_sin_rad: deg(-0.06),
+        ecc_cos_rad: deg(-0.01),
+        range_bias_m: -20.0,
+        range_gain: 3e-4,
+        time_bias_s: -0.15,
+    },
+];
+
+/// Only the azimuth biases of [`STANDARD_ERRORS`]: the source's model.
+pub const fn azimuth_bias_only(errors: [RadarErrors; 4]) -> [RadarErrors; 4] {
+    let mut only = [RadarErrors {
+        azimuth_bias_rad: 0.0,
+        ecc_sin_rad: 0.0,
+        ecc_cos_rad: 0.0,
+        range_bias_m: 0.0,
+        range_gain: 0.0,
+        time_bias_s: 0.0,
+    }; 4];
+    let mut i = 0;
+    while i < 4 {
+        only[i].azimuth_bias_rad = errors[i].azimuth_bias_rad;
+        i += 1;
+    }
+    only
+}
+
 /// Options shared by the test scenarios.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TestOptions {
@@ -46,8 +103,8 @@ pub struct TestOptions {
     pub radars: usize,
     pub sigma_range_m: f64,
     pub sigma_azimuth_rad: f64,
-    /// Azimuth bias of each site (only the first `radars` are used).
-    pub biases_rad: [f64; 4],
+    /// Systematic errors of each site (only the first `radars` are used).
+    pub errors: [RadarErrors; 4],
     /// Whether the radars report Mode C.
     pub mode_c: bool,
     pub quantise: bool,
@@ -55,14 +112,14 @@ pub struct TestOptions {
 }
 
 impl Default for TestOptions {
-    /// Three radars, 50 m and 0.08 degree noise, biases +0.30/-0.20/+0.15/-0.10 degrees, Mode C, quantised,
-    /// weather offset +120 m.
+    /// Three radars, 50 m and 0.08 degree noise, the [`STANDARD_ERRORS`], Mode C, quantised, weather offset
+    /// +120 m.
     fn default() -> Self {
         TestOptions {
             radars: 3,
             sigma_range_m: 50.0,
             sigma_azimuth_rad: deg(0.08),
-            biases_rad: [deg(0.30), deg(-0.20), deg(0.15), deg(-0.10)],
+            errors: STANDARD_ERRORS,
             mode_c: true,
             quantise: true,
             weather_offset_m: 120.0,
@@ -111,7 +168,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         periods_s: Option<[f64; 4]>,
         sigma_range_m: f64,
         sigma_azimuth_rad: f64,
-        biases_rad: &[f64; 4],
+        errors: &[RadarErrors; 4],
         mode_c: bool,
     ) -> Result<Self, SimError> {
         let mut scenario = Scenario::new();
@@ -124,7 +181,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
                 initial_azimuth_rad,
                 sigma_range_m,
                 sigma_azimuth_rad,
-                azimuth_bias_rad: biases_rad[i],
+                errors: errors[i],
                 mode_c,
                 ..SimRadar::new(Geodetic::from_degrees(latitude, longitude, height), period)
             })?;
@@ -138,7 +195,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             None,
             options.sigma_range_m,
             options.sigma_azimuth_rad,
-            &options.biases_rad,
+            &options.errors,
             options.mode_c,
         )?;
         scenario.quantise = options.quantise;
@@ -146,16 +203,17 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         Ok(scenario)
     }
 
-    /// The demo: radars A, B, C (4.8, 6 and 10 s), sigma 50 m and 0.08 degrees, biases +0.30, -0.20 and +0.15
-    /// degrees, Mode C, weather offset +120 m, quantised. One aircraft (Mode S 0x155A01, 3/A 2301) from 10:00:00
+    /// The demo: radars A, B, C (4.8, 6 and 10 s), sigma 50 m and 0.08 degrees, the [`STANDARD_ERRORS`], Mode C, weather offset +120 m, quantised. One aircraft (Mode S 0x155A01, 3/A 2301) from 10:00:00
     /// for 20 minutes at 9000 m and 230 m/s: 480 s on heading 045 from 56.35 N 60.05 E, a 180 degree left turn
     /// at 1.5 deg/s (120 s, radius 8.8 km), 600 s on heading 225. All three radars see it throughout (70 to
     /// 150 km): about 250 + 200 + 120 = 570 plots. Needs `R >= 3, F >= 1, S >= 3` ([`super::DemoScenario`]).
     pub fn demo() -> Result<Self, SimError> {
-        let options = TestOptions {
-            radars: 3,
-            ..TestOptions::default()
-        };
+        Self::demo_with(&TestOptions::default())
+    }
+
+    /// [`Self::demo`] with other noise and errors (three radars whatever `options.radars` says).
+    pub fn demo_with(options: &TestOptions) -> Result<Self, SimError> {
+        let options = TestOptions { radars: 3, ..*options };
         let mut scenario = Self::with_test_sites(&options)?;
         let mut flight = Flight::new(start(TEN_OCLOCK_S, 56.35, 60.05, 9000.0, 45.0, 230.0))
             .with_identity(Some(0x155A01), Some(0o2301));
@@ -184,7 +242,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             Some([4.0, 5.0, 6.0, 10.0]),
             defaults.sigma_range_m,
             defaults.sigma_azimuth_rad,
-            &defaults.biases_rad,
+            &defaults.errors,
             true,
         )?;
         scenario.weather_offset_m = defaults.weather_offset_m;

@@ -3,6 +3,7 @@
 use core::f64::consts::PI;
 
 use crate::geo::Geodetic;
+use crate::radar::{RadarErrors, Term};
 
 /// One simulated radar. All fields are public so a scenario can be written as a struct literal with
 /// `..SimRadar::new(site, period)` for the rest.
@@ -18,8 +19,8 @@ pub struct SimRadar {
     pub sigma_range_m: f64,
     /// Standard deviation of the azimuth error (rad).
     pub sigma_azimuth_rad: f64,
-    /// Systematic azimuth error, `bias = measured azimuth - true azimuth` (rad).
-    pub azimuth_bias_rad: f64,
+    /// Systematic errors, `error = measured - true` ([`crate::radar`] for the model).
+    pub errors: RadarErrors,
     /// Plots farther than this slant range are not reported (m).
     pub max_range_m: f64,
     /// Targets below this geometric elevation at the antenna (rad) are hidden by the earth and terrain.
@@ -34,7 +35,7 @@ pub struct SimRadar {
 
 impl SimRadar {
     /// A radar at `site` turning once in `rotation_period_s`, with antenna at north at midnight, 50 m and
-    /// 0.08 degree noise, no bias, 250 km range, -0.01 rad minimum elevation, detection probability 1, Mode C, and
+    /// 0.08 degree noise, no systematic error, 250 km range, -0.01 rad minimum elevation, detection probability 1, Mode C, and
     /// no false plots.
     pub fn new(site: Geodetic, rotation_period_s: f64) -> Self {
         SimRadar {
@@ -43,7 +44,7 @@ impl SimRadar {
             initial_azimuth_rad: 0.0,
             sigma_range_m: 50.0,
             sigma_azimuth_rad: 0.08 * PI / 180.0,
-            azimuth_bias_rad: 0.0,
+            errors: RadarErrors::default(),
             max_range_m: 250_000.0,
             min_elevation_rad: -0.01,
             detection_probability: 1.0,
@@ -69,7 +70,8 @@ impl SimRadar {
             && self.initial_azimuth_rad.is_finite()
             && non_negative(self.sigma_range_m)
             && non_negative(self.sigma_azimuth_rad)
-            && self.azimuth_bias_rad.is_finite()
+            && Term::ALL.iter().all(|term| self.errors.get(*term).is_finite())
+            && self.errors.range_gain > -1.0
             && non_negative(self.max_range_m)
             && self.min_elevation_rad.is_finite()
             && (0.0..=1.0).contains(&self.detection_probability)

@@ -13,17 +13,26 @@ use heapless::Vec;
 use rand_core::RngCore;
 
 use super::normal::NormalEquations;
-use super::report::{finish, SolveReport, Solver, Termination};
+use super::report::{
+    finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
+};
 use super::Estimate;
 use crate::problem::Problem;
+use crate::radar::{Term, TermSet};
 
 /// Settings of a Hooke–Jeeves solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HookeJeevesConfig {
     /// First step of vertex coordinates (m).
     pub position_step_m: f64,
-    /// First step of azimuth biases (rad).
+    /// First step of the azimuth bias and of each eccentricity coefficient (rad).
     pub bias_step_rad: f64,
+    /// First step of range biases (m).
+    pub range_bias_step_m: f64,
+    /// First step of range gains.
+    pub range_gain_step: f64,
+    /// First step of time-stamp biases (s).
+    pub time_bias_step_s: f64,
     /// First step of altitude offsets (m).
     pub offset_step_m: f64,
     /// Stop once the steps have shrunk by this factor.
@@ -38,6 +47,9 @@ impl Default for HookeJeevesConfig {
         HookeJeevesConfig {
             position_step_m: 200.0,
             bias_step_rad: 0.1f64.to_radians(),
+            range_bias_step_m: 50.0,
+            range_gain_step: 1e-4,
+            time_bias_step_s: 0.1,
             offset_step_m: 50.0,
             step_reduction_limit: 1e-6,
             max_sweeps: 20_000,
@@ -50,7 +62,7 @@ impl Default for HookeJeevesConfig {
 #[derive(Clone, Copy, Debug)]
 enum Unknown {
     Vertex { track: usize, vertex: usize, axis: usize },
-    Bias { radar: usize },
+    Term { radar: usize, term: Term },
     Offset { track: usize },
 }
 
@@ -62,6 +74,9 @@ pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: 
     trial_costs: Vec<f64, P>,
     prior_costs: Vec<f64, V>,
     trial_prior: f64,
+    /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
+    /// keeps the gauge); its own time bias is not searched.
+    gauge_dependent: Option<usize>,
     base: Estimate<R, T, V>,
     trial: Estimate<R, T, V>,
     normal: NormalEquations<R, T, V>,
@@ -85,13 +100,16 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
             trial_costs: Vec::new(),
             prior_costs: Vec::new(),
             trial_prior: 0.0,
+            gauge_dependent: None,
             base: empty.clone(),
             trial: empty,
             normal: NormalEquations::new(),
         }
     }
 
-    /// Minimises the cost from `estimate`, leaving the best point found in it.
+    /// Minimises the cost from `estimate`, leaving the best point found in it. Terms a radar does not estimate,
+    /// or without plots, are held at zero; terms the solution shows to be unobservable are then held at zero too
+    /// and the search repeated from there.
     pub fn solve<G: RngCore>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -99,8 +117,63 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         config: &HookeJeevesConfig,
         rng: &mut G,
     ) -> SolveReport<R> {
-        let plots_per_radar = problem.plots_per_radar();
-        let active_bias: [bool; R] = core::array::from_fn(|i| plots_per_radar[i] > 0);
+        let estimated = free_terms(problem);
+        let mut free = estimated;
+        let (gauge, mut members) = time_gauge(problem, &free);
+        let mut sweeps = 0;
+        let termination = loop {
+            for (errors, free) in estimate.radar_errors.iter_mut().zip(&free) {
+                for term in free.complement().iter() {
+                    *errors.get_mut(term) = 0.0;
+                }
+            }
+            let (termination, search_sweeps) = self.search(problem, estimate, config, &free, members.as_ref(), rng);
+            sweeps += search_sweeps;
+            if termination == Termination::Diverged {
+                break termination;
+            }
+            self.normal.fixed = free.map(TermSet::complement);
+            self.normal.time_gauge = members;
+            self.normal.assemble(problem, estimate, problem.final_loss());
+            let observable = term_covariance(problem, &mut self.normal, &free).observable;
+            if observable == free {
+                break termination;
+            }
+            free = hold_one_unobservable(&free, &observable);
+            if let Some(members) = members.as_mut() {
+                for (member, free) in members.iter_mut().zip(&free) {
+                    *member &= free.contains(Term::TimeBias);
+                }
+            }
+        };
+        self.normal.time_gauge = members;
+        let cost = self.normal.assemble(problem, estimate, problem.final_loss());
+        finish(
+            problem,
+            estimate,
+            &mut self.normal,
+            &estimated,
+            &free,
+            gauge,
+            cost,
+            Solver::HookeJeeves,
+            termination,
+            sweeps,
+        )
+    }
+
+    /// The pattern search itself over the vertices, offsets and the `free` terms, the time biases of `gauge`
+    /// radars kept summing to zero.
+    fn search<G: RngCore>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        config: &HookeJeevesConfig,
+        free: &[TermSet; R],
+        gauge: Option<&[bool; R]>,
+        rng: &mut G,
+    ) -> (Termination, usize) {
+        self.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
         let mut scale = 1.0;
         let mut cost = self.refresh(problem, estimate);
         let mut termination = if cost.is_finite() {
@@ -114,7 +187,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
             let steps = Steps::scaled(config, scale);
             self.base.clone_from(estimate);
             let base_cost = cost;
-            cost = self.explore(problem, estimate, cost, &steps, &active_bias);
+            cost = self.explore(problem, estimate, cost, &steps, free);
             if cost < base_cost {
                 // Pattern moves: keep jumping along (new - base) while exploring around the jump pays.
                 let mut best_cost = cost;
@@ -122,7 +195,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
                     pattern_point(&mut self.trial, estimate, &self.base);
                     let mut trial = core::mem::replace(&mut self.trial, self.base.clone());
                     let jumped_cost = self.refresh(problem, &trial);
-                    let explored = self.explore(problem, &mut trial, jumped_cost, &steps, &active_bias);
+                    let explored = self.explore(problem, &mut trial, jumped_cost, &steps, free);
                     if explored < best_cost {
                         self.base.clone_from(estimate);
                         estimate.clone_from(&trial);
@@ -136,7 +209,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
                 cost = self.refresh(problem, estimate);
                 continue;
             }
-            cost = self.random_search(problem, estimate, cost, &steps, &active_bias, config.random_trials, rng);
+            cost = self.random_search(problem, estimate, cost, &steps, free, config.random_trials, rng);
             if cost < base_cost {
                 continue;
             }
@@ -148,16 +221,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         if !cost.is_finite() {
             termination = Termination::Diverged;
         }
-        let cost = self.normal.assemble(problem, estimate, problem.final_loss());
-        finish(
-            problem,
-            estimate,
-            &mut self.normal,
-            cost,
-            Solver::HookeJeeves,
-            termination,
-            sweeps,
-        )
+        (termination, sweeps)
     }
 
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
@@ -186,7 +250,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         estimate: &mut Estimate<R, T, V>,
         mut cost: f64,
         steps: &Steps,
-        active_bias: &[bool; R],
+        free: &[TermSet; R],
     ) -> f64 {
         for (t, track) in problem.tracks().iter().enumerate() {
             for vertex in track.vertices() {
@@ -203,9 +267,12 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
                 cost += self.try_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
             }
         }
-        for (radar, active) in active_bias.iter().enumerate().take(problem.radars().len()) {
-            if *active {
-                cost += self.try_move(problem, estimate, Unknown::Bias { radar }, steps.bias_rad);
+        for (radar, terms) in free.iter().enumerate().take(problem.radars().len()) {
+            for term in terms.iter() {
+                if term == Term::TimeBias && self.gauge_dependent == Some(radar) {
+                    continue;
+                }
+                cost += self.try_move(problem, estimate, Unknown::Term { radar, term }, steps.of(term));
             }
         }
         cost
@@ -220,16 +287,15 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         unknown: Unknown,
         step: f64,
     ) -> f64 {
-        let original = value(estimate, unknown);
         for signed_step in [step, -step] {
-            set_value(estimate, unknown, original + signed_step);
+            self.shift(estimate, unknown, signed_step);
             let change = self.change_in_cost(problem, estimate, unknown);
             if change < 0.0 {
-                self.commit(problem, unknown);
+                self.commit(problem, estimate, unknown);
                 return change;
             }
+            self.shift(estimate, unknown, -signed_step);
         }
-        set_value(estimate, unknown, original);
         0.0
     }
 
@@ -237,7 +303,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
     fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
         let mut change = 0.0;
         let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
-        for_each_touched(problem, unknown, |j| {
+        for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             let new = problem.plot_cost(estimate, j);
             trial_costs[j] = new;
             change += new - plot_costs[j];
@@ -250,9 +316,11 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
     }
 
     /// Takes the trial costs of the move just evaluated into the cache.
-    fn commit(&mut self, problem: &Problem<R, T, V, P>, unknown: Unknown) {
+    fn commit(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) {
         let (plot_costs, trial_costs) = (&mut self.plot_costs, &self.trial_costs);
-        for_each_touched(problem, unknown, |j| plot_costs[j] = trial_costs[j]);
+        for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
+            plot_costs[j] = trial_costs[j]
+        });
         if let Unknown::Vertex { vertex, .. } = unknown {
             self.prior_costs[vertex] = self.trial_prior;
         }
@@ -267,7 +335,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         estimate: &mut Estimate<R, T, V>,
         cost: f64,
         steps: &Steps,
-        active_bias: &[bool; R],
+        free: &[TermSet; R],
         trials: usize,
         rng: &mut G,
     ) -> f64 {
@@ -279,10 +347,17 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
                     vertex[axis] += steps.position_m * symmetric_unit(rng);
                 }
             }
-            for (radar, errors) in self.trial.radar_errors.iter_mut().enumerate() {
-                if active_bias[radar] {
-                    errors.azimuth_bias_rad += steps.bias_rad * symmetric_unit(rng);
+            for (errors, terms) in self.trial.radar_errors.iter_mut().zip(free) {
+                for term in terms.iter() {
+                    *errors.get_mut(term) += steps.of(term) * symmetric_unit(rng);
                 }
+            }
+            if let Some(dependent) = self.gauge_dependent {
+                let others: f64 = (0..R)
+                    .filter(|r| *r != dependent && free[*r].contains(Term::TimeBias))
+                    .map(|r| self.trial.radar_errors[r].time_bias_s)
+                    .sum();
+                self.trial.radar_errors[dependent].time_bias_s = -others;
             }
             for (track, offset) in problem.tracks().iter().zip(self.trial.altitude_offsets_m.iter_mut()) {
                 if track.has_pressure_altitude {
@@ -303,21 +378,32 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
     }
 }
 
-/// Calls `f` with the index of every plot whose residual `unknown` changes.
+/// Calls `f` with the index of every plot whose residual `unknown` changes (with the mean-zero time gauge, a time
+/// bias moves the `gauge_dependent` radar's too).
 fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
+    estimate: &Estimate<R, T, V>,
     unknown: Unknown,
+    gauge_dependent: Option<usize>,
     mut f: impl FnMut(usize),
 ) {
     match unknown {
         Unknown::Vertex { track, vertex, .. } => {
+            // A time bias moves plots along the track: those a little beyond the adjacent segments may touch it.
+            let max_time_bias = estimate
+                .radar_errors
+                .iter()
+                .map(|e| libm::fabs(e.time_bias_s))
+                .fold(0.0, f64::max);
             problem
-                .plots_touching_vertex(&problem.tracks()[track], vertex)
+                .plots_near_vertex(&problem.tracks()[track], vertex, max_time_bias)
                 .for_each(f);
         }
-        Unknown::Bias { radar } => {
+        Unknown::Term { radar, term } => {
+            let dependent = gauge_dependent.filter(|_| term == Term::TimeBias);
             for (j, tracked) in problem.plots().iter().enumerate() {
-                if usize::from(tracked.plot.radar) == radar {
+                let plot_radar = usize::from(tracked.plot.radar);
+                if plot_radar == radar || Some(plot_radar) == dependent {
                     f(j);
                 }
             }
@@ -337,6 +423,9 @@ fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usi
 struct Steps {
     position_m: f64,
     bias_rad: f64,
+    range_bias_m: f64,
+    range_gain: f64,
+    time_bias_s: f64,
     offset_m: f64,
 }
 
@@ -345,28 +434,36 @@ impl Steps {
         Steps {
             position_m: config.position_step_m * scale,
             bias_rad: config.bias_step_rad * scale,
+            range_bias_m: config.range_bias_step_m * scale,
+            range_gain: config.range_gain_step * scale,
+            time_bias_s: config.time_bias_step_s * scale,
             offset_m: config.offset_step_m * scale,
+        }
+    }
+
+    fn of(&self, term: Term) -> f64 {
+        match term {
+            Term::AzimuthBias | Term::EccentricitySin | Term::EccentricityCos => self.bias_rad,
+            Term::RangeBias => self.range_bias_m,
+            Term::RangeGain => self.range_gain,
+            Term::TimeBias => self.time_bias_s,
         }
     }
 }
 
-fn value<const R: usize, const T: usize, const V: usize>(estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
-    match unknown {
-        Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis],
-        Unknown::Bias { radar } => estimate.radar_errors[radar].azimuth_bias_rad,
-        Unknown::Offset { track } => estimate.altitude_offsets_m[track],
-    }
-}
-
-fn set_value<const R: usize, const T: usize, const V: usize>(
-    estimate: &mut Estimate<R, T, V>,
-    unknown: Unknown,
-    to: f64,
-) {
-    match unknown {
-        Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis] = to,
-        Unknown::Bias { radar } => estimate.radar_errors[radar].azimuth_bias_rad = to,
-        Unknown::Offset { track } => estimate.altitude_offsets_m[track] = to,
+impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves<R, T, V, P> {
+    /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way).
+    fn shift(&self, estimate: &mut Estimate<R, T, V>, unknown: Unknown, delta: f64) {
+        match unknown {
+            Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis] += delta,
+            Unknown::Term { radar, term } => {
+                *estimate.radar_errors[radar].get_mut(term) += delta;
+                if let (Term::TimeBias, Some(dependent)) = (term, self.gauge_dependent) {
+                    estimate.radar_errors[dependent].time_bias_s -= delta;
+                }
+            }
+            Unknown::Offset { track } => estimate.altitude_offsets_m[track] += delta,
+        }
     }
 }
 
@@ -381,7 +478,9 @@ fn pattern_point<const R: usize, const T: usize, const V: usize>(
         *p += *p - b;
     }
     for (p, b) in pattern.radar_errors.iter_mut().zip(base.radar_errors.iter()) {
-        p.azimuth_bias_rad += p.azimuth_bias_rad - b.azimuth_bias_rad;
+        for term in Term::ALL {
+            *p.get_mut(term) += p.get(term) - b.get(term);
+        }
     }
     for (p, b) in pattern
         .altitude_offsets_m

@@ -2,9 +2,12 @@
 //! O(plots + vertices), without allocation.
 
 use super::normal::NormalEquations;
-use super::report::{finish, SolveReport, Solver, Termination};
+use super::report::{
+    finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
+};
 use super::Estimate;
 use crate::problem::{Loss, Problem};
+use crate::radar::{Term, TermSet};
 
 /// Settings of a Levenberg–Marquardt solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,7 +23,7 @@ impl Default for LmConfig {
     fn default() -> Self {
         LmConfig {
             max_iterations: 500,
-            relative_cost_tolerance: 1e-12,
+            relative_cost_tolerance: 1e-10,
             initial_damping: 1e-4,
         }
     }
@@ -29,8 +32,15 @@ impl Default for LmConfig {
 /// Relative cost tolerance of the first (Huber) phase of a solve.
 const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
 
-/// Damping beyond which no step can lower the cost: the estimate is at the minimum to rounding.
+/// Damping beyond which no step can lower the cost: the estimate is at the minimum to rounding, or stalled.
 const MAX_DAMPING: f64 = 1e14;
+
+/// Gauss–Newton decrease, relative to the cost, below which a solve whose damping ran away counts as converged
+/// (rounding, not a stall, stopped it).
+const STALL_TOLERANCE: f64 = 1e-9;
+
+/// Rounds of re-solving after terms were found unobservable and held at zero (one term per radar a round).
+const MAX_OBSERVABILITY_ROUNDS: usize = crate::radar::TERMS;
 
 /// Workspace of the solver: normal equations, the step and the trial estimate, all of fixed size.
 #[derive(Clone, Debug)]
@@ -63,8 +73,9 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
     /// Refines `estimate` (from [`Estimate::from_plots`] or a previous solution) to the cost's minimum: first
     /// under the problem's convex first-phase loss (Huber), when it has one, then under its final loss.
     ///
-    /// Biases without plots are held fixed. An unobservable bias needs no special case here: the damping keeps
-    /// its pivot definite and its gradient is zero, so it stays where it is, and the report marks it.
+    /// Terms a radar does not estimate, or without plots, are held at zero. Terms the solution shows to be
+    /// unobservable are then held at zero too, one per radar at a time, and the solve repeated from there, so that
+    /// what they absorbed returns to the terms the data do determine.
     pub fn solve<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -72,10 +83,58 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         config: &LmConfig,
     ) -> SolveReport<R> {
         self.step.clone_from(estimate);
-        let plots = problem.plots_per_radar();
-        self.normal.fixed_bias = core::array::from_fn(|i| plots[i] == 0);
+        let estimated = free_terms(problem);
+        let mut free = estimated;
+        let (gauge, members) = time_gauge(problem, &free);
+        self.normal.time_gauge = members;
         let mut iterations = 0;
-        let mut termination = Termination::Converged;
+        let mut rounds = 0;
+        let (termination, cost) = loop {
+            hold_at_zero(estimate, &free);
+            self.normal.fixed = free.map(TermSet::complement);
+            let (termination, phase_iterations) = self.phases(problem, estimate, config);
+            iterations += phase_iterations;
+            let cost = self.normal.assemble(problem, estimate, problem.final_loss());
+            if termination == Termination::Diverged || rounds == MAX_OBSERVABILITY_ROUNDS {
+                break (termination, cost);
+            }
+            let observable = term_covariance(problem, &mut self.normal, &free).observable;
+            if free == observable {
+                break (
+                    termination,
+                    self.normal.assemble(problem, estimate, problem.final_loss()),
+                );
+            }
+            free = hold_one_unobservable(&free, &observable);
+            if let Some(members) = self.normal.time_gauge.as_mut() {
+                for (member, free) in members.iter_mut().zip(&free) {
+                    *member &= free.contains(Term::TimeBias);
+                }
+            }
+            rounds += 1;
+        };
+        finish(
+            problem,
+            estimate,
+            &mut self.normal,
+            &estimated,
+            &free,
+            gauge,
+            cost,
+            Solver::LevenbergMarquardt,
+            termination,
+            iterations,
+        )
+    }
+
+    /// The first (Huber) phase, when the problem has one, then the final loss.
+    fn phases<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &mut Estimate<R, T, V>,
+        config: &LmConfig,
+    ) -> (Termination, usize) {
+        let mut iterations = 0;
         if let Some(loss) = problem.first_phase_loss() {
             // The first phase only has to bring the estimate where the final loss tells outliers apart.
             let rough = LmConfig {
@@ -84,27 +143,12 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
             };
             let phase = self.minimise(problem, estimate, &rough, loss);
             iterations += phase.iterations;
-            termination = phase.termination;
+            if phase.termination == Termination::Diverged {
+                return (phase.termination, iterations);
+            }
         }
-        let mut cost = f64::NAN;
-        if termination != Termination::Diverged {
-            let phase = self.minimise(problem, estimate, config, problem.final_loss());
-            iterations += phase.iterations;
-            termination = phase.termination;
-            cost = phase.cost;
-        }
-        if termination == Termination::Diverged {
-            cost = self.normal.assemble(problem, estimate, problem.final_loss());
-        }
-        finish(
-            problem,
-            estimate,
-            &mut self.normal,
-            cost,
-            Solver::LevenbergMarquardt,
-            termination,
-            iterations,
-        )
+        let phase = self.minimise(problem, estimate, config, problem.final_loss());
+        (phase.termination, iterations + phase.iterations)
     }
 
     /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`.
@@ -116,8 +160,6 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         loss: Loss,
     ) -> Phase {
         let mut cost = self.normal.assemble(problem, estimate, loss);
-        // Whether `normal` holds the system at `estimate`, not yet consumed by a solve.
-        let mut assembled_at_estimate = true;
         let mut termination = if cost.is_finite() {
             Termination::IterationLimit
         } else {
@@ -138,32 +180,54 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
                 let decrease = cost - trial_cost;
                 core::mem::swap(estimate, &mut self.trial);
                 cost = trial_cost;
-                assembled_at_estimate = true;
                 damping = (damping / 3.0).max(1e-15);
                 if decrease <= config.relative_cost_tolerance * cost {
                     termination = Termination::Converged;
                 }
             } else {
                 damping *= 8.0;
-                assembled_at_estimate = false;
+                self.normal.assemble(problem, estimate, loss);
                 if damping > MAX_DAMPING {
-                    termination = Termination::Converged;
-                } else {
-                    self.normal.assemble(problem, estimate, loss);
-                    assembled_at_estimate = true;
+                    termination = self.runaway_verdict(problem, config, cost);
                 }
             }
         }
         if !cost.is_finite() {
             termination = Termination::Diverged;
         }
-        if !assembled_at_estimate {
-            cost = self.normal.assemble(problem, estimate, loss);
-        }
         Phase {
             termination,
             iterations,
-            cost,
+        }
+    }
+}
+
+impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V> {
+    /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton
+    /// step promises no decrease beyond rounding, stalled otherwise.
+    fn runaway_verdict<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        config: &LmConfig,
+        cost: f64,
+    ) -> Termination {
+        if !self.normal.solve(problem, config.initial_damping, &mut self.step) {
+            return Termination::Stalled;
+        }
+        let predicted = self.normal.predicted_decrease(problem, &self.step);
+        if predicted <= STALL_TOLERANCE * cost.max(f64::MIN_POSITIVE) + config.relative_cost_tolerance * cost {
+            Termination::Converged
+        } else {
+            Termination::Stalled
+        }
+    }
+}
+
+/// Holds every term outside `free` at zero.
+fn hold_at_zero<const R: usize, const T: usize, const V: usize>(estimate: &mut Estimate<R, T, V>, free: &[TermSet; R]) {
+    for (errors, free) in estimate.radar_errors.iter_mut().zip(free) {
+        for term in free.complement().iter() {
+            *errors.get_mut(term) = 0.0;
         }
     }
 }
@@ -173,7 +237,6 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
 struct Phase {
     termination: Termination,
     iterations: usize,
-    cost: f64,
 }
 
 /// `trial = base + step`, over every unknown.
@@ -187,7 +250,9 @@ fn add_step<const R: usize, const T: usize, const V: usize>(
         *vertex += delta;
     }
     for (errors, delta) in trial.radar_errors.iter_mut().zip(step.radar_errors.iter()) {
-        errors.azimuth_bias_rad += delta.azimuth_bias_rad;
+        for term in Term::ALL {
+            *errors.get_mut(term) += delta.get(term);
+        }
     }
     for (offset, delta) in trial.altitude_offsets_m.iter_mut().zip(step.altitude_offsets_m.iter()) {
         *offset += delta;

@@ -1,7 +1,7 @@
 //! Solvers: the estimate being refined, the cost they minimise, and their shared report.
 //!
-//! The unknowns are every track vertex (3 coordinates in the system frame), one azimuth bias per radar and,
-//! for each track with Mode C plots, the offset between pressure altitude and height. The cost is the sum of
+//! The unknowns are every track vertex (3 coordinates in the system frame), each radar's error terms
+//! ([`crate::radar`]) and, for each track with Mode C plots, the offset between pressure altitude and height. The cost is the sum of
 //! squared plot residuals ([`crate::residual`]) plus a weak height prior per vertex
 //! ([`crate::problem::HEIGHT_PRIOR_SIGMA_M`]).
 
@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
 use crate::radar::RadarErrors;
 
-pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination};
+pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination, TimeBiasGauge};
 
 /// Values of every unknown: track vertices (system frame), radar errors, and per-track altitude offsets.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,8 +46,8 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
                 }
             };
             let position = radar.system_from_polar(plot.range_m, plot.azimuth_rad, elevation);
-            let k = usize::from(tracked.vertex);
-            let (before, after) = (1.0 - tracked.weight, tracked.weight);
+            let (k, weight) = problem.locate(tracked, 0.0);
+            let (before, after) = (1.0 - weight, weight);
             sums[k].0 += position * before;
             sums[k].1 += before;
             sums[k + 1].0 += position * after;
@@ -73,11 +73,30 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
         }
     }
 
-    /// The track point at a plot's time.
-    pub fn point_at(&self, tracked: &TrackedPlot) -> Vector3<f64> {
-        let k = usize::from(tracked.vertex);
-        self.vertices[k] * (1.0 - tracked.weight) + self.vertices[k + 1] * tracked.weight
+    /// The track point at a plot's time, corrected by its radar's time bias in this estimate.
+    pub fn track_point<const P: usize>(&self, problem: &Problem<R, T, V, P>, tracked: &TrackedPlot) -> TrackPoint {
+        let time_bias = self.radar_errors[usize::from(tracked.plot.radar)].time_bias_s;
+        let (vertex, weight) = problem.locate(tracked, time_bias);
+        let (start, end) = (self.vertices[vertex], self.vertices[vertex + 1]);
+        let times = problem.vertex_times();
+        TrackPoint {
+            vertex,
+            weight,
+            position: start * (1.0 - weight) + end * weight,
+            velocity: (end - start) / (times[vertex + 1] - times[vertex]),
+        }
     }
+}
+
+/// Where a plot falls on its track: between vertices `vertex` and `vertex + 1`, `weight` of the way.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackPoint {
+    pub vertex: usize,
+    pub weight: f64,
+    /// System frame (m).
+    pub position: Vector3<f64>,
+    /// Velocity of the segment (m/s).
+    pub velocity: Vector3<f64>,
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
@@ -88,11 +107,15 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// Squared residual norm of plot `index` at `estimate`.
     pub fn plot_squared_residual(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
-        let tracked = &self.plots()[index];
-        let point = estimate.point_at(tracked);
-        let bias = estimate.radar_errors[usize::from(tracked.plot.radar)].azimuth_bias_rad;
+        self.plot_residual(estimate, &self.plots()[index]).squared_norm()
+    }
+
+    /// The residual of `tracked` at `estimate`.
+    pub fn plot_residual(&self, estimate: &Estimate<R, T, V>, tracked: &TrackedPlot) -> crate::residual::PlotResidual {
+        let point = estimate.track_point(self, tracked);
+        let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        self.residual(tracked, &point, bias, offset).squared_norm()
+        self.residual(tracked, &point.position, &point.velocity, errors, offset)
     }
 
     /// The loss of the cost the solvers minimise in the end: outliers capped, or Huber, or plain squares.

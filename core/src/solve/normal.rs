@@ -1,25 +1,69 @@
 //! The Gauss–Newton normal equations `(J^T J + damping) step = -J^T e`, assembled and solved by structure.
 //!
-//! Ordering the unknowns as (vertices of track 1, ..., vertices of track n, altitude offsets, radar biases), the
+//! Ordering the unknowns as (vertices of track 1, ..., vertices of track n, altitude offsets, radar terms), the
 //! normal matrix is block-tridiagonal in each track's vertices (a plot touches the two vertices of its segment),
-//! each track's offset couples only to that track's vertices and to the biases, and the biases form a small
-//! dense block. Each track's vertices are eliminated by a block LDL^T sweep, carrying the offset, bias and
-//! right-hand-side columns along (`Z = L^-1 [F | f_o | r]`); the Schur complement over offset and biases is
-//! `H - Z^T D^-1 Z`, each offset is then eliminated into the bias block, the bias system is solved by Cholesky,
-//! and the vertex steps come from one back substitution. The cost is O(plots + vertices R^2 + R^3), with no
-//! allocation: every block lives in fixed arrays sized by the problem's capacities.
+//! each track's offset couples only to that track's vertices and to the radar terms, and the radar terms form a
+//! small dense block of `R x TERMS` unknowns. Each track's vertices are eliminated by a block LDL^T sweep,
+//! carrying the offset, term and right-hand-side columns along (`Z = L^-1 [F | f_o | r]`); the Schur complement
+//! over offset and terms is `H - Z^T D^-1 Z`, each offset is then eliminated into the term block, the term system
+//! is solved by Cholesky, and the vertex steps come from one back substitution. A vertex couples only to the
+//! radars whose plots touch it and, through the sweep, to those of the track's earlier vertices; the products run
+//! over those radars only. The cost is O(plots + vertices (k TERMS)^2 + (R TERMS)^3), k the radars a track sees,
+//! with no allocation: every block lives in fixed arrays sized by the problem's capacities.
 
-use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Cholesky, Matrix3, Vector3};
 
 use super::Estimate;
 use crate::problem::{Loss, Problem};
+use crate::radar::{Term, TermSet, TERMS};
 
-/// Information a bias keeps after the tracks are eliminated, as a fraction of what its plots hold, below which
-/// it is reported unobservable (no overlap with another radar, or a geometry that cannot tell bias from track).
-pub const OBSERVABILITY_THRESHOLD: f64 = 1e-7;
+/// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
+/// own, below which it is reported unobservable: the geometry cannot tell it from the tracks and the other terms
+/// (it is collinear with them to 99.95 %), so any value it took would be the others' errors, not its own.
+pub const OBSERVABILITY_THRESHOLD: f64 = 1e-3;
 
-/// Regularisation used only to probe which biases are unobservable: small enough to change no observable bias.
+/// Regularisation used only to probe which terms are unobservable: small enough to change no observable term.
 const OBSERVABILITY_PROBE: f64 = 1e-12;
+
+/// Weight of the pseudo-observation `sum of time biases = 0` that fixes the time gauge, relative to the mean
+/// information of a time bias: large enough that the gauge adds no visible variance, small enough for Cholesky.
+const GAUGE_WEIGHT: f64 = 1e3;
+
+/// Index of `term` of radar `radar` in the flattened block of radar unknowns.
+pub(crate) const fn global_index(radar: usize, term: Term) -> usize {
+    radar * TERMS + term.index()
+}
+
+/// Per radar, per term: one value for each unknown of the radar block.
+pub(crate) type TermValues<T, const R: usize> = [[T; TERMS]; R];
+
+/// A dense square matrix over the radar unknowns, `R TERMS` on a side, stored row-major.
+#[derive(Clone, Copy, Debug)]
+pub struct TermMatrix<const R: usize>([[TermValues<f64, R>; TERMS]; R]);
+
+impl<const R: usize> TermMatrix<R> {
+    const SIZE: usize = R * TERMS;
+
+    pub(crate) fn zeros() -> Self {
+        TermMatrix([[[[0.0; TERMS]; R]; TERMS]; R])
+    }
+
+    pub(crate) fn flat(&self) -> &[f64] {
+        self.0.as_flattened().as_flattened().as_flattened()
+    }
+
+    fn flat_mut(&mut self) -> &mut [f64] {
+        self.0.as_flattened_mut().as_flattened_mut().as_flattened_mut()
+    }
+
+    pub(crate) fn get(&self, i: usize, j: usize) -> f64 {
+        self.flat()[i * Self::SIZE + j]
+    }
+
+    fn add(&mut self, i: usize, j: usize, value: f64) {
+        self.flat_mut()[i * Self::SIZE + j] += value;
+    }
+}
 
 #[derive(Clone, Copy, Debug)]
 struct VertexBlock<const R: usize> {
@@ -27,19 +71,43 @@ struct VertexBlock<const R: usize> {
     diagonal: Matrix3<f64>,
     /// Coupling to the next vertex of the same track.
     upper: Matrix3<f64>,
-    /// Bias columns (coupling to each radar's bias); after elimination, `L^-1` applied to them.
-    bias: SMatrix<f64, 3, R>,
+    /// Term columns (coupling to each radar's terms); after elimination, `L^-1` applied to them.
+    terms: TermValues<Vector3<f64>, R>,
+    /// Radars whose term columns are not zero here (after elimination: here or at an earlier vertex).
+    radars: [bool; R],
     /// Altitude-offset column of the vertex's track, likewise.
     offset: Vector3<f64>,
     /// Right-hand side `-J^T e`, likewise.
     rhs: Vector3<f64>,
+    /// `-J^T e` as assembled, kept through the elimination.
+    gradient: Vector3<f64>,
+}
+
+impl<const R: usize> VertexBlock<R> {
+    const ZERO: Self = VertexBlock {
+        diagonal: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        upper: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        terms: [[Vector3::new(0.0, 0.0, 0.0); TERMS]; R],
+        radars: [false; R],
+        offset: Vector3::new(0.0, 0.0, 0.0),
+        rhs: Vector3::new(0.0, 0.0, 0.0),
+        gradient: Vector3::new(0.0, 0.0, 0.0),
+    };
 }
 
 #[derive(Clone, Copy, Debug)]
 struct TrackBlock<const R: usize> {
     offset_diagonal: f64,
-    offset_bias: SVector<f64, R>,
+    offset_terms: TermValues<f64, R>,
     offset_rhs: f64,
+}
+
+impl<const R: usize> TrackBlock<R> {
+    const ZERO: Self = TrackBlock {
+        offset_diagonal: 0.0,
+        offset_terms: [[0.0; TERMS]; R],
+        offset_rhs: 0.0,
+    };
 }
 
 /// Normal-equation storage for a problem with capacities `R` radars, `T` tracks and `V` vertices.
@@ -47,35 +115,35 @@ struct TrackBlock<const R: usize> {
 pub struct NormalEquations<const R: usize, const T: usize, const V: usize> {
     vertices: [VertexBlock<R>; V],
     tracks: [TrackBlock<R>; T],
-    bias: SMatrix<f64, R, R>,
-    bias_rhs: SVector<f64, R>,
-    /// Unknowns held at their current value: radars without data or observability, tracks without Mode C.
-    pub(crate) fixed_bias: [bool; R],
+    terms: TermMatrix<R>,
+    terms_rhs: TermValues<f64, R>,
+    /// Diagonal of `terms` from the plots alone (before the time gauge).
+    raw_diagonal: TermValues<f64, R>,
+    /// Per radar, the terms held at their current value: not estimated, without data, or unobservable.
+    pub(crate) fixed: [TermSet; R],
+    /// Radars whose time biases sum to zero (the time gauge), when no radar holds its time bias fixed.
+    pub(crate) time_gauge: Option<[bool; R]>,
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
 pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
 
+impl<const R: usize, const T: usize, const V: usize> Default for NormalEquations<R, T, V> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
     pub fn new() -> Self {
-        let vertex = VertexBlock {
-            diagonal: Matrix3::zeros(),
-            upper: Matrix3::zeros(),
-            bias: SMatrix::zeros(),
-            offset: Vector3::zeros(),
-            rhs: Vector3::zeros(),
-        };
-        let track = TrackBlock {
-            offset_diagonal: 0.0,
-            offset_bias: SVector::zeros(),
-            offset_rhs: 0.0,
-        };
         NormalEquations {
-            vertices: [vertex; V],
-            tracks: [track; T],
-            bias: SMatrix::zeros(),
-            bias_rhs: SVector::zeros(),
-            fixed_bias: [false; R],
+            vertices: [VertexBlock::ZERO; V],
+            tracks: [TrackBlock::ZERO; T],
+            terms: TermMatrix::zeros(),
+            terms_rhs: [[0.0; TERMS]; R],
+            raw_diagonal: [[0.0; TERMS]; R],
+            fixed: [TermSet::NONE; R],
+            time_gauge: None,
         }
     }
 
@@ -87,66 +155,67 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
         loss: Loss,
     ) -> f64 {
         for block in self.vertices[..problem.vertex_count()].iter_mut() {
-            block.diagonal = Matrix3::zeros();
-            block.upper = Matrix3::zeros();
-            block.bias = SMatrix::zeros();
-            block.offset = Vector3::zeros();
-            block.rhs = Vector3::zeros();
+            *block = VertexBlock::ZERO;
         }
-        for block in self.tracks.iter_mut() {
-            *block = TrackBlock {
-                offset_diagonal: 0.0,
-                offset_bias: SVector::zeros(),
-                offset_rhs: 0.0,
-            };
+        for block in self.tracks[..problem.tracks().len()].iter_mut() {
+            *block = TrackBlock::ZERO;
         }
-        self.bias = SMatrix::zeros();
-        self.bias_rhs = SVector::zeros();
+        self.terms = TermMatrix::zeros();
+        self.terms_rhs = [[0.0; TERMS]; R];
         let mut cost = 0.0;
 
         for tracked in problem.plots() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
-            let k = usize::from(tracked.vertex);
-            let point = estimate.point_at(tracked);
+            let point = estimate.track_point(problem, tracked);
+            let k = point.vertex;
             let residual = problem.residual(
                 tracked,
-                &point,
-                estimate.radar_errors[radar].azimuth_bias_rad,
+                &point.position,
+                &point.velocity,
+                &estimate.radar_errors[radar],
                 estimate.altitude_offsets_m[track],
             );
-            let (before, after) = (1.0 - tracked.weight, tracked.weight);
+            let (before, after) = (1.0 - point.weight, point.weight);
             let (plot_cost, robust_weight) = loss.apply(residual.squared_norm());
             cost += plot_cost;
+            if robust_weight == 0.0 {
+                continue;
+            }
+            self.vertices[k].radars[radar] = true;
+            self.vertices[k + 1].radars[radar] = true;
             let row_scale = libm::sqrt(robust_weight);
             for c in 0..residual.len {
                 // The robust weight w enters as residual and Jacobian rows scaled by sqrt(w).
-                let (e, g, b, o) = (
-                    residual.values[c] * row_scale,
-                    residual.d_point[c] * row_scale,
-                    residual.d_bias[c] * row_scale,
-                    residual.d_offset[c] * row_scale,
-                );
+                let e = residual.values[c] * row_scale;
+                let g = residual.d_point[c] * row_scale;
+                let o = residual.d_offset[c] * row_scale;
+                let d_terms: [f64; TERMS] = core::array::from_fn(|i| residual.d_terms[c][i] * row_scale);
                 let outer = g * g.transpose();
                 self.vertices[k].diagonal += outer * (before * before);
                 self.vertices[k + 1].diagonal += outer * (after * after);
                 self.vertices[k].upper += outer * (before * after);
                 self.vertices[k].rhs -= g * (before * e);
                 self.vertices[k + 1].rhs -= g * (after * e);
-                if b != 0.0 {
-                    let mut column = self.vertices[k].bias.column_mut(radar);
-                    column += g * (before * b);
-                    let mut column = self.vertices[k + 1].bias.column_mut(radar);
-                    column += g * (after * b);
-                    self.bias[(radar, radar)] += b * b;
-                    self.bias_rhs[radar] -= b * e;
+                for (i, b) in d_terms.iter().enumerate() {
+                    if *b == 0.0 {
+                        continue;
+                    }
+                    self.vertices[k].terms[radar][i] += g * (before * b);
+                    self.vertices[k + 1].terms[radar][i] += g * (after * b);
+                    self.terms_rhs[radar][i] -= b * e;
+                    for (j, b2) in d_terms.iter().enumerate() {
+                        self.terms.add(radar * TERMS + i, radar * TERMS + j, b * b2);
+                    }
+                    if o != 0.0 {
+                        self.tracks[track].offset_terms[radar][i] += o * b;
+                    }
                 }
                 if o != 0.0 {
                     self.vertices[k].offset += g * (before * o);
                     self.vertices[k + 1].offset += g * (after * o);
                     let block = &mut self.tracks[track];
                     block.offset_diagonal += o * o;
-                    block.offset_bias[radar] += o * b;
                     block.offset_rhs -= o * e;
                 }
             }
@@ -159,25 +228,72 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 self.vertices[k].rhs -= g * e;
             }
         }
+        self.raw_diagonal =
+            core::array::from_fn(|r| core::array::from_fn(|i| self.terms.get(r * TERMS + i, r * TERMS + i)));
+        if let Some(members) = self.time_gauge {
+            cost += self.add_time_gauge(&members, estimate);
+        }
+        for block in self.vertices[..problem.vertex_count()].iter_mut() {
+            block.gradient = block.rhs;
+        }
         cost
     }
 
+    /// The decrease of the cost's Gauss–Newton model along `step` solved from this system: `step . (-J^T e) / 2`
+    /// for an undamped step. Valid after [`Self::solve`], which keeps the assembled gradient.
+    pub fn predicted_decrease<const P: usize>(&self, problem: &Problem<R, T, V, P>, step: &Step<R, T, V>) -> f64 {
+        let vertices: f64 = (0..problem.vertex_count())
+            .map(|k| self.vertices[k].gradient.dot(&step.vertices[k]))
+            .sum();
+        let offsets: f64 = (0..problem.tracks().len())
+            .map(|t| self.tracks[t].offset_rhs * step.altitude_offsets_m[t])
+            .sum();
+        let terms: f64 = (0..R)
+            .flat_map(|r| Term::ALL.map(|term| self.terms_rhs[r][term.index()] * step.radar_errors[r].get(term)))
+            .sum();
+        0.5 * (vertices + offsets + terms)
+    }
+
+    /// Adds the pseudo-observation `sum of the members' time biases = 0`; returns its cost.
+    fn add_time_gauge(&mut self, members: &[bool; R], estimate: &Estimate<R, T, V>) -> f64 {
+        let indices = || (0..R).filter(|r| members[*r]).map(|r| global_index(r, Term::TimeBias));
+        let count = indices().count();
+        if count == 0 {
+            return 0.0;
+        }
+        let information: f64 = indices().map(|i| self.terms.get(i, i)).sum::<f64>() / count as f64;
+        let weight = GAUGE_WEIGHT * information.max(f64::MIN_POSITIVE);
+        let sum: f64 = (0..R)
+            .filter(|r| members[*r])
+            .map(|r| estimate.radar_errors[r].time_bias_s)
+            .sum();
+        for i in indices() {
+            for j in indices() {
+                self.terms.add(i, j, weight);
+            }
+            self.terms_rhs[i / TERMS][Term::TimeBias.index()] -= weight * sum;
+        }
+        weight * sum * sum
+    }
+
     /// Eliminates every track unknown from the damped system `N + lambda diag N` (in place: the vertex blocks
-    /// are consumed) and returns the reduced bias system. `None` when a pivot is not positive definite.
+    /// are consumed) and returns the reduced term system. `None` when a pivot is not positive definite.
     pub fn reduce<const P: usize>(&mut self, problem: &Problem<R, T, V, P>, lambda: f64) -> Option<Reduced<R, T>> {
         let mut reduced = Reduced {
-            bias: self.bias,
-            rhs: self.bias_rhs,
+            terms: self.terms,
+            rhs: self.terms_rhs,
             offset_pivot: [0.0; T],
             offset_rhs: [0.0; T],
-            offset_bias: [SVector::zeros(); T],
+            offset_terms: [[[0.0; TERMS]; R]; T],
         };
-        for i in 0..R {
-            reduced.bias[(i, i)] *= 1.0 + lambda;
+        for i in 0..R * TERMS {
+            let diagonal = reduced.terms.get(i, i);
+            reduced.terms.add(i, i, lambda * diagonal);
         }
+        let mut active = [0usize; R];
         for (t, track) in problem.tracks().iter().enumerate() {
             let mut offset_pivot = self.tracks[t].offset_diagonal * (1.0 + lambda);
-            let mut offset_bias = self.tracks[t].offset_bias;
+            let mut offset_terms = self.tracks[t].offset_terms;
             let mut offset_rhs = self.tracks[t].offset_rhs;
             // Forward block LDL^T sweep along the track.
             for k in track.vertices() {
@@ -187,34 +303,63 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                     let lower = previous.upper.transpose() * previous.diagonal;
                     let block = &mut self.vertices[k];
                     block.diagonal -= lower * previous.upper;
-                    block.bias -= lower * previous.bias;
+                    for r in (0..R).filter(|r| previous.radars[*r]) {
+                        block.radars[r] = true;
+                        for i in 0..TERMS {
+                            block.terms[r][i] -= lower * previous.terms[r][i];
+                        }
+                    }
                     block.offset -= lower * previous.offset;
                     block.rhs -= lower * previous.rhs;
                 }
                 let block = &mut self.vertices[k];
                 damp(&mut block.diagonal, lambda);
                 block.diagonal = Cholesky::new(block.diagonal)?.inverse();
+                let block = &self.vertices[k];
+                let mut active_count = 0;
+                for r in (0..R).filter(|r| block.radars[*r]) {
+                    active[active_count] = r;
+                    active_count += 1;
+                }
+                let active = &active[..active_count];
                 // Schur complement contributions Z^T D^-1 Z.
-                let bias_scaled = block.diagonal * block.bias;
                 let offset_scaled = block.diagonal * block.offset;
-                reduced.bias -= block.bias.transpose() * bias_scaled;
-                reduced.rhs -= bias_scaled.transpose() * block.rhs;
                 offset_pivot -= block.offset.dot(&offset_scaled);
-                offset_bias -= bias_scaled.transpose() * block.offset;
                 offset_rhs -= offset_scaled.dot(&block.rhs);
+                for &r in active {
+                    for i in 0..TERMS {
+                        let scaled = block.diagonal * block.terms[r][i];
+                        let row = r * TERMS + i;
+                        for &s in active {
+                            for j in 0..TERMS {
+                                reduced.terms.add(row, s * TERMS + j, -block.terms[s][j].dot(&scaled));
+                            }
+                        }
+                        reduced.rhs[r][i] -= scaled.dot(&block.rhs);
+                        offset_terms[r][i] -= scaled.dot(&block.offset);
+                    }
+                }
             }
             if track.has_pressure_altitude && offset_pivot > 0.0 {
-                reduced.bias -= offset_bias * offset_bias.transpose() / offset_pivot;
-                reduced.rhs -= offset_bias * (offset_rhs / offset_pivot);
+                let flat = offset_terms.as_flattened();
+                for i in 0..R * TERMS {
+                    if flat[i] == 0.0 {
+                        continue;
+                    }
+                    for j in 0..R * TERMS {
+                        reduced.terms.add(i, j, -flat[i] * flat[j] / offset_pivot);
+                    }
+                    reduced.rhs[i / TERMS][i % TERMS] -= flat[i] * (offset_rhs / offset_pivot);
+                }
                 reduced.offset_pivot[t] = offset_pivot;
                 reduced.offset_rhs[t] = offset_rhs;
-                reduced.offset_bias[t] = offset_bias;
+                reduced.offset_terms[t] = offset_terms;
             }
         }
         Some(reduced)
     }
 
-    /// Solves the damped system into `step`, holding fixed biases at a zero step. Consumes the assembled
+    /// Solves the damped system into `step`, holding fixed terms at a zero step. Consumes the assembled
     /// system. Returns false when a pivot is not positive definite.
     pub fn solve<const P: usize>(
         &mut self,
@@ -225,28 +370,42 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
         let Some(mut reduced) = self.reduce(problem, lambda) else {
             return false;
         };
-        hold_fixed(&mut reduced.bias, &mut reduced.rhs, &self.fixed_bias);
-        let Some(cholesky) = Cholesky::new(reduced.bias) else {
+        hold_fixed(&mut reduced.terms, &mut reduced.rhs, &self.fixed);
+        let mut solution = reduced.rhs;
+        if !cholesky_solve(&mut reduced.terms, solution.as_flattened_mut()) {
             return false;
-        };
-        let bias_step = cholesky.solve(&reduced.rhs);
-        for i in 0..R {
-            step.radar_errors[i].azimuth_bias_rad = bias_step[i];
         }
+        for (r, errors) in step.radar_errors.iter_mut().enumerate() {
+            for term in Term::ALL {
+                *errors.get_mut(term) = solution[r][term.index()];
+            }
+        }
+        let flat_solution = solution.as_flattened();
         for (t, track) in problem.tracks().iter().enumerate() {
             let offset_step = if reduced.offset_pivot[t] > 0.0 {
-                (reduced.offset_rhs[t] - reduced.offset_bias[t].dot(&bias_step)) / reduced.offset_pivot[t]
+                let coupling: f64 = reduced.offset_terms[t]
+                    .as_flattened()
+                    .iter()
+                    .zip(flat_solution)
+                    .map(|(a, b)| a * b)
+                    .sum();
+                (reduced.offset_rhs[t] - coupling) / reduced.offset_pivot[t]
             } else {
                 0.0
             };
             step.altitude_offsets_m[t] = offset_step;
             // Back substitution: x_k = D_k^-1 (z_k - U_k x_{k+1}), z_k the eliminated rhs less the eliminated
-            // offset and bias columns times their steps.
+            // offset and term columns times their steps.
             let last = track.first_vertex + track.vertex_count - 1;
             let mut next = Vector3::zeros();
             for k in track.vertices().rev() {
                 let block = &self.vertices[k];
-                let z = block.rhs - block.bias * bias_step - block.offset * offset_step;
+                let mut z = block.rhs - block.offset * offset_step;
+                for r in (0..R).filter(|r| block.radars[*r]) {
+                    for i in 0..TERMS {
+                        z -= block.terms[r][i] * solution[r][i];
+                    }
+                }
                 next = if k == last {
                     block.diagonal * z
                 } else {
@@ -257,60 +416,79 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
         }
         true
     }
+
+    /// Diagonal of the term block before elimination: the information each term's plots hold on their own.
+    pub fn raw_term_diagonal(&self) -> TermValues<f64, R> {
+        self.raw_diagonal
+    }
 }
 
-/// The bias system left once the track unknowns are eliminated, and what back substitution needs of the
+/// The term system left once the track unknowns are eliminated, and what back substitution needs of the
 /// offsets.
 #[derive(Clone, Copy, Debug)]
 pub struct Reduced<const R: usize, const T: usize> {
-    /// Schur complement over the biases: their information with every track unknown marginalised.
-    pub bias: SMatrix<f64, R, R>,
-    pub rhs: SVector<f64, R>,
+    /// Schur complement over the radar terms: their information with every track unknown marginalised.
+    pub terms: TermMatrix<R>,
+    pub rhs: TermValues<f64, R>,
     offset_pivot: [f64; T],
     offset_rhs: [f64; T],
-    offset_bias: [SVector<f64, R>; T],
+    offset_terms: [TermValues<f64, R>; T],
 }
 
-/// Which biases the information matrix `reduced` (undamped Schur complement) determines, judged against `raw`,
-/// the information their plots hold before the tracks are eliminated. Returns the marginal covariance of the
-/// observable biases (unit residual variance) with unobservable entries zero, and the per-radar verdict.
+/// The marginal covariance of the radar terms and which of them the data determine.
+#[derive(Clone, Copy, Debug)]
+pub struct TermCovariance<const R: usize> {
+    /// Covariance over the observable free terms (unit residual variance); zero rows and columns elsewhere.
+    pub covariance: TermMatrix<R>,
+    /// Per radar, the free terms the data determine.
+    pub observable: [TermSet; R],
+}
+
+/// Which of the free terms (`free`) the information matrix `reduced` (undamped Schur complement) determines,
+/// judged against `raw`, the information their plots hold before the other unknowns are eliminated.
 pub fn observable_covariance<const R: usize>(
-    reduced: &SMatrix<f64, R, R>,
-    raw_diagonal: &[f64; R],
-    has_data: &[bool; R],
-) -> (SMatrix<f64, R, R>, [bool; R]) {
-    // Probe: a tiny ridge keeps the matrix invertible; a bias whose variance the ridge alone bounds is
-    // unobservable. Then invert again over the observable biases only.
+    reduced: &TermMatrix<R>,
+    raw: &TermValues<f64, R>,
+    free: &[TermSet; R],
+) -> TermCovariance<R> {
+    // Probe: a tiny ridge keeps the matrix invertible; a term whose variance the ridge alone bounds, or that keeps
+    // too little of its own information, is unobservable. Then invert again over the observable terms only.
     let mut probe = *reduced;
-    let mut rhs = SVector::<f64, R>::zeros();
-    for i in 0..R {
-        probe[(i, i)] += OBSERVABILITY_PROBE * raw_diagonal[i];
-    }
-    let no_data: [bool; R] = core::array::from_fn(|i| !has_data[i]);
-    hold_fixed(&mut probe, &mut rhs, &no_data);
-    let mut observable = [false; R];
-    if let Some(inverse) = Cholesky::new(probe).map(|c| c.inverse()) {
-        for i in 0..R {
-            observable[i] = has_data[i] && inverse[(i, i)] * raw_diagonal[i] < 1.0 / OBSERVABILITY_THRESHOLD;
+    let mut rhs = [[0.0; TERMS]; R];
+    for r in 0..R {
+        for i in 0..TERMS {
+            probe.add(r * TERMS + i, r * TERMS + i, OBSERVABILITY_PROBE * raw[r][i]);
         }
     }
-    let unobservable: [bool; R] = core::array::from_fn(|i| !observable[i]);
-    let mut matrix = *reduced;
-    hold_fixed(&mut matrix, &mut rhs, &unobservable);
-    let mut covariance = Cholesky::new(matrix).map(|c| c.inverse()).unwrap_or(SMatrix::zeros());
-    for i in 0..R {
-        if !observable[i] {
-            covariance[(i, i)] = 0.0;
+    let fixed: [TermSet; R] = core::array::from_fn(|r| free[r].complement());
+    hold_fixed(&mut probe, &mut rhs, &fixed);
+    let mut observable = [TermSet::NONE; R];
+    let mut inverse = probe;
+    if cholesky_invert(&mut inverse) {
+        for r in 0..R {
+            for term in free[r].iter() {
+                let i = global_index(r, term);
+                if raw[r][term.index()] > 0.0
+                    && inverse.get(i, i) * raw[r][term.index()] < 1.0 / OBSERVABILITY_THRESHOLD
+                {
+                    observable[r].insert(term);
+                }
+            }
         }
     }
-    (covariance, observable)
-}
-
-impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
-    /// Diagonal of the bias block before elimination: the information each bias's plots hold on their own.
-    pub fn raw_bias_diagonal(&self) -> [f64; R] {
-        core::array::from_fn(|i| self.bias[(i, i)])
+    let unobservable: [TermSet; R] = core::array::from_fn(|r| observable[r].complement());
+    let mut covariance = *reduced;
+    hold_fixed(&mut covariance, &mut rhs, &unobservable);
+    if !cholesky_invert(&mut covariance) {
+        covariance = TermMatrix::zeros();
     }
+    for r in 0..R {
+        for term in unobservable[r].iter() {
+            let i = global_index(r, term);
+            covariance.flat_mut()[i * TermMatrix::<R>::SIZE + i] = 0.0;
+        }
+    }
+    TermCovariance { covariance, observable }
 }
 
 /// Marquardt damping `D + lambda diag(D)`, with a floor so that a vertex pinned in only two directions still
@@ -322,16 +500,129 @@ fn damp(block: &mut Matrix3<f64>, lambda: f64) {
     }
 }
 
-/// Replaces the rows and columns of fixed biases by identity rows, so their step is zero.
-fn hold_fixed<const R: usize>(matrix: &mut SMatrix<f64, R, R>, rhs: &mut SVector<f64, R>, fixed: &[bool; R]) {
-    for i in 0..R {
-        if fixed[i] {
-            for j in 0..R {
-                matrix[(i, j)] = 0.0;
-                matrix[(j, i)] = 0.0;
+/// Replaces the rows and columns of fixed terms by identity rows, so their step is zero.
+fn hold_fixed<const R: usize>(matrix: &mut TermMatrix<R>, rhs: &mut TermValues<f64, R>, fixed: &[TermSet; R]) {
+    let size = TermMatrix::<R>::SIZE;
+    let flat = matrix.flat_mut();
+    for r in 0..R {
+        for term in fixed[r].iter() {
+            let i = global_index(r, term);
+            for j in 0..size {
+                flat[i * size + j] = 0.0;
+                flat[j * size + i] = 0.0;
             }
-            matrix[(i, i)] = 1.0;
-            rhs[i] = 0.0;
+            flat[i * size + i] = 1.0;
+            rhs[r][term.index()] = 0.0;
+        }
+    }
+}
+
+/// In-place Cholesky factorisation `A = L L^T` of the dense term matrix (lower triangle of `matrix` becomes L).
+/// nalgebra's dense decompositions need a compile-time size or an allocator; the term block's size `R TERMS` is
+/// neither in a generic `no_std` context. Returns false when the matrix is not positive definite.
+fn cholesky_factor<const R: usize>(matrix: &mut TermMatrix<R>) -> bool {
+    let n = TermMatrix::<R>::SIZE;
+    let a = matrix.flat_mut();
+    for j in 0..n {
+        let mut diagonal = a[j * n + j];
+        for k in 0..j {
+            diagonal -= a[j * n + k] * a[j * n + k];
+        }
+        if !diagonal.is_finite() || diagonal <= 0.0 {
+            return false;
+        }
+        let pivot = libm::sqrt(diagonal);
+        a[j * n + j] = pivot;
+        for i in j + 1..n {
+            let mut value = a[i * n + j];
+            for k in 0..j {
+                value -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = value / pivot;
+        }
+    }
+    true
+}
+
+/// Forward and back substitution with the factor from [`cholesky_factor`].
+fn cholesky_substitute(factor: &[f64], n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let mut value = x[i];
+        for k in 0..i {
+            value -= factor[i * n + k] * x[k];
+        }
+        x[i] = value / factor[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut value = x[i];
+        for k in i + 1..n {
+            value -= factor[k * n + i] * x[k];
+        }
+        x[i] = value / factor[i * n + i];
+    }
+}
+
+/// Solves `matrix x = rhs` in place of `rhs` (the matrix is consumed).
+fn cholesky_solve<const R: usize>(matrix: &mut TermMatrix<R>, rhs: &mut [f64]) -> bool {
+    if !cholesky_factor(matrix) {
+        return false;
+    }
+    cholesky_substitute(matrix.flat(), TermMatrix::<R>::SIZE, rhs);
+    rhs.iter().all(|x| x.is_finite())
+}
+
+/// Replaces a symmetric positive definite matrix by its inverse.
+fn cholesky_invert<const R: usize>(matrix: &mut TermMatrix<R>) -> bool {
+    let n = TermMatrix::<R>::SIZE;
+    let mut factor = *matrix;
+    if !cholesky_factor(&mut factor) {
+        return false;
+    }
+    let inverse = matrix.flat_mut();
+    let mut column = [[0.0; TERMS]; R];
+    for j in 0..n {
+        let x = column.as_flattened_mut();
+        x.fill(0.0);
+        x[j] = 1.0;
+        cholesky_substitute(factor.flat(), n, x);
+        for i in 0..n {
+            inverse[i * n + j] = x[i];
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cholesky_inverse_of_a_known_matrix() {
+        // A = M M^T + n I for a fixed M is symmetric positive definite; A A^-1 must be the identity.
+        let mut matrix = TermMatrix::<2>::zeros();
+        let n = TermMatrix::<2>::SIZE;
+        let m = |i: usize, j: usize| ((i * 7 + j * 3) % 5) as f64 - 2.0;
+        for i in 0..n {
+            for j in 0..n {
+                let value: f64 = (0..n).map(|k| m(i, k) * m(j, k)).sum::<f64>() + if i == j { n as f64 } else { 0.0 };
+                matrix.add(i, j, value);
+            }
+        }
+        let mut inverse = matrix;
+        assert!(cholesky_invert(&mut inverse));
+        for i in 0..n {
+            for j in 0..n {
+                let product: f64 = (0..n).map(|k| matrix.get(i, k) * inverse.get(k, j)).sum();
+                let identity = if i == j { 1.0 } else { 0.0 };
+                assert!((product - identity).abs() < 1e-12, "({i},{j}) = {product}");
+            }
+        }
+        let mut rhs: [f64; 12] = core::array::from_fn(|i| i as f64 - 3.0);
+        let expected: [f64; 12] = core::array::from_fn(|i| (0..n).map(|k| inverse.get(i, k) * rhs[k]).sum());
+        let mut factor = matrix;
+        assert!(cholesky_solve(&mut factor, &mut rhs));
+        for (x, e) in rhs.iter().zip(&expected) {
+            assert!((x - e).abs() < 1e-12);
         }
     }
 }

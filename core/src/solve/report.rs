@@ -1,11 +1,12 @@
-//! What a solve returns: per radar the bias, its uncertainty and its status, and how the solve ended.
+//! What a solve returns: per radar every error term, its uncertainty and its status, and how the solve ended.
 
 use heapless::Vec;
 
-use super::normal::{observable_covariance, NormalEquations};
+use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance};
 use super::Estimate;
 use crate::math::{atan2, wrap_pi};
 use crate::problem::{norm, Problem};
+use crate::radar::{Term, TermSet, TERMS};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -24,7 +25,10 @@ pub enum Termination {
     IterationLimit,
     /// The cost or the estimate became non-finite.
     Diverged,
-    /// No radar's bias can be determined from these data (the tracks were still fitted).
+    /// The damping grew without bound before the cost converged: no step lowers the cost, but the gradient is
+    /// not small either (a bad start, or a model that does not fit the data).
+    Stalled,
+    /// No radar's terms can be determined from these data (the tracks were still fitted).
     Unobservable,
 }
 
@@ -34,16 +38,33 @@ impl Termination {
     }
 }
 
-/// Whether a radar's bias could be determined.
+/// Which convention fixes the time-stamp biases. Shifting every radar's time stamps by the same amount shifts
+/// every track in time and changes no residual, so without an absolute clock only their differences are
+/// observable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum TimeBiasGauge {
+    /// No radar's time bias is estimated.
+    NotEstimated,
+    /// The estimated time biases sum to zero: each is relative to the mean clock of those radars.
+    MeanZero,
+    /// A radar whose time bias is held (a reference radar) sets the clock; the others are relative to it.
+    Reference,
+}
+
+/// Whether a radar's errors could be determined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum BiasStatus {
+    /// At least one of its estimated terms is determined.
     Ok,
-    /// It has plots, but none that another radar's plots tie down (one radar alone, no overlap, or a
-    /// degenerate geometry).
+    /// It has plots, but none of its terms is tied down by other radars' plots (one radar alone, no overlap, or
+    /// a degenerate geometry).
     Unobservable,
     /// No plot of this radar is in the problem.
     NoData,
+    /// A reference radar: none of its terms is estimated, its errors are held at zero.
+    Reference,
 }
 
 /// One radar's result.
@@ -51,16 +72,40 @@ pub enum BiasStatus {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RadarEstimate {
     pub status: BiasStatus,
-    /// `measured - true` azimuth (rad); `None` unless `status` is `Ok`.
-    pub azimuth_bias_rad: Option<f64>,
-    /// 1-sigma of the bias (rad): the marginal covariance, scaled by the residual variance where that exceeds 1.
-    pub azimuth_bias_sigma_rad: Option<f64>,
+    /// Value of each term ([`Term::index`]; angles in rad): `Some` for the estimated, observable terms only.
+    pub terms: [Option<f64>; TERMS],
+    /// 1-sigma of each term: the marginal covariance, scaled by the residual variance where that exceeds 1.
+    pub sigmas: [Option<f64>; TERMS],
+    /// The terms that were to be estimated (configured, and the radar has plots).
+    pub estimated: TermSet,
+    /// Estimated terms that this geometry cannot separate from the others: held at zero, no value.
+    pub unobservable: TermSet,
     pub plots: usize,
-    /// Plots beyond the Huber threshold at the solution (down-weighted, left out of the statistics here).
+    /// Plots beyond the outlier threshold at the solution (they do not pull, and are left out of the
+    /// statistics here).
     pub outliers: usize,
-    /// RMS of the inliers' range residuals (m) and azimuth residuals after bias correction (rad).
+    /// RMS of the inliers' range residuals (m) and azimuth residuals (rad) after every correction.
     pub range_residual_rms_m: f64,
     pub azimuth_residual_rms_rad: f64,
+}
+
+impl RadarEstimate {
+    pub fn term(&self, term: Term) -> Option<f64> {
+        self.terms[term.index()]
+    }
+
+    pub fn sigma(&self, term: Term) -> Option<f64> {
+        self.sigmas[term.index()]
+    }
+
+    /// `measured - true` constant azimuth error (rad).
+    pub fn azimuth_bias_rad(&self) -> Option<f64> {
+        self.term(Term::AzimuthBias)
+    }
+
+    pub fn azimuth_bias_sigma_rad(&self) -> Option<f64> {
+        self.sigma(Term::AzimuthBias)
+    }
 }
 
 /// The outcome of one solve.
@@ -76,31 +121,103 @@ pub struct SolveReport<const R: usize> {
     pub residual_variance: f64,
     pub plots: usize,
     pub unknowns: usize,
+    pub time_bias_gauge: TimeBiasGauge,
     pub radars: Vec<RadarEstimate, R>,
+}
+
+/// The terms each radar is to have estimated: its configured terms if it has plots, none otherwise.
+pub(crate) fn free_terms<const R: usize, const T: usize, const V: usize, const P: usize>(
+    problem: &Problem<R, T, V, P>,
+) -> [TermSet; R] {
+    let plots = problem.plots_per_radar();
+    core::array::from_fn(|r| match problem.radars().get(r) {
+        Some(radar) if plots[r] > 0 => radar.radar.terms,
+        _ => TermSet::NONE,
+    })
+}
+
+/// The terms still free after one more round of holding unobservable terms: per radar, of the free terms the
+/// solution shows unobservable, only the one lowest in [`HOLD_ORDER`] is held. Unobservable terms usually come in
+/// collinear groups (range bias and gain at a single range, azimuth and time bias on a circle round the radar);
+/// holding one of the group often makes the rest observable, and holding them all would throw away what the
+/// data do determine (the group's combination) and let it leak into the other terms.
+pub(crate) fn hold_one_unobservable<const R: usize>(free: &[TermSet; R], observable: &[TermSet; R]) -> [TermSet; R] {
+    core::array::from_fn(|r| {
+        let flagged = free[r].without(observable[r]);
+        match HOLD_ORDER.iter().find(|term| flagged.contains(**term)) {
+            Some(term) => {
+                let mut kept = free[r];
+                kept.remove(*term);
+                kept
+            }
+            None => free[r],
+        }
+    })
+}
+
+/// Which unobservable term of a group to hold first: the one an engineer would trust least to be there.
+const HOLD_ORDER: [Term; TERMS] = [
+    Term::RangeGain,
+    Term::TimeBias,
+    Term::EccentricityCos,
+    Term::EccentricitySin,
+    Term::RangeBias,
+    Term::AzimuthBias,
+];
+
+/// The time gauge of a problem whose radars estimate `free` terms, and the radars whose time biases it ties.
+pub(crate) fn time_gauge<const R: usize, const T: usize, const V: usize, const P: usize>(
+    problem: &Problem<R, T, V, P>,
+    free: &[TermSet; R],
+) -> (TimeBiasGauge, Option<[bool; R]>) {
+    let plots = problem.plots_per_radar();
+    let with_data = |r: usize| r < problem.radars().len() && plots[r] > 0;
+    let estimating: [bool; R] = core::array::from_fn(|r| with_data(r) && free[r].contains(Term::TimeBias));
+    if !estimating.iter().any(|e| *e) {
+        return (TimeBiasGauge::NotEstimated, None);
+    }
+    if (0..R).any(|r| with_data(r) && !free[r].contains(Term::TimeBias)) {
+        return (TimeBiasGauge::Reference, None);
+    }
+    (TimeBiasGauge::MeanZero, Some(estimating))
+}
+
+/// The covariance of the free terms at the system `normal` holds (assembled at the solution), and which of them
+/// the data determine.
+pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, const P: usize>(
+    problem: &Problem<R, T, V, P>,
+    normal: &mut NormalEquations<R, T, V>,
+    free: &[TermSet; R],
+) -> TermCovariance<R> {
+    let raw = normal.raw_term_diagonal();
+    match normal.reduce(problem, 0.0) {
+        Some(reduced) => observable_covariance(&reduced.terms, &raw, free),
+        None => observable_covariance(&super::normal::TermMatrix::zeros(), &raw, &[TermSet::NONE; R]),
+    }
 }
 
 /// Builds the report at the solver's final estimate from `normal`, which must hold the system assembled there,
 /// and the `cost` there: covariance from the normal matrix, scaled by the residual variance where that exceeds 1,
-/// and residual statistics per radar.
+/// and residual statistics per radar. `estimated` are the terms that were to be estimated, `free` those of them
+/// still free at the end (the others were found unobservable and held at zero), `gauge` the time gauge.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
     estimate: &Estimate<R, T, V>,
     normal: &mut NormalEquations<R, T, V>,
+    estimated: &[TermSet; R],
+    free: &[TermSet; R],
+    gauge: TimeBiasGauge,
     cost: f64,
     solver: Solver,
     termination: Termination,
     iterations: usize,
 ) -> SolveReport<R> {
-    let raw = normal.raw_bias_diagonal();
     let plots_per_radar = problem.plots_per_radar();
-    let has_data: [bool; R] = core::array::from_fn(|i| i < problem.radars().len() && plots_per_radar[i] > 0);
-    let (covariance, observable) = match normal.reduce(problem, 0.0) {
-        Some(reduced) => observable_covariance(&reduced.bias, &raw, &has_data),
-        None => (nalgebra::SMatrix::zeros(), [false; R]),
-    };
+    let TermCovariance { covariance, observable } = term_covariance(problem, normal, free);
 
-    // Statistics over the inliers: plots within the Huber threshold (all of them without a robust loss).
-    // Outliers, down-weighted in the solve, would otherwise inflate the residual variance and so every sigma.
+    // Statistics over the inliers: plots within the outlier threshold (all of them without a robust loss).
+    // Outliers, which do not pull in the solve, would otherwise inflate the residual variance and so every sigma.
     let mut residual_count = 0;
     let mut inlier_squares = 0.0;
     let mut outliers = [0; R];
@@ -109,17 +226,20 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
     for tracked in problem.plots() {
         let radar_index = usize::from(tracked.plot.radar);
         let radar = &problem.radars()[radar_index];
-        let point = estimate.point_at(tracked);
-        let bias = estimate.radar_errors[radar_index].azimuth_bias_rad;
+        let errors = &estimate.radar_errors[radar_index];
+        let point = estimate.track_point(problem, tracked);
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        let squared = problem.residual(tracked, &point, bias, offset).squared_norm();
+        let squared = problem
+            .residual(tracked, &point.position, &point.velocity, errors, offset)
+            .squared_norm();
         if problem.final_loss().apply(squared).1 < 1.0 {
             outliers[radar_index] += 1;
             continue;
         }
-        let local = radar.local(&point);
-        let range_error = norm(&local) - tracked.plot.range_m;
-        let azimuth_error = wrap_pi(atan2(local.x, local.y) - (tracked.plot.azimuth_rad - bias));
+        let local = radar.local(&point.position);
+        let range_error = errors.measured_range_m(norm(&local)) - tracked.plot.range_m;
+        let theta = atan2(local.x, local.y);
+        let azimuth_error = wrap_pi(theta + errors.azimuth_error_rad(theta) - tracked.plot.azimuth_rad);
         range_squares[radar_index] += range_error * range_error;
         azimuth_squares[radar_index] += azimuth_error * azimuth_error;
         inlier_squares += squared;
@@ -132,28 +252,32 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         }
     }
     let offsets = problem.tracks().iter().filter(|t| t.has_pressure_altitude).count();
-    let unknowns = 3 * problem.vertex_count() + offsets + observable.iter().filter(|o| **o).count();
-    // The height priors add one pseudo-residual per vertex.
-    let degrees_of_freedom = (residual_count + problem.vertex_count())
+    let observable_terms: usize = observable.iter().map(|set| set.iter().count()).sum();
+    let gauge_constraints = usize::from(gauge == TimeBiasGauge::MeanZero);
+    let unknowns = 3 * problem.vertex_count() + offsets + observable_terms;
+    // The height priors add one pseudo-residual per vertex, the time gauge one.
+    let degrees_of_freedom = (residual_count + problem.vertex_count() + gauge_constraints)
         .saturating_sub(unknowns)
         .max(1);
     let residual_variance = (inlier_squares + prior_cost) / degrees_of_freedom as f64;
     // Data noisier than their sigmas say (variance above 1) widen the uncertainty; quieter data do not narrow it
     // below what the sigmas give, since a small variance usually means one conservative sigma (Mode C, say)
-    // rather than better biases.
+    // rather than better estimates.
     let variance_scale = residual_variance.max(1.0);
 
     let mut radars = Vec::new();
     for i in 0..problem.radars().len() {
         let count = plots_per_radar[i];
+        let configured = problem.radars()[i].radar.terms;
         let status = if count == 0 {
             BiasStatus::NoData
-        } else if observable[i] {
-            BiasStatus::Ok
-        } else {
+        } else if configured.is_empty() {
+            BiasStatus::Reference
+        } else if observable[i].is_empty() {
             BiasStatus::Unobservable
+        } else {
+            BiasStatus::Ok
         };
-        let ok = status == BiasStatus::Ok;
         let inliers = count - outliers[i];
         let mean = |sum: f64| {
             if inliers > 0 {
@@ -162,17 +286,23 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
                 0.0
             }
         };
+        let observable_here = |term: Term| observable[i].contains(term);
         let _ = radars.push(RadarEstimate {
             status,
-            azimuth_bias_rad: ok.then(|| estimate.radar_errors[i].azimuth_bias_rad),
-            azimuth_bias_sigma_rad: ok.then(|| libm::sqrt(covariance[(i, i)] * variance_scale)),
+            terms: Term::ALL.map(|term| observable_here(term).then(|| estimate.radar_errors[i].get(term))),
+            sigmas: Term::ALL.map(|term| {
+                let g = global_index(i, term);
+                observable_here(term).then(|| libm::sqrt(covariance.get(g, g) * variance_scale))
+            }),
+            estimated: estimated[i],
+            unobservable: estimated[i].without(observable[i]),
             plots: count,
             outliers: outliers[i],
             range_residual_rms_m: mean(range_squares[i]),
             azimuth_residual_rms_rad: mean(azimuth_squares[i]),
         });
     }
-    let termination = if termination == Termination::Converged && !observable.iter().any(|o| *o) {
+    let termination = if termination == Termination::Converged && observable_terms == 0 {
         Termination::Unobservable
     } else {
         termination
@@ -185,6 +315,7 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         residual_variance,
         plots: problem.plots().len(),
         unknowns,
+        time_bias_gauge: gauge,
         radars,
     }
 }

@@ -25,9 +25,9 @@ fn main() -> ! {
         out,
         "memory problem {} lm {} hj {} estimate {} bytes",
         core::mem::size_of::<PaperProblem>(),
-        core::mem::size_of::<LevenbergMarquardt<4, 3, 200>>(),
-        core::mem::size_of::<HookeJeeves<4, 3, 200, 2048>>(),
-        core::mem::size_of::<Estimate<4, 3, 200>>(),
+        core::mem::size_of::<LevenbergMarquardt<4, 3, 256>>(),
+        core::mem::size_of::<HookeJeeves<4, 3, 256, 2048>>(),
+        core::mem::size_of::<Estimate<4, 3, 256>>(),
     );
     let ok = write_paper_results(&mut out, SEED).is_ok();
     exit(ok)

@@ -1,0 +1,194 @@
+//! The whole error model (azimuth bias, eccentricity, range bias and gain, time-stamp bias) on simulated radars
+//! that have all of it: every reported term within 3 sigmas of the truth, sigmas that match the spread over noise
+//! draws, a reference radar, and a term the geometry cannot separate reported as such.
+
+use azbias_core::geo::Geodetic;
+use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::radar::{RadarErrors, Term, TermSet, TERMS};
+use azbias_core::scenario::{build_problem, radars};
+use azbias_core::sim::{Flight, FlightState, Scenario, TestOptions};
+use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::{BiasStatus, Estimate, SolveReport, TimeBiasGauge};
+use rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+type BusyProblem = Problem<4, 16, 4096, 16384>;
+type Solver = LevenbergMarquardt<4, 16, 4096>;
+
+/// Four radars and eight aircraft: straight legs across the area, turns, a take-off and a landing.
+fn scenario(options: &TestOptions) -> Scenario<4, 16, 8> {
+    Scenario::mixed(&TestOptions { radars: 4, ..*options }, 4).unwrap()
+}
+
+fn solve(problem: &BusyProblem, solver: &mut Solver) -> SolveReport<4> {
+    let mut estimate = Estimate::from_plots(problem);
+    solver.solve(problem, &mut estimate, &LmConfig::default())
+}
+
+/// The truth in the report's time gauge: with `mean_zero`, each time bias less the mean of those estimated.
+fn in_gauge(report: &SolveReport<4>, truth: &[RadarErrors]) -> Vec<RadarErrors> {
+    let mut truth = truth.to_vec();
+    if report.time_bias_gauge == TimeBiasGauge::MeanZero {
+        let members: Vec<usize> = (0..truth.len())
+            .filter(|i| report.radars[*i].estimated.contains(Term::TimeBias))
+            .collect();
+        let mean = members.iter().map(|i| truth[*i].time_bias_s).sum::<f64>() / members.len() as f64;
+        for i in members {
+            truth[i].time_bias_s -= mean;
+        }
+    }
+    truth
+}
+
+fn truth(scenario: &Scenario<4, 16, 8>) -> Vec<RadarErrors> {
+    scenario.radars().iter().map(|radar| radar.errors).collect()
+}
+
+/// Normalised errors (estimate - truth) / sigma of every reported term, by term.
+fn normalised_errors(report: &SolveReport<4>, truth: &[RadarErrors]) -> Vec<(usize, Term, f64)> {
+    let truth = in_gauge(report, truth);
+    let mut out = Vec::new();
+    for (i, radar) in report.radars.iter().enumerate() {
+        for term in Term::ALL {
+            if let (Some(value), Some(sigma)) = (radar.term(term), radar.sigma(term)) {
+                out.push((i, term, (value - truth[i].get(term)) / sigma));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_term_within_three_sigma() {
+    let scenario = scenario(&TestOptions::default());
+    let problem: Box<BusyProblem> = Box::new(
+        build_problem(
+            &scenario,
+            &Xoshiro256PlusPlus::seed_from_u64(31),
+            ProblemConfig::default(),
+        )
+        .unwrap(),
+    );
+    let report = solve(&problem, &mut Box::new(Solver::new()));
+    assert!(report.termination.was_successful(), "{report:?}");
+    assert_eq!(report.time_bias_gauge, TimeBiasGauge::MeanZero);
+    for radar in &report.radars {
+        assert_eq!(radar.status, BiasStatus::Ok);
+        assert_eq!(radar.unobservable, TermSet::NONE, "{radar:?}");
+    }
+    let errors = normalised_errors(&report, &truth(&scenario));
+    assert_eq!(errors.len(), 4 * TERMS);
+    for (radar, term, error) in errors {
+        assert!(error.abs() < 3.0, "radar {radar} {term:?}: {error} sigma");
+    }
+}
+
+/// Over 40 noise draws, the RMS of (error / reported sigma) of each kind of term lies in [0.8, 1.25].
+#[test]
+fn reported_sigmas_match_the_spread_over_noise_draws() {
+    const SEEDS: u64 = 40;
+    let scenario = scenario(&TestOptions::default());
+    let truth = truth(&scenario);
+    let mut solver = Box::new(Solver::new());
+    let mut sums = [(0.0, 0usize); TERMS];
+    for seed in 0..SEEDS {
+        let rng = Xoshiro256PlusPlus::seed_from_u64(5000 + seed);
+        let problem: Box<BusyProblem> = Box::new(build_problem(&scenario, &rng, ProblemConfig::default()).unwrap());
+        let report = solve(&problem, &mut solver);
+        assert!(report.termination.was_successful(), "seed {seed}: {report:?}");
+        for (_, term, error) in normalised_errors(&report, &truth) {
+            sums[term.index()].0 += error * error;
+            sums[term.index()].1 += 1;
+        }
+    }
+    for term in Term::ALL {
+        let (sum, count) = sums[term.index()];
+        let ratio = (sum / count as f64).sqrt();
+        eprintln!("{term:?}: RMS(error / sigma) = {ratio:.3} over {count}");
+        assert!((0.8..=1.25).contains(&ratio), "{term:?}: RMS(error / sigma) = {ratio}");
+    }
+}
+
+/// A surveyed radar (`terms = []`) ties the others: its errors are held at zero, theirs come out absolute,
+/// time biases included.
+#[test]
+fn reference_radar_ties_the_others_absolutely() {
+    let mut scenario = scenario(&TestOptions::default());
+    scenario.radars_mut()[0].errors = RadarErrors::default();
+    let mut radars = radars(&scenario);
+    radars[0].terms = TermSet::NONE;
+    let mut problem: Box<BusyProblem> = Box::new(Problem::new(&radars, ProblemConfig::default()).unwrap());
+    let truth_problem: Box<BusyProblem> = Box::new(
+        build_problem(
+            &scenario,
+            &Xoshiro256PlusPlus::seed_from_u64(32),
+            ProblemConfig::default(),
+        )
+        .unwrap(),
+    );
+    for track in truth_problem.tracks() {
+        let plots: Vec<_> = truth_problem.plots()[track.plots()].iter().map(|p| p.plot).collect();
+        problem.add_track(&plots).unwrap();
+    }
+    let report = solve(&problem, &mut Box::new(Solver::new()));
+    assert!(report.termination.was_successful(), "{report:?}");
+    assert_eq!(report.time_bias_gauge, TimeBiasGauge::Reference);
+    assert_eq!(report.radars[0].status, BiasStatus::Reference);
+    assert!(report.radars[0].terms.iter().all(Option::is_none));
+    let errors = normalised_errors(&report, &truth(&scenario));
+    assert_eq!(errors.len(), 3 * TERMS);
+    for (radar, term, error) in errors {
+        assert!(error.abs() < 3.0, "radar {radar} {term:?}: {error} sigma");
+    }
+}
+
+/// Two aircraft circle radar A at a constant 60 km, one each way round, while radars B and C see them at changing
+/// ranges: A's gain is indistinguishable from its range bias and is reported unobservable, held at zero, while
+/// A's other terms and the other radars' still come out (flying both ways round, the aircraft tell A's time bias
+/// from its azimuth bias).
+#[test]
+fn a_gain_the_geometry_cannot_separate_is_reported_unobservable() {
+    let options = TestOptions {
+        radars: 3,
+        ..TestOptions::default()
+    };
+    let mut scenario = Scenario::<4, 16, 8>::straight(&options, 0).unwrap();
+    scenario.radars_mut()[0].errors.range_gain = 0.0;
+    let frame = azbias_core::geo::LocalFrame::at(scenario.radars()[0].site);
+    let radius = 60_000.0;
+    for (direction, speed, height, address) in [(1.0, 230.0, 9000.0, 0x155F09), (-1.0, 180.0, 7000.0, 0x155F0A)] {
+        let start = frame.geodetic_from_enu(&nalgebra::Vector3::new(0.0, radius, height));
+        let state = FlightState {
+            time_s: 36_000.0,
+            position: Geodetic {
+                height_m: height,
+                ..start
+            },
+            heading_rad: direction * std::f64::consts::FRAC_PI_2,
+            speed_mps: speed,
+            vertical_rate_mps: 0.0,
+        };
+        let mut orbit = Flight::new(state).with_identity(Some(address), None);
+        orbit
+            .turn(direction * 2.0 * std::f64::consts::PI, speed / radius)
+            .unwrap();
+        scenario.add_flight(orbit).unwrap();
+    }
+    let problem: Box<BusyProblem> = Box::new(
+        build_problem(
+            &scenario,
+            &Xoshiro256PlusPlus::seed_from_u64(35),
+            ProblemConfig::default(),
+        )
+        .unwrap(),
+    );
+    let report = solve(&problem, &mut Box::new(Solver::new()));
+    assert!(report.termination.was_successful(), "{report:?}");
+    let a = &report.radars[0];
+    assert_eq!(a.unobservable, TermSet::of(&[Term::RangeGain]), "{a:?}");
+    assert_eq!(a.term(Term::RangeGain), None);
+    assert!(a.term(Term::RangeBias).is_some(), "{a:?}");
+    for (radar, term, error) in normalised_errors(&report, &truth(&scenario)) {
+        assert!(error.abs() < 3.0, "radar {radar} {term:?}: {error} sigma");
+    }
+}
