@@ -9,19 +9,13 @@
 //!
 //! `cargo bench -p azbias --bench decode`
 
-// The daemon is a binary crate: the bench compiles the decode path from its sources and uses only part of it
-// (bench builds also see the modules' unit-test imports, without the tests that use them).
-#[allow(dead_code, unused_imports)]
-#[path = "../src/decode.rs"]
-mod decode;
-#[allow(dead_code, unused_imports)]
-#[path = "../src/recording/mod.rs"]
-mod recording;
-
 use std::borrow::Cow;
 use std::path::Path;
 use std::time::Duration;
 
+use azbias::cli::decode::write_records;
+use azbias::decode::{decode_recording, Decoded};
+use azbias::recording;
 use azbias_core::asterix::cat034::{self, MessageType};
 use azbias_core::asterix::cat048::{self, Communications, TargetDescriptor, TrackNumber, TrackStatus};
 use azbias_core::asterix::item::{Extended, METRES_PER_NAUTICAL_MILE};
@@ -172,8 +166,8 @@ fn decode_benchmarks(criterion: &mut Criterion) {
     group.bench_function("records", |bench| {
         bench.iter(|| {
             let mut count = 0usize;
-            decode::decode_recording(&capture, recording::Format::Pcap, |decoded| {
-                if let decode::Decoded::Record(_) = decoded {
+            decode_recording(&capture, recording::Format::Pcap, |decoded| {
+                if let Decoded::Record(_) = decoded {
                     count += 1;
                 }
             });
@@ -183,7 +177,7 @@ fn decode_benchmarks(criterion: &mut Criterion) {
     group.bench_function("json_lines", |bench| {
         bench.iter(|| {
             let mut written = 0;
-            decode::write_records(
+            write_records(
                 &mut std::io::sink(),
                 &capture,
                 recording::Format::Pcap,

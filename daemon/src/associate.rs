@@ -228,7 +228,6 @@ impl Associator {
     }
 
     /// The radars, placed in the system frame.
-    #[cfg_attr(not(test), allow(dead_code))]
     pub fn radars(&self) -> &[RadarGeometry] {
         &self.radars
     }

@@ -787,37 +787,6 @@ impl Checker<'_> {
     }
 }
 
-/// Arguments of `azbias validate`.
-#[derive(Debug, clap::Args)]
-pub struct ValidateArgs {
-    /// The configuration file to check.
-    pub config: PathBuf,
-}
-
-/// Runs `azbias validate`: prints each problem (stderr) and fails if there is any.
-pub fn run_validate(args: &ValidateArgs) -> std::process::ExitCode {
-    match Config::load(&args.config) {
-        Ok(config) => {
-            println!(
-                "{}: ok ({} radars, {} feeds, window {} s, period {} s)",
-                args.config.display(),
-                config.radars.len(),
-                config.feeds.len(),
-                config.estimator.window_s,
-                config.estimator.period_s
-            );
-            std::process::ExitCode::SUCCESS
-        }
-        Err(error) => {
-            eprintln!("{error}");
-            if !error.problems().is_empty() {
-                eprintln!("{}: {} problem(s)", args.config.display(), error.problems().len());
-            }
-            std::process::ExitCode::FAILURE
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

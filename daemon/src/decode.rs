@@ -1,110 +1,16 @@
-//! `azbias decode`: the records of ASTERIX recordings as JSON lines, or counts of what they hold.
+//! The decode walk: recording -> data blocks -> checked records, with the CAT002 time reference CAT001 needs.
 //!
-//! [`decode_recording`] is the decode path (recording format -> data blocks -> checked records) that the
-//! command, its tests and the benchmark share; [`run`] is the command. Each output line is one record with its
-//! file offset and the values azbias uses (`cat`, `sac`, `sic`, `tod_s` always; the others where present);
-//! `--raw` adds the record's bytes and every item's bytes in hex, in FSPEC order. Errors go to stderr with the file
-//! and byte offset; decoding goes on after them.
+//! [`PayloadWalk`] walks one payload (a datagram, a deframed frame, a recording chunk) and is the one walk the
+//! station ([`crate::station`]) and `azbias decode` ([`crate::cli::decode`]) share; [`decode_recording`] walks a
+//! whole recording with it. [`error_name`] is the one stable name of each codec error, for counting.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::fmt;
-use std::io::{self, Write};
-use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
-use azbias_core::asterix::{self, cat001, cat002, cat034, cat048, DataSource, Record, TimeOfDay};
-use serde::Serialize;
+use azbias_core::asterix::item::SECONDS_PER_DAY;
+use azbias_core::asterix::{self, DataSource, Record, TimeOfDay};
 
-use crate::recording::{self, Chunk, Format, RecorderTime};
-
-/// Arguments of `azbias decode`.
-#[derive(Debug, clap::Args)]
-pub struct DecodeArgs {
-    /// How the files store ASTERIX; detected from their first bytes when not given.
-    #[arg(long, value_enum)]
-    pub format: Option<Format>,
-    /// Print, per file, counts of records by category and of errors by kind instead of the records.
-    #[arg(long)]
-    pub stats: bool,
-    /// Add each record's bytes (`record_hex`) and its items' bytes (`items`: [id, hex] pairs) to its line.
-    #[arg(long, conflicts_with = "stats")]
-    pub raw: bool,
-    /// Recordings: raw blocks, pcap, pcapng, FINAL, GPS or ORADIS.
-    #[arg(required = true)]
-    pub files: Vec<PathBuf>,
-}
-
-/// Runs `azbias decode`. Fails only when no record at all could be read.
-pub fn run(args: &DecodeArgs) -> ExitCode {
-    let stdout = io::stdout();
-    let mut out = io::BufWriter::new(stdout.lock());
-    let mut records = 0u64;
-    for path in &args.files {
-        let bytes = match std::fs::read(path) {
-            Ok(bytes) => bytes,
-            Err(error) => {
-                eprintln!("{}: {error}", path.display());
-                continue;
-            }
-        };
-        let format = args.format.or_else(|| Format::detect(&bytes)).unwrap_or_else(|| {
-            eprintln!(
-                "{}: format not recognised, reading it as raw data blocks (see --format)",
-                path.display()
-            );
-            Format::Raw
-        });
-        let written = if args.stats {
-            let stats = Stats::of(&bytes, format, path);
-            records += stats.records;
-            serde_json::to_writer(&mut out, &stats)
-                .map_err(io::Error::from)
-                .and_then(|()| writeln!(out))
-        } else {
-            write_records(&mut out, &bytes, format, path, args.raw, &mut records)
-        };
-        if let Err(error) = written.and_then(|()| out.flush()) {
-            // A closed pipe (`azbias decode f | head`) is an ordinary end; anything else is worth a word.
-            if error.kind() != io::ErrorKind::BrokenPipe {
-                eprintln!("writing the output: {error}");
-            }
-            break;
-        }
-    }
-    if records == 0 {
-        ExitCode::FAILURE
-    } else {
-        ExitCode::SUCCESS
-    }
-}
-
-/// Writes every record of a recording as a JSON line to `out` and its errors to stderr, counting the records in
-/// `written` (kept up to date even when writing fails midway, e.g. on a closed pipe).
-pub fn write_records(
-    out: &mut impl Write,
-    bytes: &[u8],
-    format: Format,
-    path: &Path,
-    raw: bool,
-    written: &mut u64,
-) -> io::Result<()> {
-    let mut result = Ok(());
-    decode_recording(bytes, format, |decoded| {
-        if result.is_err() {
-            return;
-        }
-        match decoded {
-            Decoded::Record(record) => {
-                *written += 1;
-                result = serde_json::to_writer(&mut *out, &RecordLine::new(&record, raw))
-                    .map_err(io::Error::from)
-                    .and_then(|()| out.write_all(b"\n"));
-            }
-            Decoded::Error(error) => eprintln!("{}: {error}", path.display()),
-        }
-    });
-    result
-}
+use crate::recording::{self, Format, RecorderTime};
 
 /// What [`decode_recording`] finds, in file order.
 #[derive(Debug)]
@@ -151,81 +57,147 @@ impl fmt::Display for DecodeError {
 /// loses the rest of its payload (block LEN is the only way to the next block); a bad record loses the rest of
 /// its block (records carry no length); the recording reader resumes after damaged frames.
 pub fn decode_recording<'a>(bytes: &'a [u8], format: Format, mut sink: impl FnMut(Decoded<'a>)) {
-    let mut last_cat002_time: HashMap<DataSource, TimeOfDay> = HashMap::new();
+    let mut walk = PayloadWalk::default();
     for chunk in recording::read(bytes, format) {
-        match chunk {
-            Ok(chunk) => decode_payload(&chunk, &mut last_cat002_time, &mut sink),
-            Err(error) => sink(Decoded::Error(DecodeError {
-                offset: error.offset,
-                kind: error.kind.name().to_owned(),
-                message: error.to_string(),
-            })),
-        }
+        let chunk = match chunk {
+            Ok(chunk) => chunk,
+            Err(error) => {
+                sink(Decoded::Error(DecodeError {
+                    offset: error.offset,
+                    kind: error.kind.name().to_owned(),
+                    message: error.to_string(),
+                }));
+                continue;
+            }
+        };
+        walk.payload(chunk.payload, chunk.offset, |walked| match walked {
+            Walked::Block => {}
+            Walked::Record {
+                offset,
+                record,
+                cat002_time,
+            } => {
+                let time_reference = match record {
+                    Record::Cat001(_) => cat002_time.or_else(|| chunk.time.and_then(clock_time_of_day)),
+                    _ => None,
+                };
+                sink(Decoded::Record(DecodedRecord {
+                    offset,
+                    record,
+                    recorded: chunk.time,
+                    time_reference,
+                }));
+            }
+            Walked::BlockError { offset, error } => sink(Decoded::Error(codec_error(offset, "data block", &error))),
+            Walked::RecordError {
+                offset,
+                category,
+                error,
+            } => sink(Decoded::Error(codec_error(
+                offset,
+                &format!("CAT{category:03} record"),
+                &error,
+            ))),
+        });
     }
 }
 
-fn decode_payload<'a>(
-    chunk: &Chunk<'a>,
-    last_cat002_time: &mut HashMap<DataSource, TimeOfDay>,
-    sink: &mut impl FnMut(Decoded<'a>),
-) {
-    let mut block_offset = chunk.offset;
-    for block in asterix::blocks(chunk.payload) {
-        let block = match block {
-            Ok(block) => block,
-            Err(error) => return sink(Decoded::Error(codec_error(block_offset, "data block", &error))),
-        };
-        let category = block.category();
-        // `Block::records` borrows the view; walking the block's own bytes keeps the records' lifetime `'a`.
-        let block_bytes: &'a [u8] = block.into_inner();
-        let mut rest = &block_bytes[asterix::HEADER_LEN..];
-        let mut record_offset = block_offset + asterix::HEADER_LEN;
-        while !rest.is_empty() {
-            let record = match Record::new_checked(category, rest) {
-                Ok(record) => record,
+/// What [`PayloadWalk::payload`] finds, in byte order.
+#[derive(Debug)]
+pub enum Walked<'a> {
+    /// A data block whose header is sound (its records follow).
+    Block,
+    Record {
+        /// Offset of the record's first byte (its FSPEC), counted from the payload's `offset`.
+        offset: usize,
+        record: Record<'a>,
+        /// For CAT001, whose I001/141 holds only the low 16 bits of the time: the last CAT002 time of day of the
+        /// same radar, if one came (the caller falls back on its own clock).
+        cat002_time: Option<TimeOfDay>,
+    },
+    /// A bad block header: the rest of the payload is lost (block LEN is the only way to the next block).
+    BlockError { offset: usize, error: asterix::Error },
+    /// A bad record: the rest of its block is lost (records carry no length).
+    RecordError {
+        offset: usize,
+        category: u8,
+        error: asterix::Error,
+    },
+}
+
+/// Walks payloads into blocks and checked records, remembering each radar's last CAT002 time of day across
+/// payloads. Memory is bounded by the 65 536 possible SAC/SIC pairs.
+#[derive(Debug, Default)]
+pub struct PayloadWalk {
+    last_cat002_time: HashMap<DataSource, TimeOfDay>,
+}
+
+impl PayloadWalk {
+    /// Walks one payload (one or more data blocks) whose first byte is at `offset`, handing what it finds to `sink`.
+    pub fn payload<'a>(&mut self, payload: &'a [u8], offset: usize, mut sink: impl FnMut(Walked<'a>)) {
+        let mut block_offset = offset;
+        for block in asterix::blocks(payload) {
+            let block = match block {
+                Ok(block) => block,
                 Err(error) => {
-                    sink(Decoded::Error(codec_error(
-                        record_offset,
-                        &format!("CAT{category:03} record"),
-                        &error,
-                    )));
-                    break;
+                    return sink(Walked::BlockError {
+                        offset: block_offset,
+                        error,
+                    })
                 }
             };
-            let time_reference = match &record {
-                Record::Cat002(record) => {
-                    if let (Some(source), Some(time)) = (record.data_source(), record.time_of_day()) {
-                        last_cat002_time.insert(source, time);
+            sink(Walked::Block);
+            let category = block.category();
+            // `Block::records` borrows the view; walking the block's own bytes keeps the records' lifetime `'a`.
+            let block_bytes: &'a [u8] = block.into_inner();
+            let mut rest = &block_bytes[asterix::HEADER_LEN..];
+            let mut record_offset = block_offset + asterix::HEADER_LEN;
+            while !rest.is_empty() {
+                let record = match Record::new_checked(category, rest) {
+                    Ok(record) => record,
+                    Err(error) => {
+                        sink(Walked::RecordError {
+                            offset: record_offset,
+                            category,
+                            error,
+                        });
+                        break;
                     }
-                    None
-                }
-                Record::Cat001(record) => record
-                    .data_source()
-                    .and_then(|source| last_cat002_time.get(&source).copied())
-                    .or_else(|| chunk.time.and_then(clock_time_of_day)),
-                _ => None,
-            };
-            let length = record.raw().len();
-            sink(Decoded::Record(DecodedRecord {
-                offset: record_offset,
-                record,
-                recorded: chunk.time,
-                time_reference,
-            }));
-            rest = &rest[length..];
-            record_offset += length;
+                };
+                let cat002_time = match &record {
+                    Record::Cat002(record) => {
+                        if let (Some(source), Some(time)) = (record.data_source(), record.time_of_day()) {
+                            self.last_cat002_time.insert(source, time);
+                        }
+                        None
+                    }
+                    Record::Cat001(record) => record
+                        .data_source()
+                        .and_then(|source| self.last_cat002_time.get(&source).copied()),
+                    _ => None,
+                };
+                let length = record.raw().len();
+                sink(Walked::Record {
+                    offset: record_offset,
+                    record,
+                    cat002_time,
+                });
+                rest = &rest[length..];
+                record_offset += length;
+            }
+            block_offset += block_bytes.len();
         }
-        block_offset += block_bytes.len();
     }
 }
 
 /// The time of day a recorder or capture clock says.
 fn clock_time_of_day(time: RecorderTime) -> Option<TimeOfDay> {
-    const SECONDS_PER_DAY: u64 = 86_400;
     let since_midnight = match time {
         RecorderTime::OfDay(time) => time,
         RecorderTime::SinceUnixEpoch(time) => {
-            time - std::time::Duration::from_secs(time.as_secs() / SECONDS_PER_DAY * SECONDS_PER_DAY)
+            time - std::time::Duration::from_secs(
+                time.as_secs() / u64::from(SECONDS_PER_DAY) * u64::from(SECONDS_PER_DAY),
+            )
         }
     };
     TimeOfDay::from_seconds(since_midnight.as_secs_f64()).ok()
@@ -234,262 +206,30 @@ fn clock_time_of_day(time: RecorderTime) -> Option<TimeOfDay> {
 fn codec_error(offset: usize, what: &str, error: &asterix::Error) -> DecodeError {
     DecodeError {
         offset,
-        kind: variant_name(error),
+        kind: error_name(error).to_owned(),
         message: format!("{what}: {error}"),
     }
 }
 
-/// The snake_case name of an error's variant (`TruncatedItem { frn: 3 }` -> `truncated_item`), which the
-/// codec's `#[non_exhaustive]` enum leaves as the one stable handle for counting.
-fn variant_name(error: &impl fmt::Debug) -> String {
-    let debug = format!("{error:?}");
-    let mut name = String::new();
-    for character in debug.chars().take_while(|character| character.is_alphanumeric()) {
-        if character.is_uppercase() && !name.is_empty() {
-            name.push('_');
-        }
-        name.push(character.to_ascii_lowercase());
-    }
-    name
-}
-
-/// One output line. `cat`, `sac`, `sic` and `tod_s` are always there (null when the record lacks them).
-#[derive(Debug, Serialize)]
-struct RecordLine<'a> {
-    offset: usize,
-    cat: u8,
-    sac: Option<u8>,
-    sic: Option<u8>,
-    tod_s: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    truncated_tod_s: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rho_nm: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    theta_deg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    mode3a: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    fl: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    height_ft: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    address: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    track_number: Option<u16>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    callsign: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    x_nm: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    y_nm: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ground_speed_kt: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    heading_deg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    msg_type: Option<u8>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sector_deg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rotation_period_s: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    recorded_unix_s: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    recorded_tod_s: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    record_hex: Option<Hex<'a>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    items: Option<Vec<(String, Hex<'a>)>>,
-}
-
-impl<'a> RecordLine<'a> {
-    fn new(decoded: &DecodedRecord<'a>, raw: bool) -> Self {
-        let record = decoded.record.raw();
-        let mut line = RecordLine {
-            offset: decoded.offset,
-            cat: record.category(),
-            sac: None,
-            sic: None,
-            tod_s: None,
-            truncated_tod_s: None,
-            rho_nm: None,
-            theta_deg: None,
-            mode3a: None,
-            fl: None,
-            height_ft: None,
-            address: None,
-            track_number: None,
-            callsign: None,
-            x_nm: None,
-            y_nm: None,
-            ground_speed_kt: None,
-            heading_deg: None,
-            msg_type: None,
-            sector_deg: None,
-            rotation_period_s: None,
-            recorded_unix_s: None,
-            recorded_tod_s: None,
-            record_hex: raw.then_some(Hex(record.bytes())),
-            items: raw.then(|| record.items().map(|(id, bytes)| (id.to_string(), Hex(bytes))).collect()),
-        };
-        match decoded.recorded {
-            Some(RecorderTime::SinceUnixEpoch(time)) => line.recorded_unix_s = Some(time.as_secs_f64()),
-            Some(RecorderTime::OfDay(time)) => line.recorded_tod_s = Some(time.as_secs_f64()),
-            None => {}
-        }
-        match &decoded.record {
-            Record::Cat048(record) => line.fill_cat048(record),
-            Record::Cat034(record) => line.fill_cat034(record),
-            Record::Cat001(record) => line.fill_cat001(record, decoded.time_reference),
-            Record::Cat002(record) => line.fill_cat002(record),
-        }
-        line
-    }
-
-    fn source(&mut self, source: Option<DataSource>) {
-        self.sac = source.map(|source| source.sac);
-        self.sic = source.map(|source| source.sic);
-    }
-
-    fn polar(&mut self, range_nm: f64, azimuth_deg: f64) {
-        self.rho_nm = Some(range_nm);
-        self.theta_deg = Some(azimuth_deg);
-    }
-
-    fn velocity(&mut self, velocity: Option<asterix::PolarVelocity>) {
-        self.ground_speed_kt = velocity.map(|velocity| velocity.ground_speed_kt());
-        self.heading_deg = velocity.map(|velocity| velocity.heading_deg());
-    }
-
-    fn fill_cat048(&mut self, record: &cat048::Record<'_>) {
-        self.source(record.data_source());
-        self.tod_s = record.time_of_day().map(|time| time.seconds());
-        if let Some(position) = record.measured_position() {
-            self.polar(position.range_nm(), position.azimuth_deg());
-        }
-        self.mode3a = record.mode3a().map(|code| code.to_string());
-        self.fl = record.flight_level().map(|level| level.flight_level());
-        self.height_ft = record.measured_height().map(|height| height.feet());
-        self.address = record.aircraft_address().map(|address| format!("{:06x}", address.0));
-        self.track_number = record.track_number().map(|number| number.0);
-        self.callsign = record.aircraft_identification().map(callsign_text);
-        if let Some(position) = record.calculated_position() {
-            self.x_nm = Some(position.x_nm());
-            self.y_nm = Some(position.y_nm());
-        }
-        self.velocity(record.velocity());
-    }
-
-    fn fill_cat034(&mut self, record: &cat034::Record<'_>) {
-        self.service_message(
-            record.data_source(),
-            record.time_of_day(),
-            record.message_type().map(|message| message.0),
-        );
-        self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
-        self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
-    }
-
-    /// What CAT034 and CAT002 service messages have in common besides sector and rotation period.
-    fn service_message(&mut self, source: Option<DataSource>, time: Option<TimeOfDay>, message_type: Option<u8>) {
-        self.source(source);
-        self.tod_s = time.map(|time| time.seconds());
-        self.msg_type = message_type;
-    }
-
-    fn fill_cat001(&mut self, record: &cat001::Record<'_>, time_reference: Option<TimeOfDay>) {
-        self.source(record.data_source());
-        let truncated = record.truncated_time();
-        self.truncated_tod_s = truncated.map(|time| f64::from(time.raw) / f64::from(TimeOfDay::TICKS_PER_SECOND));
-        self.tod_s = truncated
-            .zip(time_reference)
-            .map(|(time, reference)| time.resolve(reference).seconds());
-        if let Some(position) = record.measured_position() {
-            self.polar(position.range_nm(), position.azimuth_deg());
-        }
-        self.mode3a = record.mode3a().map(|code| code.to_string());
-        self.fl = record.flight_level().map(|level| level.flight_level());
-        self.track_number = record.track_number();
-        if let Some(position) = record.calculated_position() {
-            self.x_nm = Some(position.x_nm());
-            self.y_nm = Some(position.y_nm());
-        }
-        self.velocity(record.velocity());
-    }
-
-    fn fill_cat002(&mut self, record: &cat002::Record<'_>) {
-        self.service_message(
-            record.data_source(),
-            record.time_of_day(),
-            record.message_type().map(|message| message.0),
-        );
-        self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
-        self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
-    }
-}
-
-/// The identification as text without its padding. All codes 0 (outside the ICAO alphabet) is what transponders
-/// without a flight identification send: that reads as blank, as in the reference decoders.
-fn callsign_text(callsign: asterix::Callsign) -> String {
-    if callsign.packed == [0; 6] {
-        return String::new();
-    }
-    String::from_utf8_lossy(&callsign.ascii()).trim_end().to_owned()
-}
-
-/// Bytes written as lowercase hex.
-#[derive(Debug)]
-struct Hex<'a>(&'a [u8]);
-
-impl fmt::Display for Hex<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.0.iter().try_for_each(|byte| write!(f, "{byte:02x}"))
-    }
-}
-
-impl Serialize for Hex<'_> {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        serializer.collect_str(self)
-    }
-}
-
-/// `--stats`: what one file holds.
-#[derive(Debug, Serialize)]
-struct Stats {
-    file: String,
-    format: String,
-    records: u64,
-    records_by_category: BTreeMap<u8, u64>,
-    errors: u64,
-    errors_by_kind: BTreeMap<String, u64>,
-}
-
-impl Stats {
-    fn of(bytes: &[u8], format: Format, path: &Path) -> Self {
-        let mut stats = Stats {
-            file: path.display().to_string(),
-            format: format.to_string(),
-            records: 0,
-            records_by_category: BTreeMap::new(),
-            errors: 0,
-            errors_by_kind: BTreeMap::new(),
-        };
-        decode_recording(bytes, format, |decoded| match decoded {
-            Decoded::Record(record) => {
-                stats.records += 1;
-                *stats
-                    .records_by_category
-                    .entry(record.record.raw().category())
-                    .or_default() += 1;
-            }
-            Decoded::Error(error) => {
-                eprintln!("{}: {error}", path.display());
-                stats.errors += 1;
-                *stats.errors_by_kind.entry(error.kind).or_default() += 1;
-            }
-        });
-        stats
+/// The stable snake_case name of a codec error, for counting (`--stats`, the report's `decode_errors`). The
+/// codec's enum is `#[non_exhaustive]`: a variant added later counts as `other` until it is named here.
+pub fn error_name(error: &asterix::Error) -> &'static str {
+    match error {
+        asterix::Error::TruncatedBlock { .. } => "truncated_block",
+        asterix::Error::BlockLengthTooSmall { .. } => "block_length_too_small",
+        asterix::Error::UnknownCategory { .. } => "unknown_category",
+        asterix::Error::FspecRunsPastEnd => "fspec_runs_past_end",
+        asterix::Error::FspecTooLong => "fspec_too_long",
+        asterix::Error::EmptyRecord => "empty_record",
+        asterix::Error::UndefinedItem { .. } => "undefined_item",
+        asterix::Error::TruncatedItem { .. } => "truncated_item",
+        asterix::Error::InvalidItem { .. } => "invalid_item",
+        asterix::Error::MissingTargetDescriptor => "missing_target_descriptor",
+        asterix::Error::MissingItem { .. } => "missing_item",
+        asterix::Error::BufferTooSmall { .. } => "buffer_too_small",
+        asterix::Error::ValueOutOfRange => "value_out_of_range",
+        asterix::Error::CategoryMismatch { .. } => "category_mismatch",
+        _ => "other",
     }
 }
 
@@ -497,13 +237,42 @@ impl Stats {
 mod tests {
     use super::*;
 
+    /// Each name is the variant's own name in snake_case, derived here independently from its `Debug` form.
     #[test]
-    fn error_variant_names() {
-        assert_eq!(
-            variant_name(&asterix::Error::TruncatedItem { frn: 3 }),
-            "truncated_item"
-        );
-        assert_eq!(variant_name(&asterix::Error::FspecRunsPastEnd), "fspec_runs_past_end");
+    fn error_names_are_the_variants_in_snake_case() {
+        let errors = [
+            asterix::Error::TruncatedBlock {
+                declared: 9,
+                available: 3,
+            },
+            asterix::Error::BlockLengthTooSmall { declared: 2 },
+            asterix::Error::UnknownCategory { category: 7 },
+            asterix::Error::FspecRunsPastEnd,
+            asterix::Error::FspecTooLong,
+            asterix::Error::EmptyRecord,
+            asterix::Error::UndefinedItem { frn: 3 },
+            asterix::Error::TruncatedItem { frn: 3 },
+            asterix::Error::InvalidItem { frn: 3 },
+            asterix::Error::MissingTargetDescriptor,
+            asterix::Error::MissingItem { item: 40 },
+            asterix::Error::BufferTooSmall {
+                needed: 2,
+                available: 1,
+            },
+            asterix::Error::ValueOutOfRange,
+            asterix::Error::CategoryMismatch { block: 48, record: 34 },
+        ];
+        for error in errors {
+            let debug = format!("{error:?}");
+            let mut expected = String::new();
+            for character in debug.chars().take_while(|character| character.is_alphanumeric()) {
+                if character.is_uppercase() && !expected.is_empty() {
+                    expected.push('_');
+                }
+                expected.push(character.to_ascii_lowercase());
+            }
+            assert_eq!(error_name(&error), expected, "{debug}");
+        }
     }
 
     #[test]

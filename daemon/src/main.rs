@@ -2,21 +2,8 @@
 
 use std::process::ExitCode;
 
+use azbias::cli::{decode, demo, estimate, run, simulate, validate};
 use clap::{Parser, Subcommand};
-
-mod associate;
-mod checkpoint;
-mod config;
-mod decode;
-mod demo;
-mod estimate;
-mod feed;
-mod recording;
-mod report;
-mod run;
-mod simulate;
-mod station;
-mod svg;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -40,7 +27,7 @@ enum Command {
     /// The station daemon: live feeds, periodic solves, bias reports (stops cleanly on SIGINT/SIGTERM).
     Run(run::RunArgs),
     /// Check a configuration file and explain each problem.
-    Validate(config::ValidateArgs),
+    Validate(validate::ValidateArgs),
     /// Estimate the biases from recordings with the station's pipeline; prints the report (JSON) to stdout.
     Estimate(estimate::EstimateArgs),
 }
@@ -51,7 +38,7 @@ fn main() -> ExitCode {
         Command::Decode(args) => decode::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Run(args) => run::run(&args),
-        Command::Validate(args) => config::run_validate(&args),
+        Command::Validate(args) => validate::run(&args),
         Command::Estimate(args) => estimate::run(&args),
     }
 }

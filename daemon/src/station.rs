@@ -23,11 +23,11 @@
 //! Memory is bounded whatever the input: the plot buffer holds at most `estimator.max_plots` (oldest dropped and
 //! counted), the duplicate memory [`DUPLICATE_MEMORY`] keys, the list of unknown SAC/SIC pairs at most [`MAX_SOURCES`] entries.
 
-use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+use std::collections::{BTreeMap, HashSet, VecDeque};
 use std::time::{Instant, SystemTime};
 
 use azbias_core::asterix::item::METRES_PER_NAUTICAL_MILE;
-use azbias_core::asterix::{self, DataSource, Record, TargetReport, TimeOfDay};
+use azbias_core::asterix::{DataSource, Record, TargetReport, TimeOfDay};
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, MIN_PLOTS_PER_SEGMENT};
 use azbias_core::radar::Radar;
@@ -39,6 +39,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::associate::{AssociatedTrack, Association, Associator, PlotInput, TrackKey, MIN_PLOTS_PER_RADAR};
 use crate::config::{Config, SolverKind};
+use crate::decode::{error_name, PayloadWalk, Walked};
 use crate::report::{self, AssociationSummary, Counters, RadarReport, Report, Status, Window};
 
 /// Radar capacity of a station's problem.
@@ -207,8 +208,8 @@ pub struct Station {
     latest_wall: Option<Instant>,
     next_solve_s: Option<f64>,
     last_report_wall: Option<Instant>,
-    /// Last CAT002 time of day per radar index, to resolve CAT001's truncated times.
-    cat002_time: HashMap<u8, TimeOfDay>,
+    /// The decode walk, with each radar's last CAT002 time of day (CAT001's truncated times resolve against it).
+    walk: PayloadWalk,
     filters: Vec<Option<BiasFilter>>,
     /// Per radar, combined estimates of recent solves, oldest first: the priors of later windows.
     history: Vec<VecDeque<BiasFilter>>,
@@ -255,7 +256,7 @@ impl Station {
             latest_wall: None,
             next_solve_s: None,
             last_report_wall: None,
-            cat002_time: HashMap::new(),
+            walk: PayloadWalk::default(),
             filters,
             history,
             counters: Counters::default(),
@@ -283,7 +284,6 @@ impl Station {
     }
 
     /// The combined bias estimate per radar (configuration order).
-    #[cfg_attr(not(test), allow(dead_code))]
     pub fn filters(&self) -> &[Option<BiasFilter>] {
         &self.filters
     }
@@ -304,65 +304,42 @@ impl Station {
         let mut ingested = Ingested::default();
         self.counters.payloads += 1;
         let plots_before = self.counters.plots;
-        for block in asterix::blocks(payload) {
-            let block = match block {
-                Ok(block) => block,
-                Err(error) => {
-                    // A bad header: block LEN is the only way to the next block, so the payload ends here.
-                    self.counters.decode_error(error_kind(&error));
-                    ingested.errors += 1;
-                    break;
-                }
-            };
-            self.counters.blocks += 1;
-            for record in block.records() {
-                match record {
-                    Ok(record) => {
-                        self.counters.records += 1;
-                        match self.record(&record) {
-                            Some(true) => ingested.plots += 1,
-                            Some(false) => ingested.dropped += 1,
-                            None => {}
-                        }
-                    }
-                    Err(error) => {
-                        // Records carry no length: the rest of the block is lost.
-                        self.counters.decode_error(error_kind(&error));
-                        ingested.errors += 1;
-                        break;
-                    }
+        // The walk lives in the station across payloads; taken out for the walk so the sink may borrow the station.
+        let mut walk = std::mem::take(&mut self.walk);
+        walk.payload(payload, 0, |walked| match walked {
+            Walked::Block => self.counters.blocks += 1,
+            Walked::Record {
+                record, cat002_time, ..
+            } => {
+                self.counters.records += 1;
+                match self.record(&record, cat002_time) {
+                    Some(true) => ingested.plots += 1,
+                    Some(false) => ingested.dropped += 1,
+                    None => {}
                 }
             }
-        }
+            Walked::BlockError { error, .. } | Walked::RecordError { error, .. } => {
+                self.counters.decode_error(error_name(&error));
+                ingested.errors += 1;
+            }
+        });
+        self.walk = walk;
         let slot = source.0.min(MAX_SOURCES as u16 - 1);
         *self.counters.plots_by_source.entry(slot).or_default() += self.counters.plots - plots_before;
         ingested
     }
 
     /// One record: `Some(true)` if it became a plot, `Some(false)` if a target report was dropped, `None` for a
-    /// service message.
-    fn record(&mut self, record: &Record<'_>) -> Option<bool> {
+    /// service message. A CAT001 time resolves against `cat002_time`, else against the latest plot's time.
+    fn record(&mut self, record: &Record<'_>, cat002_time: Option<TimeOfDay>) -> Option<bool> {
         let report = match record {
             Record::Cat048(record) => TargetReport::from_cat048(record),
             Record::Cat001(record) => {
-                let reference = record
-                    .data_source()
-                    .and_then(|source| self.radar_index(source))
-                    .and_then(|index| self.cat002_time.get(&index).copied())
-                    .or_else(|| {
-                        self.latest_s
-                            .and_then(|t| TimeOfDay::from_seconds(t.rem_euclid(SECONDS_PER_DAY)).ok())
-                    });
+                let reference = cat002_time.or_else(|| {
+                    self.latest_s
+                        .and_then(|t| TimeOfDay::from_seconds(t.rem_euclid(SECONDS_PER_DAY)).ok())
+                });
                 TargetReport::from_cat001(record, reference)
-            }
-            Record::Cat002(record) => {
-                if let (Some(source), Some(time)) = (record.data_source(), record.time_of_day()) {
-                    if let Some(index) = self.radar_index(source) {
-                        self.cat002_time.insert(index, time);
-                    }
-                }
-                self.counters.service_messages += 1;
-                return None;
             }
             _ => {
                 self.counters.service_messages += 1;
@@ -721,23 +698,6 @@ impl Station {
         }
         self.latest_s = state.latest_s;
         self.next_solve_s = state.next_solve_s;
-    }
-}
-
-/// Stable names of the codec's errors, for counting.
-fn error_kind(error: &asterix::Error) -> &'static str {
-    match error {
-        asterix::Error::TruncatedBlock { .. } => "truncated_block",
-        asterix::Error::BlockLengthTooSmall { .. } => "block_length_too_small",
-        asterix::Error::UnknownCategory { .. } => "unknown_category",
-        asterix::Error::FspecRunsPastEnd => "fspec_runs_past_end",
-        asterix::Error::FspecTooLong => "fspec_too_long",
-        asterix::Error::EmptyRecord => "empty_record",
-        asterix::Error::UndefinedItem { .. } => "undefined_item",
-        asterix::Error::TruncatedItem { .. } => "truncated_item",
-        asterix::Error::InvalidItem { .. } => "invalid_item",
-        asterix::Error::MissingTargetDescriptor => "missing_target_descriptor",
-        _ => "other",
     }
 }
 

@@ -1,8 +1,6 @@
 //! Helpers of the live-feed tests: scratch directories, the `azbias` binary as simulator and as daemon, and the
 //! check of reported biases against the simulated truth.
 
-#![allow(dead_code)]
-
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};

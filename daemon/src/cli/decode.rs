@@ -1,0 +1,347 @@
+//! `azbias decode`: the records of ASTERIX recordings as JSON lines, or counts of what they hold.
+//!
+//! The decode path is [`crate::decode`] (shared with the station and the benchmark); this is the command. Each output line is one record with its
+//! file offset and the values azbias uses (`cat`, `sac`, `sic`, `tod_s` always; the others where present);
+//! `--raw` adds the record's bytes and every item's bytes in hex, in FSPEC order. Errors go to stderr with the file
+//! and byte offset; decoding goes on after them.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use azbias_core::asterix::{self, cat001, cat002, cat034, cat048, DataSource, Record, TimeOfDay};
+use serde::Serialize;
+
+use crate::decode::{decode_recording, Decoded, DecodedRecord};
+use crate::recording::{Format, RecorderTime};
+
+/// Arguments of `azbias decode`.
+#[derive(Debug, clap::Args)]
+pub struct DecodeArgs {
+    /// How the files store ASTERIX; detected from their first bytes when not given.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Print, per file, counts of records by category and of errors by kind instead of the records.
+    #[arg(long)]
+    pub stats: bool,
+    /// Add each record's bytes (`record_hex`) and its items' bytes (`items`: [id, hex] pairs) to its line.
+    #[arg(long, conflicts_with = "stats")]
+    pub raw: bool,
+    /// Recordings: raw blocks, pcap, pcapng, FINAL, GPS or ORADIS.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+}
+
+/// Runs `azbias decode`. Fails only when no record at all could be read.
+pub fn run(args: &DecodeArgs) -> ExitCode {
+    let stdout = io::stdout();
+    let mut out = io::BufWriter::new(stdout.lock());
+    let mut records = 0u64;
+    for path in &args.files {
+        let bytes = match std::fs::read(path) {
+            Ok(bytes) => bytes,
+            Err(error) => {
+                eprintln!("{}: {error}", path.display());
+                continue;
+            }
+        };
+        let format = args.format.or_else(|| Format::detect(&bytes)).unwrap_or_else(|| {
+            eprintln!(
+                "{}: format not recognised, reading it as raw data blocks (see --format)",
+                path.display()
+            );
+            Format::Raw
+        });
+        let written = if args.stats {
+            let stats = Stats::of(&bytes, format, path);
+            records += stats.records;
+            serde_json::to_writer(&mut out, &stats)
+                .map_err(io::Error::from)
+                .and_then(|()| writeln!(out))
+        } else {
+            write_records(&mut out, &bytes, format, path, args.raw, &mut records)
+        };
+        if let Err(error) = written.and_then(|()| out.flush()) {
+            // A closed pipe (`azbias decode f | head`) is an ordinary end; anything else is worth a word.
+            if error.kind() != io::ErrorKind::BrokenPipe {
+                eprintln!("writing the output: {error}");
+            }
+            break;
+        }
+    }
+    if records == 0 {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// Writes every record of a recording as a JSON line to `out` and its errors to stderr, counting the records in
+/// `written` (kept up to date even when writing fails midway, e.g. on a closed pipe).
+pub fn write_records(
+    out: &mut impl Write,
+    bytes: &[u8],
+    format: Format,
+    path: &Path,
+    raw: bool,
+    written: &mut u64,
+) -> io::Result<()> {
+    let mut result = Ok(());
+    decode_recording(bytes, format, |decoded| {
+        if result.is_err() {
+            return;
+        }
+        match decoded {
+            Decoded::Record(record) => {
+                *written += 1;
+                result = serde_json::to_writer(&mut *out, &RecordLine::new(&record, raw))
+                    .map_err(io::Error::from)
+                    .and_then(|()| out.write_all(b"\n"));
+            }
+            Decoded::Error(error) => eprintln!("{}: {error}", path.display()),
+        }
+    });
+    result
+}
+
+/// One output line. `cat`, `sac`, `sic` and `tod_s` are always there (null when the record lacks them).
+#[derive(Debug, Serialize)]
+struct RecordLine<'a> {
+    offset: usize,
+    cat: u8,
+    sac: Option<u8>,
+    sic: Option<u8>,
+    tod_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    truncated_tod_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rho_nm: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    theta_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mode3a: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fl: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    height_ft: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    address: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    track_number: Option<u16>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    callsign: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    x_nm: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    y_nm: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ground_speed_kt: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    heading_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    msg_type: Option<u8>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sector_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rotation_period_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    recorded_unix_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    recorded_tod_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    record_hex: Option<Hex<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    items: Option<Vec<(String, Hex<'a>)>>,
+}
+
+impl<'a> RecordLine<'a> {
+    fn new(decoded: &DecodedRecord<'a>, raw: bool) -> Self {
+        let record = decoded.record.raw();
+        let mut line = RecordLine {
+            offset: decoded.offset,
+            cat: record.category(),
+            sac: None,
+            sic: None,
+            tod_s: None,
+            truncated_tod_s: None,
+            rho_nm: None,
+            theta_deg: None,
+            mode3a: None,
+            fl: None,
+            height_ft: None,
+            address: None,
+            track_number: None,
+            callsign: None,
+            x_nm: None,
+            y_nm: None,
+            ground_speed_kt: None,
+            heading_deg: None,
+            msg_type: None,
+            sector_deg: None,
+            rotation_period_s: None,
+            recorded_unix_s: None,
+            recorded_tod_s: None,
+            record_hex: raw.then_some(Hex(record.bytes())),
+            items: raw.then(|| record.items().map(|(id, bytes)| (id.to_string(), Hex(bytes))).collect()),
+        };
+        match decoded.recorded {
+            Some(RecorderTime::SinceUnixEpoch(time)) => line.recorded_unix_s = Some(time.as_secs_f64()),
+            Some(RecorderTime::OfDay(time)) => line.recorded_tod_s = Some(time.as_secs_f64()),
+            None => {}
+        }
+        match &decoded.record {
+            Record::Cat048(record) => line.fill_cat048(record),
+            Record::Cat034(record) => line.fill_cat034(record),
+            Record::Cat001(record) => line.fill_cat001(record, decoded.time_reference),
+            Record::Cat002(record) => line.fill_cat002(record),
+        }
+        line
+    }
+
+    fn source(&mut self, source: Option<DataSource>) {
+        self.sac = source.map(|source| source.sac);
+        self.sic = source.map(|source| source.sic);
+    }
+
+    fn polar(&mut self, range_nm: f64, azimuth_deg: f64) {
+        self.rho_nm = Some(range_nm);
+        self.theta_deg = Some(azimuth_deg);
+    }
+
+    fn velocity(&mut self, velocity: Option<asterix::PolarVelocity>) {
+        self.ground_speed_kt = velocity.map(|velocity| velocity.ground_speed_kt());
+        self.heading_deg = velocity.map(|velocity| velocity.heading_deg());
+    }
+
+    fn fill_cat048(&mut self, record: &cat048::Record<'_>) {
+        self.source(record.data_source());
+        self.tod_s = record.time_of_day().map(|time| time.seconds());
+        if let Some(position) = record.measured_position() {
+            self.polar(position.range_nm(), position.azimuth_deg());
+        }
+        self.mode3a = record.mode3a().map(|code| code.to_string());
+        self.fl = record.flight_level().map(|level| level.flight_level());
+        self.height_ft = record.measured_height().map(|height| height.feet());
+        self.address = record.aircraft_address().map(|address| format!("{:06x}", address.0));
+        self.track_number = record.track_number().map(|number| number.0);
+        self.callsign = record.aircraft_identification().map(callsign_text);
+        if let Some(position) = record.calculated_position() {
+            self.x_nm = Some(position.x_nm());
+            self.y_nm = Some(position.y_nm());
+        }
+        self.velocity(record.velocity());
+    }
+
+    fn fill_cat034(&mut self, record: &cat034::Record<'_>) {
+        self.service_message(
+            record.data_source(),
+            record.time_of_day(),
+            record.message_type().map(|message| message.0),
+        );
+        self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
+        self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
+    }
+
+    /// What CAT034 and CAT002 service messages have in common besides sector and rotation period.
+    fn service_message(&mut self, source: Option<DataSource>, time: Option<TimeOfDay>, message_type: Option<u8>) {
+        self.source(source);
+        self.tod_s = time.map(|time| time.seconds());
+        self.msg_type = message_type;
+    }
+
+    fn fill_cat001(&mut self, record: &cat001::Record<'_>, time_reference: Option<TimeOfDay>) {
+        self.source(record.data_source());
+        let truncated = record.truncated_time();
+        self.truncated_tod_s = truncated.map(|time| f64::from(time.raw) / f64::from(TimeOfDay::TICKS_PER_SECOND));
+        self.tod_s = truncated
+            .zip(time_reference)
+            .map(|(time, reference)| time.resolve(reference).seconds());
+        if let Some(position) = record.measured_position() {
+            self.polar(position.range_nm(), position.azimuth_deg());
+        }
+        self.mode3a = record.mode3a().map(|code| code.to_string());
+        self.fl = record.flight_level().map(|level| level.flight_level());
+        self.track_number = record.track_number();
+        if let Some(position) = record.calculated_position() {
+            self.x_nm = Some(position.x_nm());
+            self.y_nm = Some(position.y_nm());
+        }
+        self.velocity(record.velocity());
+    }
+
+    fn fill_cat002(&mut self, record: &cat002::Record<'_>) {
+        self.service_message(
+            record.data_source(),
+            record.time_of_day(),
+            record.message_type().map(|message| message.0),
+        );
+        self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
+        self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
+    }
+}
+
+/// The identification as text without its padding. All codes 0 (outside the ICAO alphabet) is what transponders
+/// without a flight identification send: that reads as blank, as in the reference decoders.
+fn callsign_text(callsign: asterix::Callsign) -> String {
+    if callsign.packed == [0; 6] {
+        return String::new();
+    }
+    String::from_utf8_lossy(&callsign.ascii()).trim_end().to_owned()
+}
+
+/// Bytes written as lowercase hex.
+#[derive(Debug)]
+struct Hex<'a>(&'a [u8]);
+
+impl fmt::Display for Hex<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.iter().try_for_each(|byte| write!(f, "{byte:02x}"))
+    }
+}
+
+impl Serialize for Hex<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+/// `--stats`: what one file holds.
+#[derive(Debug, Serialize)]
+struct Stats {
+    file: String,
+    format: String,
+    records: u64,
+    records_by_category: BTreeMap<u8, u64>,
+    errors: u64,
+    errors_by_kind: BTreeMap<String, u64>,
+}
+
+impl Stats {
+    fn of(bytes: &[u8], format: Format, path: &Path) -> Self {
+        let mut stats = Stats {
+            file: path.display().to_string(),
+            format: format.to_string(),
+            records: 0,
+            records_by_category: BTreeMap::new(),
+            errors: 0,
+            errors_by_kind: BTreeMap::new(),
+        };
+        decode_recording(bytes, format, |decoded| match decoded {
+            Decoded::Record(record) => {
+                stats.records += 1;
+                *stats
+                    .records_by_category
+                    .entry(record.record.raw().category())
+                    .or_default() += 1;
+            }
+            Decoded::Error(error) => {
+                eprintln!("{}: {error}", path.display());
+                stats.errors += 1;
+                *stats.errors_by_kind.entry(error.kind).or_default() += 1;
+            }
+        });
+        stats
+    }
+}

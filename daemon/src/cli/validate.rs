@@ -1,0 +1,37 @@
+//! `azbias validate FILE`: checks a configuration and explains each problem.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::config::Config;
+
+/// Arguments of `azbias validate`.
+#[derive(Debug, clap::Args)]
+pub struct ValidateArgs {
+    /// The configuration file to check.
+    pub config: PathBuf,
+}
+
+/// Runs `azbias validate`: prints each problem (stderr) and fails if there is any.
+pub fn run(args: &ValidateArgs) -> ExitCode {
+    match Config::load(&args.config) {
+        Ok(config) => {
+            println!(
+                "{}: ok ({} radars, {} feeds, window {} s, period {} s)",
+                args.config.display(),
+                config.radars.len(),
+                config.feeds.len(),
+                config.estimator.window_s,
+                config.estimator.period_s
+            );
+            ExitCode::SUCCESS
+        }
+        Err(error) => {
+            eprintln!("{error}");
+            if !error.problems().is_empty() {
+                eprintln!("{}: {} problem(s)", args.config.display(), error.problems().len());
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
