@@ -9,7 +9,11 @@
 use std::collections::BTreeMap;
 use std::time::SystemTime;
 
+use azbias_core::solve::{BiasStatus, RadarEstimate, Termination};
 use serde::{Deserialize, Serialize};
+
+use crate::config::RadarConfig;
+use crate::station::BiasFilter;
 
 /// One solve's report.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,6 +60,113 @@ pub struct FeedReport {
 pub struct Window {
     pub start_tod_s: f64,
     pub end_tod_s: f64,
+}
+
+/// A solve's outcome as the report shows it.
+#[derive(Clone, Copy, Debug)]
+pub struct SolveSummary {
+    pub aircraft: usize,
+    pub plots: usize,
+    pub termination: Termination,
+    pub iterations: usize,
+    pub residual_variance: f64,
+}
+
+/// What [`Report::assemble`] puts together.
+#[derive(Debug)]
+pub struct ReportParts<'a> {
+    pub now: SystemTime,
+    pub window: Window,
+    pub radars: Vec<RadarReport>,
+    pub solver: &'a str,
+    /// `None` when nothing was solved (no aircraft, or the solve failed).
+    pub solved: Option<SolveSummary>,
+    pub solve_ms: f64,
+    pub association: AssociationSummary,
+    pub counters: Counters,
+}
+
+impl Report {
+    /// One window's report (without the feeds' counters, which the run loop adds).
+    pub fn assemble(parts: ReportParts<'_>) -> Report {
+        let mut association = parts.association;
+        if parts.solved.is_none() {
+            association.over_capacity = 0;
+        }
+        Report {
+            time_utc: format_utc(parts.now),
+            window: parts.window,
+            radars: parts.radars,
+            aircraft: parts.solved.map_or(0, |s| s.aircraft),
+            plots: parts.solved.map_or(0, |s| s.plots),
+            solver: parts.solver.to_owned(),
+            converged: parts.solved.is_some_and(|s| s.termination.was_successful()),
+            solve_ms: parts.solve_ms,
+            termination: parts
+                .solved
+                .map_or("no_aircraft", |s| termination_name(s.termination))
+                .to_owned(),
+            iterations: parts.solved.map_or(0, |s| s.iterations),
+            residual_variance: parts.solved.map(|s| s.residual_variance),
+            association,
+            counters: parts.counters,
+            feeds: Vec::new(),
+        }
+    }
+}
+
+fn termination_name(termination: Termination) -> &'static str {
+    match termination {
+        Termination::Converged => "converged",
+        Termination::IterationLimit => "iteration_limit",
+        Termination::Diverged => "diverged",
+        Termination::Unobservable => "unobservable",
+    }
+}
+
+impl RadarReport {
+    /// A radar's line for one window: its status and residuals from the solve's `estimate`, and, where the window
+    /// estimated its bias, that estimate and the combined one `combine(bias_rad, sigma_rad)` returns.
+    pub fn of_window(
+        radar: &RadarConfig,
+        estimate: Option<&RadarEstimate>,
+        combine: impl FnOnce(f64, f64) -> BiasFilter,
+    ) -> RadarReport {
+        let status = match estimate.map(|e| e.status) {
+            Some(BiasStatus::Ok) => Status::Ok,
+            Some(BiasStatus::Unobservable) => Status::Unobservable,
+            Some(BiasStatus::NoData) | None => Status::NoData,
+        };
+        let window_estimate = estimate.and_then(|e| e.azimuth_bias_rad.zip(e.azimuth_bias_sigma_rad));
+        let mut line = RadarReport {
+            name: radar.name.clone(),
+            sac: radar.sac,
+            sic: radar.sic,
+            azimuth_bias_deg: None,
+            azimuth_bias_sigma_deg: None,
+            plots: estimate.map_or(0, |e| e.plots),
+            status,
+            window_azimuth_bias_deg: None,
+            window_azimuth_bias_sigma_deg: None,
+            azimuth_residual_rms_deg: estimate
+                .filter(|e| e.plots > 0)
+                .map(|e| e.azimuth_residual_rms_rad.to_degrees()),
+            range_residual_rms_m: estimate.filter(|e| e.plots > 0).map(|e| e.range_residual_rms_m),
+            outliers: estimate.map_or(0, |e| e.outliers),
+        };
+        match (status, window_estimate) {
+            (Status::Ok, Some((bias, sigma))) if sigma.is_finite() && sigma > 0.0 => {
+                let filter = combine(bias, sigma);
+                line.azimuth_bias_deg = Some(filter.bias_rad.to_degrees());
+                line.azimuth_bias_sigma_deg = Some(filter.variance_rad2.sqrt().to_degrees());
+                line.window_azimuth_bias_deg = Some(bias.to_degrees());
+                line.window_azimuth_bias_sigma_deg = Some(sigma.to_degrees());
+            }
+            (Status::Ok, _) => line.status = Status::Unobservable,
+            _ => {}
+        }
+        line
+    }
 }
 
 /// One radar's line.

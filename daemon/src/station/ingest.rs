@@ -1,0 +1,176 @@
+//! Ingest: payloads -> checked records (the shared [`crate::decode::PayloadWalk`]) -> plots of configured
+//! radars, made continuous across midnight, de-duplicated and buffered within bounds.
+
+use azbias_core::asterix::item::{METRES_PER_NAUTICAL_MILE, SECONDS_PER_DAY};
+use azbias_core::asterix::{DataSource, Record, TargetReport, TimeOfDay};
+
+use super::{Ingested, Source, Station, DUPLICATE_MEMORY, MAX_SOURCES};
+use crate::associate::PlotInput;
+use crate::decode::{error_name, Walked};
+
+/// A plot as the wire quantises it: radar, time (1/128 s), range (1/256 NM), azimuth (2^-16 turn).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) struct PlotKey {
+    radar: u8,
+    time: i64,
+    range: i64,
+    azimuth: i64,
+}
+
+impl PlotKey {
+    pub(super) fn of(plot: &PlotInput) -> PlotKey {
+        PlotKey {
+            radar: plot.radar,
+            time: (plot.time_s.rem_euclid(f64::from(SECONDS_PER_DAY)) * 128.0).round() as i64,
+            range: (plot.range_m / METRES_PER_NAUTICAL_MILE * 256.0).round() as i64,
+            azimuth: (plot.azimuth_rad / std::f64::consts::TAU * 65_536.0).round() as i64,
+        }
+    }
+}
+
+impl Station {
+    /// Decodes one payload (one or more ASTERIX data blocks) from `source` and buffers its plots.
+    pub fn ingest(&mut self, payload: &[u8], source: Source) -> Ingested {
+        let mut ingested = Ingested::default();
+        self.counters.payloads += 1;
+        let plots_before = self.counters.plots;
+        // The walk lives in the station across payloads; taken out for the walk so the sink may borrow the station.
+        let mut walk = std::mem::take(&mut self.walk);
+        walk.payload(payload, 0, |walked| match walked {
+            Walked::Block => self.counters.blocks += 1,
+            Walked::Record {
+                record, cat002_time, ..
+            } => {
+                self.counters.records += 1;
+                match self.record(&record, cat002_time) {
+                    Some(true) => ingested.plots += 1,
+                    Some(false) => ingested.dropped += 1,
+                    None => {}
+                }
+            }
+            Walked::BlockError { error, .. } | Walked::RecordError { error, .. } => {
+                self.counters.decode_error(error_name(&error));
+                ingested.errors += 1;
+            }
+        });
+        self.walk = walk;
+        let slot = source.0.min(MAX_SOURCES as u16 - 1);
+        *self.counters.plots_by_source.entry(slot).or_default() += self.counters.plots - plots_before;
+        ingested
+    }
+
+    /// One record: `Some(true)` if it became a plot, `Some(false)` if a target report was dropped, `None` for a
+    /// service message. A CAT001 time resolves against `cat002_time`, else against the latest plot's time.
+    fn record(&mut self, record: &Record<'_>, cat002_time: Option<TimeOfDay>) -> Option<bool> {
+        let report = match record {
+            Record::Cat048(record) => TargetReport::from_cat048(record),
+            Record::Cat001(record) => {
+                let reference = cat002_time.or_else(|| {
+                    self.latest_s
+                        .and_then(|t| TimeOfDay::from_seconds(t.rem_euclid(f64::from(SECONDS_PER_DAY))).ok())
+                });
+                TargetReport::from_cat001(record, reference)
+            }
+            _ => {
+                self.counters.service_messages += 1;
+                return None;
+            }
+        };
+        let report = match report {
+            Ok(report) => report,
+            Err(_) => {
+                // A CAT048/CAT001 record without position or source: a track message or status, not a plot.
+                self.counters.service_messages += 1;
+                return None;
+            }
+        };
+        Some(self.target_report(&report))
+    }
+
+    fn radar_index(&self, source: DataSource) -> Option<u8> {
+        self.config.radar_index(source.sac, source.sic).map(|index| index as u8)
+    }
+
+    /// Buffers a target report as a plot; false if it was dropped (and counted).
+    fn target_report(&mut self, report: &TargetReport) -> bool {
+        let Some(radar) = self.radar_index(report.source) else {
+            self.counters.unknown_radar += 1;
+            let key = (report.source.sac, report.source.sic);
+            if self.unknown_sources.len() < MAX_SOURCES || self.unknown_sources.contains_key(&key) {
+                *self.unknown_sources.entry(key).or_default() += 1;
+            }
+            return false;
+        };
+        let Some(tod) = report.time_of_day_s else {
+            self.counters.no_time += 1;
+            return false;
+        };
+        let azimuth_rad = report.azimuth_deg.to_radians();
+        if !(report.range_m > 0.0 && report.range_m.is_finite() && azimuth_rad.is_finite() && tod.is_finite()) {
+            self.counters.invalid += 1;
+            return false;
+        }
+        let plot = PlotInput {
+            radar,
+            time_s: self.continuous_time(tod),
+            range_m: report.range_m,
+            azimuth_rad,
+            altitude: report.altitude(),
+            mode_s: report.aircraft_address.map(|address| address.0),
+            mode3a: report.mode3a.map(|code| code.code),
+        };
+        self.buffer(plot)
+    }
+
+    /// A time of day made continuous with the latest plot time: the nearest `tod + k * 86400`.
+    fn continuous_time(&self, tod: f64) -> f64 {
+        match self.latest_s {
+            None => tod,
+            Some(latest) => tod + ((latest - tod) / f64::from(SECONDS_PER_DAY)).round() * f64::from(SECONDS_PER_DAY),
+        }
+    }
+
+    /// Adds a plot to the buffer (dropping the oldest when full), unless it is a duplicate or too old.
+    fn buffer(&mut self, plot: PlotInput) -> bool {
+        let key = PlotKey::of(&plot);
+        if self.duplicates.contains(&key) {
+            self.counters.duplicates += 1;
+            return false;
+        }
+        if let Some(latest) = self.latest_s {
+            if plot.time_s < latest - self.config.estimator.window_s {
+                self.counters.dropped_late += 1;
+                return false;
+            }
+        }
+        if self.duplicate_order.len() == DUPLICATE_MEMORY {
+            if let Some(old) = self.duplicate_order.pop_front() {
+                self.duplicates.remove(&old);
+            }
+        }
+        self.duplicates.insert(key);
+        self.duplicate_order.push_back(key);
+        if self.plots.len() >= self.config.estimator.max_plots {
+            self.plots.pop_front();
+            self.counters.dropped_full += 1;
+        }
+        if self.latest_s.is_none_or(|latest| plot.time_s > latest) {
+            self.latest_s = Some(plot.time_s);
+            self.latest_wall = None;
+        }
+        if self.next_solve_s.is_none() {
+            self.next_solve_s = Some(plot.time_s + self.config.estimator.period_s);
+        }
+        self.plots.push_back(plot);
+        self.counters.plots += 1;
+        true
+    }
+
+    /// Drops plots older than the window before `end_s` from the front of the buffer.
+    pub(super) fn trim(&mut self, end_s: f64) {
+        let oldest = end_s - self.config.estimator.window_s;
+        while self.plots.front().is_some_and(|plot| plot.time_s < oldest) {
+            self.plots.pop_front();
+        }
+    }
+}

@@ -1,0 +1,222 @@
+//! The solve: a window's selected tracks as a core problem, warm-started, solved by LM or Hooke–Jeeves on a
+//! thread with a large stack; and what the station keeps of it ([`Solution`]).
+
+use azbias_core::plot::Plot;
+use azbias_core::problem::{Problem, ProblemConfig, ProblemError};
+use azbias_core::radar::Radar;
+use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
+use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::{Estimate, SolveReport, Termination};
+use rand_core::SeedableRng;
+
+use super::{MAX_AIRCRAFT, MAX_RADARS, MAX_SOLVE_PLOTS, MAX_VERTICES};
+use crate::associate::TrackKey;
+use crate::config::SolverKind;
+
+/// Stack for a solve: the core's problem and solver workspaces are fixed-size values of a few megabytes, which
+/// unoptimised builds move through the stack on their way into their boxes.
+const SOLVE_STACK_BYTES: usize = 256 << 20;
+/// Seed of the Hooke–Jeeves perturbations (fixed: the same plots give the same report).
+const HOOKE_JEEVES_SEED: u64 = 0x5eed_a2b1;
+
+/// What a station keeps of its last solve: for warm starts and for drawing (`estimate --svg`). Positions are in
+/// the system frame (ENU at the radar sites' centroid, m).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Solution {
+    pub tracks: Vec<SolvedTrack>,
+    /// The window's estimate per radar (rad), where it was observable.
+    pub biases_rad: Vec<Option<f64>>,
+    /// Radar sites in the system frame.
+    pub sites: Vec<[f64; 3]>,
+}
+
+/// One aircraft of a solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolvedTrack {
+    pub key: TrackKey,
+    pub vertex_times_s: Vec<f64>,
+    pub vertices: Vec<[f64; 3]>,
+    pub altitude_offset_m: f64,
+    pub plots: Vec<SolvedPlot>,
+}
+
+/// One plot of a solve, placed where its radar measured it and where it lies after bias correction (both at the
+/// elevation of the reconstructed track).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolvedPlot {
+    pub radar: u8,
+    pub time_s: f64,
+    pub measured: [f64; 3],
+    pub corrected: [f64; 3],
+}
+
+pub(super) struct SolveInput<'a> {
+    pub(super) radars: &'a [Radar],
+    pub(super) tracks: &'a [(TrackKey, Vec<Plot>)],
+    pub(super) vertex_spacing_s: f64,
+    pub(super) solver: SolverKind,
+    pub(super) initial_biases_rad: &'a [f64],
+    pub(super) warm: Option<&'a Solution>,
+}
+
+pub(super) struct SolveOutcome {
+    pub(super) radars: Vec<azbias_core::solve::RadarEstimate>,
+    pub(super) termination: Termination,
+    pub(super) iterations: usize,
+    pub(super) residual_variance: f64,
+    pub(super) aircraft: usize,
+    pub(super) plots: usize,
+    pub(super) solution: Solution,
+}
+
+/// Runs the solve with the smallest radar capacity that fits (the dense bias blocks cost R^2 per vertex), on a
+/// thread with a stack large enough for the core's fixed-size values.
+pub(super) fn solve_dispatch(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> {
+    std::thread::scope(|scope| {
+        let handle = std::thread::Builder::new()
+            .stack_size(SOLVE_STACK_BYTES)
+            .spawn_scoped(scope, || match input.radars.len() {
+                0..=4 => solve::<4>(input),
+                5..=8 => solve::<8>(input),
+                _ => solve::<MAX_RADARS>(input),
+            });
+        match handle {
+            Ok(handle) => handle.join().unwrap_or(Err(ProblemError::InvalidConfig)),
+            // No thread: solve here (fine in optimised builds).
+            Err(_) => match input.radars.len() {
+                0..=4 => solve::<4>(input),
+                5..=8 => solve::<8>(input),
+                _ => solve::<MAX_RADARS>(input),
+            },
+        }
+    })
+}
+
+fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> {
+    type Capacity<const R: usize> = Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>;
+    let config = ProblemConfig {
+        vertex_spacing_s: input.vertex_spacing_s,
+        ..ProblemConfig::default()
+    };
+    let mut problem: Box<Capacity<R>> = Box::new(Problem::new(input.radars, config)?);
+    let mut keys = Vec::new();
+    for (key, plots) in input.tracks {
+        match problem.add_track(plots) {
+            Ok(_) => keys.push(*key),
+            // A track that does not fit (or is degenerate) is left out; the others are still solved.
+            Err(ProblemError::TrackTooShort | ProblemError::TooManyVertices | ProblemError::TooManyPlots) => {}
+            Err(error) => return Err(error),
+        }
+    }
+    let mut estimate = Box::new(warm_start(&problem, &keys, input));
+    let report: SolveReport<R> = match input.solver {
+        SolverKind::Lm => {
+            let mut solver = Box::new(LevenbergMarquardt::<R, MAX_AIRCRAFT, MAX_VERTICES>::new());
+            solver.solve(&problem, &mut estimate, &LmConfig::default())
+        }
+        SolverKind::HookeJeeves => {
+            let mut solver = Box::new(HookeJeeves::<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>::new());
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(HOOKE_JEEVES_SEED);
+            solver.solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)
+        }
+    };
+    let solution = solution_of(&problem, &estimate, &keys, &report);
+    Ok(SolveOutcome {
+        radars: report.radars.iter().copied().collect(),
+        termination: report.termination,
+        iterations: report.iterations,
+        residual_variance: report.residual_variance,
+        aircraft: problem.tracks().len(),
+        plots: problem.plots().len(),
+        solution,
+    })
+}
+
+/// The last solution itself when it solved the same tracks with the same vertices (the same window again);
+/// otherwise the estimate from the plots, with the current bias estimates (the window has slid, so the old
+/// vertices stand at other times).
+fn warm_start<const R: usize>(
+    problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
+    keys: &[TrackKey],
+    input: &SolveInput<'_>,
+) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
+    let mut estimate = Estimate::from_plots(problem);
+    if let Some(warm) = input.warm {
+        let same = warm.tracks.len() == keys.len()
+            && warm
+                .tracks
+                .iter()
+                .zip(keys)
+                .zip(problem.tracks())
+                .all(|((old, key), track)| {
+                    old.key == *key && old.vertex_times_s.as_slice() == &problem.vertex_times()[track.vertices()]
+                });
+        if same {
+            for (old, track) in warm.tracks.iter().zip(problem.tracks()) {
+                for (k, vertex) in track.vertices().zip(&old.vertices) {
+                    estimate.vertices[k] = nalgebra::Vector3::from(*vertex);
+                }
+            }
+            for (t, old) in warm.tracks.iter().enumerate() {
+                estimate.altitude_offsets_m[t] = old.altitude_offset_m;
+            }
+            for (i, bias) in warm.biases_rad.iter().enumerate().take(R) {
+                estimate.radar_errors[i].azimuth_bias_rad = bias.unwrap_or(0.0);
+            }
+            return estimate;
+        }
+    }
+    for (i, bias) in input.initial_biases_rad.iter().enumerate().take(R) {
+        estimate.radar_errors[i].azimuth_bias_rad = *bias;
+    }
+    estimate
+}
+
+fn solution_of<const R: usize>(
+    problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
+    estimate: &Estimate<R, MAX_AIRCRAFT, MAX_VERTICES>,
+    keys: &[TrackKey],
+    report: &SolveReport<R>,
+) -> Solution {
+    let geometries = problem.radars();
+    let tracks = problem
+        .tracks()
+        .iter()
+        .zip(keys)
+        .enumerate()
+        .map(|(t, (track, key))| SolvedTrack {
+            key: *key,
+            vertex_times_s: problem.vertex_times()[track.vertices()].to_vec(),
+            vertices: track.vertices().map(|k| estimate.vertices[k].into()).collect(),
+            altitude_offset_m: estimate.altitude_offsets_m[t],
+            plots: problem.plots()[track.plots()]
+                .iter()
+                .map(|tracked| {
+                    let plot = &tracked.plot;
+                    let radar = &geometries[usize::from(plot.radar)];
+                    let local = radar.local(&estimate.point_at(tracked));
+                    let elevation = local.z.atan2(local.x.hypot(local.y));
+                    let bias = estimate.radar_errors[usize::from(plot.radar)].azimuth_bias_rad;
+                    SolvedPlot {
+                        radar: plot.radar,
+                        time_s: plot.time_s,
+                        measured: radar
+                            .system_from_polar(plot.range_m, plot.azimuth_rad, elevation)
+                            .into(),
+                        corrected: radar
+                            .system_from_polar(plot.range_m, plot.azimuth_rad - bias, elevation)
+                            .into(),
+                    }
+                })
+                .collect(),
+        })
+        .collect();
+    Solution {
+        tracks,
+        biases_rad: report.radars.iter().map(|radar| radar.azimuth_bias_rad).collect(),
+        sites: geometries
+            .iter()
+            .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())
+            .collect(),
+    }
+}
