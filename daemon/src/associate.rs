@@ -32,7 +32,36 @@ use azbias_core::radar::Radar;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::config::AssociationConfig;
+/// Association gate around a track's predicted position when the file does not say (m): the azimuth biases
+/// (0.3 degrees is 1 km at 200 km), plot noise and the difference between radars' plot positions fit well within.
+pub const DEFAULT_GATE_M: f64 = 3000.0;
+/// Longest gap in a track before a plot starts a new one, when the file does not say (s).
+pub const DEFAULT_MAX_GAP_S: f64 = 60.0;
+/// Fastest aircraft the gate allows for when the file does not say (m/s).
+pub const DEFAULT_MAX_SPEED_MPS: f64 = 400.0;
+
+/// How plots are associated into tracks (the `[association]` table of the configuration).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AssociationConfig {
+    /// Distance from a track's predicted position within which a plot may join it (m), before the allowance for
+    /// speed uncertainty.
+    pub gate_m: f64,
+    /// A track that has had no plot for this long takes no more (s).
+    pub max_gap_s: f64,
+    /// Fastest aircraft: the gate grows by this much per second for a track whose velocity is not yet known.
+    pub max_speed_mps: f64,
+}
+
+impl Default for AssociationConfig {
+    fn default() -> Self {
+        AssociationConfig {
+            gate_m: DEFAULT_GATE_M,
+            max_gap_s: DEFAULT_MAX_GAP_S,
+            max_speed_mps: DEFAULT_MAX_SPEED_MPS,
+        }
+    }
+}
 
 /// A track's prediction is fitted to its plots of this many seconds before its last.
 pub const FIT_SPAN_S: f64 = 20.0;

@@ -1,0 +1,395 @@
+//! The station's configuration: one TOML file, read with serde (`deny_unknown_fields` on every table, so a
+//! misspelt key is an error with its file, line and column, not a silently ignored default), then checked as a
+//! whole ([`Config::parse`] reports every semantic problem at once, each with the line of its table).
+//!
+//! The tables (see docs/example-config.toml for a commented file):
+//! - `[[radar]]` (one or more): `name`, `sac`, `sic`, `latitude_deg`, `longitude_deg`, `height_m` (antenna, above
+//!   the WGS-84 ellipsoid), optional `range_sigma_m`, `azimuth_sigma_deg`.
+//! - `[[feed]]` (any number): `kind = "udp"` with `address` (bind address), optional `group` (multicast group to
+//!   join) and `interface`; or `kind = "serial"` with `path`, optional `baud` and `framing` (`"hdlc"` or `"raw"`).
+//!   Optional `name` for logs.
+//! - `[estimator]`: `window_s`, `period_s`, `vertex_spacing_s`, `solver`, `max_plots`, `bias_drift_deg_per_sqrt_h`.
+//! - `[association]`: `gate_m`, `max_gap_s`, `max_speed_mps`.
+//! - `[report]`: `path` (`"-"` for stdout).
+//! - `[checkpoint]`: `path`, `interval_s`.
+//!
+//! The file as written is [`file`], its checks [`check`], the messages [`diagnostic`]. The file types are private; what the rest of the daemon sees are the checked [`Config`] values, whose feeds are
+//! already typed ([`FeedConfig::Udp`] with a parsed socket address, ...).
+
+mod check;
+mod diagnostic;
+mod file;
+
+use std::net::{IpAddr, SocketAddr};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use self::check::Checker;
+use self::diagnostic::syntax_problem;
+pub use self::diagnostic::{ConfigError, Problem};
+use self::file::File;
+pub use crate::associate::{AssociationConfig, DEFAULT_GATE_M, DEFAULT_MAX_GAP_S, DEFAULT_MAX_SPEED_MPS};
+
+use azbias_core::radar::{DEFAULT_AZIMUTH_SIGMA_DEG, DEFAULT_RANGE_SIGMA_M};
+
+/// Most radars one station estimates at once: the radar capacity of its problem.
+pub const MAX_RADARS: usize = crate::station::MAX_RADARS;
+
+/// Plots kept per solve when the file does not say (s).
+pub const DEFAULT_WINDOW_S: f64 = 1800.0;
+/// Time between solves when the file does not say (s of plot time).
+pub const DEFAULT_PERIOD_S: f64 = 60.0;
+/// Serial speed when the file does not say (baud).
+pub const DEFAULT_BAUD: u32 = 115_200;
+/// Cap on the plots the station holds when the file does not say: one hour of 8 radars seeing 60 aircraft is
+/// about 400 000.
+pub const DEFAULT_MAX_PLOTS: usize = 1_000_000;
+/// Random-walk drift assumed for a radar's bias when the file does not say (deg per square-root hour).
+pub const DEFAULT_BIAS_DRIFT_DEG_PER_SQRT_H: f64 = 0.01;
+/// Time between checkpoints when the file does not say (s of wall time).
+pub const DEFAULT_CHECKPOINT_INTERVAL_S: f64 = 300.0;
+
+/// A checked configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// The file it was read from (for messages; empty when parsed from a string without one).
+    pub path: PathBuf,
+    pub radars: Vec<RadarConfig>,
+    pub feeds: Vec<FeedConfig>,
+    pub estimator: EstimatorConfig,
+    pub association: AssociationConfig,
+    pub report: ReportConfig,
+    pub checkpoint: Option<CheckpointConfig>,
+}
+
+/// One `[[radar]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadarConfig {
+    pub name: String,
+    pub sac: u8,
+    pub sic: u8,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    /// Antenna height above the WGS-84 ellipsoid (m).
+    pub height_m: f64,
+    #[serde(default = "default_range_sigma_m")]
+    pub range_sigma_m: f64,
+    #[serde(default = "default_azimuth_sigma_deg")]
+    pub azimuth_sigma_deg: f64,
+}
+
+impl RadarConfig {
+    /// The radar as the core's estimator knows it.
+    pub fn to_radar(&self) -> azbias_core::radar::Radar {
+        azbias_core::radar::Radar {
+            site: azbias_core::geo::Geodetic::from_degrees(self.latitude_deg, self.longitude_deg, self.height_m),
+            range_sigma_m: self.range_sigma_m,
+            azimuth_sigma_rad: self.azimuth_sigma_deg.to_radians(),
+        }
+    }
+}
+
+/// One `[[feed]]`, checked and typed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FeedConfig {
+    Udp(UdpFeed),
+    Serial(SerialFeed),
+}
+
+/// `kind = "udp"`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UdpFeed {
+    pub name: Option<String>,
+    /// Address to bind.
+    pub address: SocketAddr,
+    /// Multicast group to join (checked to be a multicast address of the bind address's family).
+    pub group: Option<IpAddr>,
+    /// Interface to join the group on: an interface address or name, as written (only with `group`).
+    pub interface: Option<String>,
+}
+
+/// `kind = "serial"`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SerialFeed {
+    pub name: Option<String>,
+    pub path: PathBuf,
+    pub baud: u32,
+    pub framing: SerialFraming,
+}
+
+/// How ASTERIX blocks are framed on a serial line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SerialFraming {
+    /// HDLC frames with CRC-16 FCS (core `framing::hdlc`).
+    #[default]
+    Hdlc,
+    /// Data blocks back to back (core `framing::raw`).
+    Raw,
+}
+
+/// Which core solver a station uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverKind {
+    /// Structured Levenberg–Marquardt.
+    #[default]
+    Lm,
+    /// Hooke–Jeeves pattern search with Monte-Carlo perturbations (the source's method; slower).
+    HookeJeeves,
+}
+
+impl SolverKind {
+    /// The name reports carry (`"lm"`, `"hooke-jeeves"`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            SolverKind::Lm => "lm",
+            SolverKind::HookeJeeves => "hooke-jeeves",
+        }
+    }
+}
+
+/// `[estimator]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorConfig {
+    /// Plots kept per solve (s of plot time).
+    pub window_s: f64,
+    /// How often to solve (s of plot time; also of wall time when the feeds go quiet).
+    pub period_s: f64,
+    /// Spacing of track vertices (s); see `azbias_core::problem::DEFAULT_VERTEX_SPACING_S`.
+    pub vertex_spacing_s: f64,
+    pub solver: SolverKind,
+    /// Most plots held at once; past it the oldest are dropped and counted.
+    pub max_plots: usize,
+    /// How fast a radar's bias may drift: the random walk of the filter that combines successive solves
+    /// (deg per square-root hour).
+    pub bias_drift_deg_per_sqrt_h: f64,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        EstimatorConfig {
+            window_s: DEFAULT_WINDOW_S,
+            period_s: DEFAULT_PERIOD_S,
+            vertex_spacing_s: azbias_core::problem::DEFAULT_VERTEX_SPACING_S,
+            solver: SolverKind::Lm,
+            max_plots: DEFAULT_MAX_PLOTS,
+            bias_drift_deg_per_sqrt_h: DEFAULT_BIAS_DRIFT_DEG_PER_SQRT_H,
+        }
+    }
+}
+
+/// `[report]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportConfig {
+    /// JSON lines are appended here; `"-"` is stdout.
+    pub path: String,
+}
+
+impl Default for ReportConfig {
+    fn default() -> Self {
+        ReportConfig { path: "-".to_owned() }
+    }
+}
+
+/// `[checkpoint]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointConfig {
+    pub path: PathBuf,
+    /// Time between checkpoints (s of wall time).
+    #[serde(default = "default_checkpoint_interval_s")]
+    pub interval_s: f64,
+}
+
+fn default_range_sigma_m() -> f64 {
+    DEFAULT_RANGE_SIGMA_M
+}
+
+fn default_azimuth_sigma_deg() -> f64 {
+    DEFAULT_AZIMUTH_SIGMA_DEG
+}
+
+fn default_checkpoint_interval_s() -> f64 {
+    DEFAULT_CHECKPOINT_INTERVAL_S
+}
+
+impl Config {
+    /// Reads and checks a configuration file.
+    pub fn load(path: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|error| ConfigError::Read {
+            path: path.to_owned(),
+            error,
+        })?;
+        Config::parse(&text, path)
+    }
+
+    /// Parses and checks configuration text; `path` only names it in messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Config, ConfigError> {
+        let invalid = |problems| ConfigError::Invalid {
+            path: path.to_owned(),
+            problems,
+        };
+        let file: File = toml::from_str(text).map_err(|error| invalid(vec![syntax_problem(text, &error)]))?;
+        let mut checker = Checker {
+            text,
+            problems: Vec::new(),
+        };
+        let config = checker.check(file, path);
+        if checker.problems.is_empty() {
+            Ok(config)
+        } else {
+            checker
+                .problems
+                .sort_by_key(|problem| problem.line.unwrap_or(usize::MAX));
+            Err(invalid(checker.problems))
+        }
+    }
+
+    /// The radar with this SAC/SIC and its index in [`Config::radars`].
+    pub fn radar_index(&self, sac: u8, sic: u8) -> Option<usize> {
+        self.radars
+            .iter()
+            .position(|radar| radar.sac == sac && radar.sic == sic)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+[[radar]]
+name = "R1"
+sac = 0
+sic = 1
+latitude_deg = 56.7431
+longitude_deg = 60.8027
+height_m = 300.0
+range_sigma_m = 50.0
+azimuth_sigma_deg = 0.08
+
+[[radar]]
+name = "R2"
+sac = 0
+sic = 2
+latitude_deg = 57.25
+longitude_deg = 60.25
+height_m = 300.0
+
+[[feed]]
+kind = "udp"
+address = "127.0.0.1:18600"
+
+[[feed]]
+kind = "udp"
+address = "0.0.0.0:8600"
+group = "239.1.1.1"
+interface = "10.0.0.5"
+
+[[feed]]
+kind = "serial"
+path = "/dev/ttyUSB0"
+baud = 115200
+framing = "hdlc"
+
+[estimator]
+window_s = 1800
+period_s = 60
+
+[report]
+path = "biases.jsonl"
+"#;
+
+    fn parse(text: &str) -> Result<Config, ConfigError> {
+        Config::parse(text, Path::new("station.toml"))
+    }
+
+    #[test]
+    fn issue_keys_are_accepted() {
+        let config = parse(GOOD).unwrap();
+        assert_eq!(config.radars.len(), 2);
+        assert_eq!(config.radars[1].range_sigma_m, DEFAULT_RANGE_SIGMA_M);
+        assert_eq!(config.feeds.len(), 3);
+        assert_eq!(
+            config.feeds[1],
+            FeedConfig::Udp(UdpFeed {
+                name: None,
+                address: "0.0.0.0:8600".parse().unwrap(),
+                group: Some("239.1.1.1".parse().unwrap()),
+                interface: Some("10.0.0.5".to_owned()),
+            })
+        );
+        assert!(
+            matches!(&config.feeds[2], FeedConfig::Serial(s) if s.framing == SerialFraming::Hdlc && s.baud == 115_200)
+        );
+        assert_eq!(config.estimator.window_s, 1800.0);
+        assert_eq!(config.report.path, "biases.jsonl");
+        assert_eq!(config.radar_index(0, 2), Some(1));
+    }
+
+    #[test]
+    fn unknown_key_names_line_and_key() {
+        let text = GOOD.replace(
+            "height_m = 300.0\nrange_sigma_m",
+            "height_m = 300.0\nheigth_m = 1\nrange_sigma_m",
+        );
+        let error = parse(&text).unwrap_err();
+        let problem = &error.problems()[0];
+        assert_eq!(problem.key.as_deref(), Some("heigth_m"));
+        assert_eq!(problem.line, Some(9));
+        let message = error.to_string();
+        assert!(message.starts_with("station.toml:9:"), "{message}");
+        assert!(message.contains("heigth_m"), "{message}");
+
+        let text = GOOD.replace("period_s = 60", "period_s = 60\nsolver_x = 1");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("solver_x"), "{error}");
+        let text = GOOD.replace("framing = \"hdlc\"", "framing = \"hdlc\"\nparity = \"none\"");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("parity"), "{error}");
+        let text = format!("{GOOD}\n[bogus]\nx = 1\n");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("bogus"), "{error}");
+    }
+
+    #[test]
+    fn wrong_type_names_key() {
+        let text = GOOD.replace("sic = 2", "sic = \"two\"");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("sic"), "{error}");
+        assert_eq!(error.problems()[0].line, Some(15), "{error}");
+    }
+
+    #[test]
+    fn every_semantic_problem_is_reported() {
+        let text = GOOD
+            .replace("sic = 2", "sic = 1")
+            .replace("latitude_deg = 57.25", "latitude_deg = 97.25")
+            .replace("range_sigma_m = 50.0", "range_sigma_m = -5.0")
+            .replace("window_s = 1800", "window_s = 30")
+            .replace("group = \"239.1.1.1\"", "group = \"10.1.1.1\"")
+            .replace(
+                "path = \"/dev/ttyUSB0\"",
+                "path = \"/dev/ttyUSB0\"\naddress = \"1.2.3.4:5\"",
+            );
+        let error = parse(&text).unwrap_err();
+        let keys: Vec<_> = error.problems().iter().filter_map(|p| p.key.clone()).collect();
+        for key in ["sic", "latitude_deg", "range_sigma_m", "window_s", "group", "address"] {
+            assert!(keys.iter().any(|k| k == key), "{key} missing from {keys:?}:\n{error}");
+        }
+        assert!(error.problems().iter().all(|p| p.line.is_some()), "{error}");
+    }
+
+    #[test]
+    fn example_config_validates() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/example-config.toml");
+        let config = Config::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(config.radars.len() >= 2);
+        assert!(config.checkpoint.is_some());
+    }
+}
