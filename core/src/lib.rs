@@ -4,13 +4,13 @@
 //! constant bias per radar). This crate reconstructs every aircraft's track as a time-stamped 3-D polyline and
 //! identifies every radar's azimuth bias by minimising the misfit between the tracks and the plots.
 //!
-//! The data path: [`asterix`] and [`framing`] turn bytes into plots; [`geo`] places radars on the WGS-84 ellipsoid;
+//! The data path: [`asterix`] and [`framing`] (the crate `azbias-asterix`, re-exported) turn bytes into plots; [`geo`] places radars on the WGS-84 ellipsoid;
 //! [`problem`] gathers radars, tracks and plots into bounded storage; [`solve`] minimises the cost and reports the
 //! biases with their uncertainty. The crate has no I/O and no clock: time and data come in as arguments.
 #![no_std]
 
 pub mod asterix;
-pub mod framing;
+pub use azbias_asterix::framing;
 pub mod geo;
 #[cfg(feature = "sim")]
 pub mod paper;

@@ -12,7 +12,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use azbias_core::asterix::{self, cat001, cat002, cat034, cat048, DataSource, Record, TimeOfDay};
+use azbias_core::asterix::{self, cat001, cat002, cat021, cat034, cat048, DataSource, Record, TimeOfDay};
 use serde::Serialize;
 
 use crate::recording::{self, Chunk, Format, RecorderTime};
@@ -234,23 +234,9 @@ fn clock_time_of_day(time: RecorderTime) -> Option<TimeOfDay> {
 fn codec_error(offset: usize, what: &str, error: &asterix::Error) -> DecodeError {
     DecodeError {
         offset,
-        kind: variant_name(error),
+        kind: error.name().to_string(),
         message: format!("{what}: {error}"),
     }
-}
-
-/// The snake_case name of an error's variant (`TruncatedItem { frn: 3 }` -> `truncated_item`), which the
-/// codec's `#[non_exhaustive]` enum leaves as the one stable handle for counting.
-fn variant_name(error: &impl fmt::Debug) -> String {
-    let debug = format!("{error:?}");
-    let mut name = String::new();
-    for character in debug.chars().take_while(|character| character.is_alphanumeric()) {
-        if character.is_uppercase() && !name.is_empty() {
-            name.push('_');
-        }
-        name.push(character.to_ascii_lowercase());
-    }
-    name
 }
 
 /// One output line. `cat`, `sac`, `sic` and `tod_s` are always there (null when the record lacks them).
@@ -273,6 +259,16 @@ struct RecordLine<'a> {
     fl: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     height_ft: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lat_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lon_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    geometric_height_ft: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nic: Option<u8>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nacp: Option<u8>,
     #[serde(skip_serializing_if = "Option::is_none")]
     address: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -318,6 +314,11 @@ impl<'a> RecordLine<'a> {
             mode3a: None,
             fl: None,
             height_ft: None,
+            lat_deg: None,
+            lon_deg: None,
+            geometric_height_ft: None,
+            nic: None,
+            nacp: None,
             address: None,
             track_number: None,
             callsign: None,
@@ -343,6 +344,7 @@ impl<'a> RecordLine<'a> {
             Record::Cat034(record) => line.fill_cat034(record),
             Record::Cat001(record) => line.fill_cat001(record, decoded.time_reference),
             Record::Cat002(record) => line.fill_cat002(record),
+            Record::Cat021(record) => line.fill_cat021(record),
         }
         line
     }
@@ -373,12 +375,37 @@ impl<'a> RecordLine<'a> {
         self.height_ft = record.measured_height().map(|height| height.feet());
         self.address = record.aircraft_address().map(|address| format!("{:06x}", address.0));
         self.track_number = record.track_number().map(|number| number.0);
-        self.callsign = record.aircraft_identification().map(callsign_text);
+        self.callsign = record.aircraft_identification().map(|callsign| callsign.to_string());
         if let Some(position) = record.calculated_position() {
             self.x_nm = Some(position.x_nm());
             self.y_nm = Some(position.y_nm());
         }
         self.velocity(record.velocity());
+    }
+
+    /// An ADS-B report: time of applicability for position (else of reception), the high-resolution position
+    /// (else the normal one), geometric height, flight level, identity and quality.
+    fn fill_cat021(&mut self, record: &cat021::Record<'_>) {
+        self.source(record.data_source());
+        let time = record
+            .time_of_applicability_position()
+            .or(record.time_of_reception_position());
+        self.tod_s = time.map(|time| time.seconds());
+        let position = match (record.high_resolution_position(), record.position()) {
+            (Some(position), _) => Some((position.latitude_deg(), position.longitude_deg())),
+            (None, Some(position)) => Some((position.latitude_deg(), position.longitude_deg())),
+            (None, None) => None,
+        };
+        self.lat_deg = position.map(|(latitude, _)| latitude);
+        self.lon_deg = position.map(|(_, longitude)| longitude);
+        self.geometric_height_ft = record.geometric_height().map(|height| height.feet());
+        self.fl = record.flight_level().map(|level| level.flight_level());
+        self.address = record.target_address().map(|address| format!("{:06x}", address.0));
+        self.callsign = record.target_identification().map(|callsign| callsign.to_string());
+        let quality = record.quality_indicators();
+        self.nic = quality.map(|quality| quality.nic());
+        self.nacp = quality.and_then(|quality| quality.nacp());
+        self.track_number = record.track_number().map(|number| number.0);
     }
 
     fn fill_cat034(&mut self, record: &cat034::Record<'_>) {
@@ -427,15 +454,6 @@ impl<'a> RecordLine<'a> {
         self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
         self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
     }
-}
-
-/// The identification as text without its padding. All codes 0 (outside the ICAO alphabet) is what transponders
-/// without a flight identification send: that reads as blank, as in the reference decoders.
-fn callsign_text(callsign: asterix::Callsign) -> String {
-    if callsign.packed == [0; 6] {
-        return String::new();
-    }
-    String::from_utf8_lossy(&callsign.ascii()).trim_end().to_owned()
 }
 
 /// Bytes written as lowercase hex.
@@ -496,15 +514,6 @@ impl Stats {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn error_variant_names() {
-        assert_eq!(
-            variant_name(&asterix::Error::TruncatedItem { frn: 3 }),
-            "truncated_item"
-        );
-        assert_eq!(variant_name(&asterix::Error::FspecRunsPastEnd), "fspec_runs_past_end");
-    }
 
     #[test]
     fn clock_time_of_day_of_a_capture() {

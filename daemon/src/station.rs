@@ -309,7 +309,7 @@ impl Station {
                 Ok(block) => block,
                 Err(error) => {
                     // A bad header: block LEN is the only way to the next block, so the payload ends here.
-                    self.counters.decode_error(error_kind(&error));
+                    self.counters.decode_error(error.name());
                     ingested.errors += 1;
                     break;
                 }
@@ -327,7 +327,7 @@ impl Station {
                     }
                     Err(error) => {
                         // Records carry no length: the rest of the block is lost.
-                        self.counters.decode_error(error_kind(&error));
+                        self.counters.decode_error(error.name());
                         ingested.errors += 1;
                         break;
                     }
@@ -721,23 +721,6 @@ impl Station {
         }
         self.latest_s = state.latest_s;
         self.next_solve_s = state.next_solve_s;
-    }
-}
-
-/// Stable names of the codec's errors, for counting.
-fn error_kind(error: &asterix::Error) -> &'static str {
-    match error {
-        asterix::Error::TruncatedBlock { .. } => "truncated_block",
-        asterix::Error::BlockLengthTooSmall { .. } => "block_length_too_small",
-        asterix::Error::UnknownCategory { .. } => "unknown_category",
-        asterix::Error::FspecRunsPastEnd => "fspec_runs_past_end",
-        asterix::Error::FspecTooLong => "fspec_too_long",
-        asterix::Error::EmptyRecord => "empty_record",
-        asterix::Error::UndefinedItem { .. } => "undefined_item",
-        asterix::Error::TruncatedItem { .. } => "truncated_item",
-        asterix::Error::InvalidItem { .. } => "invalid_item",
-        asterix::Error::MissingTargetDescriptor => "missing_target_descriptor",
-        _ => "other",
     }
 }
 

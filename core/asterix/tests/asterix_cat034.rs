@@ -1,8 +1,8 @@
 //! CAT034 item by item: decode, encode and round trip of each item's byte vector.
 
-use azbias_core::asterix::cat034::{self, Record, Repr};
-use azbias_core::asterix::item::Repetitive;
-use azbias_core::asterix::{DataSource, Error};
+use azbias_asterix::cat034::{self, Record, Repr};
+use azbias_asterix::item::Repetitive;
+use azbias_asterix::{DataSource, Error};
 
 /// Parses a record of `fspec` then `items`, and checks that its typed form re-encodes to the same bytes.
 fn parse(record: &'static [u8]) -> Repr<'static> {
@@ -29,10 +29,7 @@ fn north_marker_with_rotation_period() {
 fn sector_number_i020() {
     let repr = parse(&[0x10, 0xc0]);
     assert_eq!(repr.sector.unwrap().azimuth_deg(), 270.0);
-    assert_eq!(
-        azbias_core::asterix::item::Sector::from_azimuth_deg(-90.0).unwrap().0,
-        0xc0
-    );
+    assert_eq!(azbias_asterix::item::Sector::from_azimuth_deg(-90.0).unwrap().0, 0xc0);
 }
 
 #[test]

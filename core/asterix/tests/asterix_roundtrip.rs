@@ -1,14 +1,14 @@
 //! Property tests: typed CAT048 and CAT034 records survive emit then parse; any bytes decode to values or
 //! errors, never a panic; deframers deliver what the encoder framed, however the stream is chunked.
 
-use azbias_core::asterix::item::Extended;
-use azbias_core::asterix::{
+use azbias_asterix::framing::hdlc::{encode_frame, max_encoded_len, HdlcDeframer};
+use azbias_asterix::framing::raw::RawDeframer;
+use azbias_asterix::framing::Feed;
+use azbias_asterix::item::Extended;
+use azbias_asterix::{
     blocks, cat034, cat048, AircraftAddress, BlockWriter, Callsign, CartesianPosition, DataSource, FlightLevel,
-    OctalCode, PolarPosition, PolarVelocity, Record, TargetReport, TimeOfDay,
+    OctalCode, PolarPosition, PolarVelocity, Record, TimeOfDay,
 };
-use azbias_core::framing::hdlc::{encode_frame, max_encoded_len, HdlcDeframer};
-use azbias_core::framing::raw::RawDeframer;
-use azbias_core::framing::Feed;
 use proptest::prelude::*;
 
 fn octal_code() -> impl Strategy<Value = OctalCode> {
@@ -119,7 +119,7 @@ proptest! {
             data_source: source.map(|(sac, sic)| DataSource { sac, sic }),
             message_type: kind.map(cat034::MessageType),
             time_of_day: time.map(|raw| TimeOfDay { raw }),
-            sector: sector.map(azbias_core::asterix::item::Sector),
+            sector: sector.map(azbias_asterix::item::Sector),
             system_status: status.map(|(common, psr, ssr, mode_s)| cat034::SystemStatus { common, psr, ssr, mode_s }),
             processing_mode: mode.map(|(common, psr, ssr, mode_s)| cat034::ProcessingMode { common, psr, ssr, mode_s }),
             source_position: position.map(|(height_m, latitude, longitude)| cat034::SourcePosition { height_m, latitude, longitude }),
@@ -139,7 +139,6 @@ proptest! {
             for record in block.records() {
                 match record {
                     Ok(Record::Cat048(record)) => {
-                        let _ = TargetReport::from_cat048(&record);
                         // Spare bits are not kept, so the bytes may differ; the values may not.
                         let repr = cat048::Repr::parse(&record);
                         let mut buf = vec![0u8; repr.buffer_len()];

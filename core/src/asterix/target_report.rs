@@ -1,8 +1,8 @@
 //! A target report in plain units: what the estimator takes from a CAT048 or CAT001 record.
 
-use super::item::{AircraftAddress, Callsign, DataSource, OctalCode, TimeOfDay};
-use super::{cat001, cat048, Error};
 use crate::plot::{Altitude, METRES_PER_FOOT};
+use azbias_asterix::item::{AircraftAddress, Callsign, DataSource, OctalCode, TimeOfDay, METRES_PER_NAUTICAL_MILE};
+use azbias_asterix::{cat001, cat048, Error};
 
 /// One target report, summarised from a CAT048 or CAT001 record.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,7 +67,7 @@ impl TargetReport {
     }
 
     pub fn range_nm(&self) -> f64 {
-        self.range_m / super::item::METRES_PER_NAUTICAL_MILE
+        self.range_m / METRES_PER_NAUTICAL_MILE
     }
 
     /// The altitude for a plot: the 3-D radar's height when measured (geometric), else the flight level

@@ -1,7 +1,7 @@
 //! Data blocks: CAT, LEN, then the records of that category back to back.
 
 use super::uap::EncodeRecord;
-use super::{cat001, cat002, cat034, cat048, Error};
+use super::{cat001, cat002, cat021, cat034, cat048, Error};
 
 mod field {
     pub const CATEGORY: usize = 0;
@@ -148,6 +148,7 @@ impl core::iter::FusedIterator for Blocks<'_> {}
 pub enum Record<'a> {
     Cat001(cat001::Record<'a>),
     Cat002(cat002::Record<'a>),
+    Cat021(cat021::Record<'a>),
     Cat034(cat034::Record<'a>),
     Cat048(cat048::Record<'a>),
 }
@@ -159,6 +160,7 @@ impl<'a> Record<'a> {
         Ok(match category {
             cat001::CATEGORY => Record::Cat001(cat001::Record::new_checked(bytes)?),
             cat002::CATEGORY => Record::Cat002(cat002::Record::new_checked(bytes)?),
+            cat021::CATEGORY => Record::Cat021(cat021::Record::new_checked(bytes)?),
             cat034::CATEGORY => Record::Cat034(cat034::Record::new_checked(bytes)?),
             cat048::CATEGORY => Record::Cat048(cat048::Record::new_checked(bytes)?),
             _ => return Err(Error::UnknownCategory { category }),
@@ -170,6 +172,7 @@ impl<'a> Record<'a> {
         match self {
             Record::Cat001(record) => record.raw(),
             Record::Cat002(record) => record.raw(),
+            Record::Cat021(record) => record.raw(),
             Record::Cat034(record) => record.raw(),
             Record::Cat048(record) => record.raw(),
         }

@@ -1,7 +1,7 @@
 //! HDLC framing: CRC check value, a hand-checked frame, and deframing of arbitrary chunks with line errors.
 
-use azbias_core::framing::hdlc::{encode_frame, max_encoded_len, HdlcDeframer, ESCAPE, FLAG};
-use azbias_core::framing::{crc16_x25, DeframerStats, Error, Feed};
+use azbias_asterix::framing::hdlc::{encode_frame, max_encoded_len, HdlcDeframer, ESCAPE, FLAG};
+use azbias_asterix::framing::{crc16_x25, DeframerStats, Error, Feed};
 
 /// A CAT048 block whose data contains both bytes that must be escaped.
 const BLOCK: [u8; 6] = [0x30, 0x00, 0x06, 0x80, 0x7e, 0x7d];

@@ -1,12 +1,11 @@
 //! CAT034 monoradar service messages (north marker, sector crossing, filters, jamming strobes), edition 1.29.
 
 use super::item::{
-    encode_by_bytes, sign_extend, CollimationError, DataSource, PolarWindow, Repetitive, RotationPeriod, Sector,
-    TimeOfDay,
+    sign_extend, CollimationError, DataSource, PolarWindow, Repetitive, RotationPeriod, Sector, TimeOfDay,
 };
 use super::uap::{
-    compound_subfield, data, encode_octet_compound, fspec_len, octet_compound_len, presence, special, typed_record,
-    write_fspec, EncodeItem, Format, ItemId, Uap,
+    compound_subfield, data, encode_by_bytes, encode_octet_compound, fspec_len, octet_compound_len, presence, special,
+    typed_record, write_fspec, EncodeItem, Format, ItemId, Uap,
 };
 
 pub const CATEGORY: u8 = 34;
@@ -131,7 +130,7 @@ impl SystemStatus {
     pub fn inhibited(&self) -> bool {
         self.common.is_some_and(|octet| octet & 0x80 != 0)
     }
-    fn present(&self) -> u32 {
+    fn present(&self) -> u64 {
         presence(&[
             self.common.map(|_| ()),
             None,

@@ -1,9 +1,9 @@
 //! CAT048 item by item: each byte vector is decoded (typed values), re-encoded, and the typed values built by
 //! hand encode to the same bytes.
 
-use azbias_core::asterix::cat048::{self, Record, Repr};
-use azbias_core::asterix::item::{Extended, FxSequence, Repetitive};
-use azbias_core::asterix::{
+use azbias_asterix::cat048::{self, Record, Repr};
+use azbias_asterix::item::{Extended, FxSequence, Repetitive};
+use azbias_asterix::{
     AircraftAddress, Callsign, CartesianPosition, DataSource, Error, FlightLevel, OctalCode, PolarPosition,
     PolarVelocity, TimeOfDay,
 };
@@ -182,6 +182,27 @@ fn i220_aircraft_address_and_i240_identification() {
     assert_eq!(Callsign::new("DLH65A").unwrap(), callsign);
     assert_eq!(Callsign::new("dlh65a"), Err(Error::ValueOutOfRange));
     assert_eq!(Callsign::new("TOOLONGID"), Err(Error::ValueOutOfRange));
+}
+
+/// A real radar pads I048/240 with code 0 instead of spaces (`M A E 0 1 9` then two zero codes); Wireshark shows
+/// `MAE019`. An unknown code still reads as `?`.
+#[test]
+fn i240_zero_padding_reads_as_spaces_and_is_trimmed() {
+    let callsign = parse_single(9, &[0x34, 0x11, 0x70, 0xc7, 0x90, 0x00])
+        .aircraft_identification
+        .unwrap();
+    assert_eq!(&callsign.ascii(), b"MAE019  ");
+    assert_eq!(callsign.to_string(), "MAE019");
+    // The same callsign padded with real spaces (code 32) is the one the encoder writes.
+    assert_eq!(
+        Callsign::new("MAE019").unwrap().to_bytes(),
+        [0x34, 0x11, 0x70, 0xc7, 0x98, 0x20]
+    );
+    // Code 27 (between Z and space) is outside the alphabet.
+    let unknown = parse_single(9, &[0x6c, 0x00, 0x00, 0x00, 0x00, 0x00])
+        .aircraft_identification
+        .unwrap();
+    assert_eq!(&unknown.ascii(), b"?       ");
 }
 
 #[test]

@@ -39,6 +39,29 @@ pub enum Error {
     CategoryMismatch { block: u8, record: u8 },
 }
 
+impl Error {
+    /// The variant's stable snake_case name, for counters and machine-readable output (`TruncatedItem { frn: 3 }`
+    /// is `truncated_item`). Names never change once published; new variants get new names.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Error::TruncatedBlock { .. } => "truncated_block",
+            Error::BlockLengthTooSmall { .. } => "block_length_too_small",
+            Error::UnknownCategory { .. } => "unknown_category",
+            Error::FspecRunsPastEnd => "fspec_runs_past_end",
+            Error::FspecTooLong => "fspec_too_long",
+            Error::EmptyRecord => "empty_record",
+            Error::UndefinedItem { .. } => "undefined_item",
+            Error::TruncatedItem { .. } => "truncated_item",
+            Error::InvalidItem { .. } => "invalid_item",
+            Error::MissingTargetDescriptor => "missing_target_descriptor",
+            Error::MissingItem { .. } => "missing_item",
+            Error::BufferTooSmall { .. } => "buffer_too_small",
+            Error::ValueOutOfRange => "value_out_of_range",
+            Error::CategoryMismatch { .. } => "category_mismatch",
+        }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {

@@ -1,7 +1,7 @@
 //! Data blocks: iteration over a datagram, corrupt input as ordinary errors, resuming at the next block, and the
 //! block writer.
 
-use azbias_core::asterix::{blocks, cat034, cat048, Block, BlockWriter, DataSource, Error, Record};
+use azbias_asterix::{blocks, cat034, cat048, Block, BlockWriter, DataSource, Error, Record};
 
 const GOOD_CAT048: [u8; 6] = [0x30, 0x00, 0x06, 0x80, 0x19, 0xc9];
 

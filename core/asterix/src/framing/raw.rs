@@ -7,7 +7,7 @@
 //! garbage a block is also held until the header after it looks plausible too.
 
 use super::{DeframerStats, Feed};
-use crate::asterix::{cat001, cat002, cat034, cat048, Block, HEADER_LEN};
+use crate::{cat001, cat002, cat021, cat034, cat048, Block, HEADER_LEN};
 
 /// The smallest record: a one-octet FSPEC and a one-octet item.
 const MIN_RECORD_LEN: usize = 2;
@@ -114,7 +114,7 @@ fn plausible_len(bytes: &[u8]) -> Option<usize> {
 fn is_decoded_category(category: u8) -> bool {
     matches!(
         category,
-        cat001::CATEGORY | cat002::CATEGORY | cat034::CATEGORY | cat048::CATEGORY
+        cat001::CATEGORY | cat002::CATEGORY | cat021::CATEGORY | cat034::CATEGORY | cat048::CATEGORY
     )
 }
 

@@ -1,11 +1,11 @@
-//! Decoding speed of CAT048: data blocks -> checked records -> target reports, over a synthetic recording of
+//! Decoding speed of CAT048: data blocks -> checked records -> measured positions, over a synthetic recording of
 //! Mode S target reports shaped like the sample's (20 items, about 45 bytes each).
 //!
-//! `cargo bench -p azbias-core --bench asterix_decode`
+//! `cargo bench -p azbias-asterix --bench asterix_decode`
 
-use azbias_core::asterix::{
+use azbias_asterix::{
     blocks, cat048, AircraftAddress, BlockWriter, Callsign, DataSource, FlightLevel, OctalCode, PolarPosition,
-    PolarVelocity, Record, TargetReport, TimeOfDay,
+    PolarVelocity, Record, TimeOfDay,
 };
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -15,8 +15,8 @@ const BLOCK_CAPACITY: usize = 1_400;
 
 fn synthetic_recording() -> Vec<u8> {
     let callsign = Callsign::new("DLH65A").unwrap();
-    let descriptor = cat048::TargetDescriptor(azbias_core::asterix::item::Extended::new(&[0xa0]).unwrap());
-    let track_status = cat048::TrackStatus(azbias_core::asterix::item::Extended::new(&[0x40, 0x00]).unwrap());
+    let descriptor = cat048::TargetDescriptor(azbias_asterix::item::Extended::new(&[0xa0]).unwrap());
+    let track_status = cat048::TrackStatus(azbias_asterix::item::Extended::new(&[0x40, 0x00]).unwrap());
     let mut recording = Vec::new();
     let mut block_buf = [0u8; BLOCK_CAPACITY];
     let mut written = 0;
@@ -57,8 +57,8 @@ fn decode_all(recording: &[u8]) -> f64 {
     for block in blocks(recording) {
         for record in block.unwrap().records() {
             if let Ok(Record::Cat048(record)) = record {
-                if let Ok(report) = TargetReport::from_cat048(&record) {
-                    range_sum += report.range_m;
+                if let Some(position) = record.measured_position() {
+                    range_sum += position.range_m();
                 }
             }
         }

@@ -25,7 +25,7 @@ use core::fmt;
 /// Call `feed` again with `remaining` (even when it is empty: a frame may already be buffered) until it
 /// returns `Consumed`:
 /// ```
-/// # use azbias_core::framing::{hdlc::HdlcDeframer, Feed};
+/// # use azbias_asterix::framing::{hdlc::HdlcDeframer, Feed};
 /// # let mut deframer = HdlcDeframer::<512>::new();
 /// # let chunk: &[u8] = &[];
 /// let mut window = chunk;

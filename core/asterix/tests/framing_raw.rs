@@ -1,7 +1,7 @@
 //! Raw ASTERIX streams: blocks back to back, fed in arbitrary chunks, with resynchronisation after garbage.
 
-use azbias_core::framing::raw::RawDeframer;
-use azbias_core::framing::Feed;
+use azbias_asterix::framing::raw::RawDeframer;
+use azbias_asterix::framing::Feed;
 
 const CAT048: [u8; 9] = [0x30, 0x00, 0x09, 0xc0, 0x19, 0xc9, 0x35, 0x6d, 0x4d];
 const CAT034: [u8; 7] = [0x22, 0x00, 0x07, 0xc0, 0x19, 0x0e, 0x01];

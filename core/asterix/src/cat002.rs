@@ -2,10 +2,9 @@
 //! edition 1.2.
 
 use super::item::{
-    encode_by_bytes, CollimationError, DataSource, FxSequence, PolarWindow, Repetitive, RotationPeriod, Sector,
-    TimeOfDay,
+    CollimationError, DataSource, FxSequence, PolarWindow, Repetitive, RotationPeriod, Sector, TimeOfDay,
 };
-use super::uap::{data, special, typed_record, Format, ItemId, Uap};
+use super::uap::{data, encode_by_bytes, special, typed_record, Format, ItemId, Uap};
 
 pub const CATEGORY: u8 = 2;
 

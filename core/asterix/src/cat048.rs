@@ -1,12 +1,12 @@
 //! CAT048 monoradar target reports, UAP of edition 1.32 (the same FRN order since edition 1.27).
 
 use super::item::{
-    encode_by_bytes, sign_extend, AircraftAddress, Callsign, CartesianPosition, DataSource, Extended, FlightLevel,
-    FxSequence, OctalCode, PolarPosition, PolarVelocity, Repetitive, TimeOfDay,
+    sign_extend, AircraftAddress, Callsign, CartesianPosition, DataSource, Extended, FlightLevel, FxSequence,
+    OctalCode, PolarPosition, PolarVelocity, Repetitive, TimeOfDay,
 };
 use super::uap::{
-    compound_subfield, data, encode_octet_compound, octet_compound_len, special, typed_record, EncodeItem, Format,
-    ItemId, Uap,
+    compound_subfield, data, encode_by_bytes, encode_octet_compound, octet_compound_len, special, typed_record,
+    EncodeItem, Format, ItemId, Uap,
 };
 
 pub const CATEGORY: u8 = 48;
@@ -392,7 +392,7 @@ impl MeasuredHeight {
         f64::from(self.raw) * Self::FEET_PER_LSB
     }
     pub fn metres(&self) -> f64 {
-        self.feet() * crate::plot::METRES_PER_FOOT
+        self.feet() * crate::item::METRES_PER_FOOT
     }
 }
 
