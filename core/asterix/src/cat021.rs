@@ -273,10 +273,10 @@ impl QualityIndicators {
     }
 }
 
-/// Bits of a WGS-84 co-ordinate on a turn of 360 degrees: 180/2^23 degrees is 2^-25 of a turn.
-const POSITION_TURN_BITS: u32 = 25;
-/// Bits of a high-resolution co-ordinate: 180/2^30 degrees is 2^-32 of a turn.
-const HIGH_RESOLUTION_TURN_BITS: u32 = 32;
+/// Bits of a WGS-84 co-ordinate on a turn of 360 degrees: 180/2^23 degrees is 2^-24 of a turn.
+const POSITION_TURN_BITS: u32 = 24;
+/// Bits of a high-resolution co-ordinate: 180/2^30 degrees is 2^-31 of a turn.
+const HIGH_RESOLUTION_TURN_BITS: u32 = 31;
 
 /// I021/130 position in WGS-84 co-ordinates: latitude and longitude as 24-bit two's complement, LSB 180/2^23
 /// degrees.
