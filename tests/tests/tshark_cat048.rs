@@ -7,10 +7,9 @@
 //!
 //! tshark must be installed under CI (env `CI` set): missing, the test fails; elsewhere it is skipped with a note.
 
-use std::borrow::Cow;
+mod common;
+
 use std::path::Path;
-use std::process::Command;
-use std::time::Duration;
 
 use azbias_core::asterix::cat048::{self, TrackNumber};
 use azbias_core::asterix::item::METRES_PER_NAUTICAL_MILE;
@@ -19,31 +18,10 @@ use azbias_core::asterix::{
 };
 use azbias_core::plot::{Altitude, METRES_PER_FOOT};
 use azbias_core::sim::DemoScenario;
-use etherparse::PacketBuilder;
-use pcap_file::pcap::{PcapPacket, PcapWriter};
+use common::{decimal, integer, tshark_messages, tshark_present, write_capture};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
-
-const ASTERIX_PORT: u16 = 8600;
-/// 2016-05-05T00:00:00Z: the capture's day (any day would do; the time of day comes from the plots).
-const CAPTURE_DAY_UNIX_S: u64 = 1_462_406_400;
-
-fn tshark_present() -> bool {
-    if Command::new("tshark")
-        .arg("--version")
-        .output()
-        .is_ok_and(|output| output.status.success())
-    {
-        return true;
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "tshark is not installed (CI must install it)"
-    );
-    eprintln!("skipping: tshark is not installed");
-    false
-}
 
 /// What a record was encoded with, in the units tshark prints.
 #[derive(Debug, Clone)]
@@ -168,10 +146,10 @@ fn edge_records() -> Vec<cat048::Repr<'static>> {
     ]
 }
 
-/// Writes the records as an Ethernet/IPv4/UDP pcap: blocks of up to 5 records, datagrams of one or two blocks.
-fn write_capture(path: &Path, records: &[cat048::Repr<'_>]) {
-    let mut writer = PcapWriter::new(std::fs::File::create(path).expect("capture file")).expect("pcap header");
+/// Blocks of up to 5 records, datagrams of one or two blocks, each at the time of its first record.
+fn datagrams(records: &[cat048::Repr<'_>]) -> Vec<(f64, Vec<u8>)> {
     let mut buffer = [0u8; 1024];
+    let mut datagrams = Vec::new();
     let mut datagram = Vec::new();
     for (index, block_records) in records.chunks(5).enumerate() {
         let mut block = BlockWriter::new(&mut buffer, cat048::CATEGORY).expect("block");
@@ -181,30 +159,10 @@ fn write_capture(path: &Path, records: &[cat048::Repr<'_>]) {
         datagram.extend_from_slice(block.finish());
         if index % 2 == 1 || index == records.len().div_ceil(5) - 1 {
             let time_of_day = block_records[0].time_of_day.expect("time").seconds();
-            let builder = PacketBuilder::ethernet2([2, 0, 0, 0, 0, 1], [1, 0, 0x5e, 0, 0, 1])
-                .ipv4([10, 0, 0, 1], [239, 0, 0, 1], 16)
-                .udp(40_000, ASTERIX_PORT);
-            let mut frame = Vec::with_capacity(builder.size(datagram.len()));
-            builder.write(&mut frame, &datagram).expect("frame");
-            let timestamp = Duration::from_secs(CAPTURE_DAY_UNIX_S) + Duration::from_secs_f64(time_of_day);
-            let packet = PcapPacket {
-                timestamp,
-                orig_len: frame.len() as u32,
-                data: Cow::Borrowed(&frame),
-            };
-            writer.write_packet(&packet).expect("packet written");
-            datagram.clear();
+            datagrams.push((time_of_day, std::mem::take(&mut datagram)));
         }
     }
-}
-
-/// A JSON value tshark gives as a list when it repeats and as a single value otherwise.
-fn one_or_many(value: &Value) -> Vec<&Value> {
-    match value {
-        Value::Array(values) => values.iter().collect(),
-        Value::Null => Vec::new(),
-        value => vec![value],
-    }
+    datagrams
 }
 
 fn field<'a>(message: &'a Value, item: &str, name: &str) -> Option<&'a str> {
@@ -214,54 +172,27 @@ fn field<'a>(message: &'a Value, item: &str, name: &str) -> Option<&'a str> {
         .as_str()
 }
 
-fn integer(text: &str) -> u64 {
-    match text.strip_prefix("0x") {
-        Some(hex) => u64::from_str_radix(hex, 16),
-        None => text.parse(),
-    }
-    .unwrap_or_else(|error| panic!("{text}: {error}"))
-}
-
-fn decimal(text: &str) -> f64 {
-    text.parse().unwrap_or_else(|error| panic!("{text}: {error}"))
-}
-
 /// Every CAT048 record tshark decodes in the capture, in order, in the shape of [`Encoded`].
 fn tshark_records(path: &Path) -> Vec<Encoded> {
-    let output = Command::new("tshark")
-        .arg("-r")
-        .arg(path)
-        .args(["-T", "json", "-J", "frame asterix", "--no-duplicate-keys"])
-        .output()
-        .expect("tshark runs");
-    assert!(
-        output.status.success(),
-        "tshark failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let frames: Value = serde_json::from_slice(&output.stdout).expect("tshark JSON");
     let mut records = Vec::new();
-    for frame in frames.as_array().expect("a list of frames") {
-        for block in one_or_many(&frame["_source"]["layers"]["asterix"]) {
-            assert_eq!(block["asterix.category"], "48", "{block}");
-            for message in one_or_many(&block["asterix.message"]) {
-                let text = |item: &str, name: &str| {
-                    field(message, item, name).unwrap_or_else(|| panic!("no {item}_{name} in {message}"))
-                };
-                records.push(Encoded {
-                    sac: integer(text("010", "SAC")) as u8,
-                    sic: integer(text("010", "SIC")) as u8,
-                    time_of_day_s: decimal(text("140", "VALUE")),
-                    rho_nm: decimal(text("040", "RHO")),
-                    theta_deg: decimal(text("040", "THETA")),
-                    mode3a: field(message, "070", "MODE3A").map(|code| integer(code) as u16),
-                    flight_level: field(message, "090", "FL").map(decimal),
-                    address: field(message, "220", "VALUE").map(|address| integer(address) as u32),
-                    callsign: field(message, "240", "VALUE").map(str::to_owned),
-                    track_number: field(message, "161", "TRN").map(|number| integer(number) as u16),
-                });
-            }
-        }
+    for (category, message) in tshark_messages(path) {
+        assert_eq!(category, "48", "{message}");
+        let message = &message;
+        let text = |item: &str, name: &str| {
+            field(message, item, name).unwrap_or_else(|| panic!("no {item}_{name} in {message}"))
+        };
+        records.push(Encoded {
+            sac: integer(text("010", "SAC")) as u8,
+            sic: integer(text("010", "SIC")) as u8,
+            time_of_day_s: decimal(text("140", "VALUE")),
+            rho_nm: decimal(text("040", "RHO")),
+            theta_deg: decimal(text("040", "THETA")),
+            mode3a: field(message, "070", "MODE3A").map(|code| integer(code) as u16),
+            flight_level: field(message, "090", "FL").map(decimal),
+            address: field(message, "220", "VALUE").map(|address| integer(address) as u32),
+            callsign: field(message, "240", "VALUE").map(str::to_owned),
+            track_number: field(message, "161", "TRN").map(|number| integer(number) as u16),
+        });
     }
     records
 }
@@ -279,7 +210,7 @@ fn tshark_decodes_encoded_cat048_as_encoded() {
         records.len()
     );
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tshark_cat048.pcap");
-    write_capture(&path, &records);
+    write_capture(&path, &datagrams(&records));
 
     let encoded: Vec<Encoded> = records.iter().map(Encoded::of).collect();
     let decoded = tshark_records(&path);
