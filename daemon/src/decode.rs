@@ -29,6 +29,9 @@ pub struct DecodeArgs {
     /// Add each record's bytes (`record_hex`) and its items' bytes (`items`: [id, hex] pairs) to its line.
     #[arg(long, conflicts_with = "stats")]
     pub raw: bool,
+    /// Say on stderr which framing detection chose for each file, and on what evidence.
+    #[arg(long)]
+    pub verbose: bool,
     /// Recordings: raw blocks, pcap, pcapng, FINAL, GPS or ORADIS.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
@@ -47,13 +50,24 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
                 continue;
             }
         };
-        let format = args.format.or_else(|| Format::detect(&bytes)).unwrap_or_else(|| {
-            eprintln!(
-                "{}: format not recognised, reading it as raw data blocks (see --format)",
-                path.display()
-            );
-            Format::Raw
-        });
+        let detection = args
+            .format
+            .is_none()
+            .then(|| Format::detect_explained(&bytes))
+            .flatten();
+        if let (true, Some(detection)) = (args.verbose, &detection) {
+            eprintln!("{}: detected {detection}", path.display());
+        }
+        let format = args
+            .format
+            .or(detection.map(|detection| detection.format))
+            .unwrap_or_else(|| {
+                eprintln!(
+                    "{}: format not recognised, reading it as raw data blocks (see --format)",
+                    path.display()
+                );
+                Format::Raw
+            });
         let written = if args.stats {
             let stats = Stats::of(&bytes, format, path);
             records += stats.records;

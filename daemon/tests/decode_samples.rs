@@ -395,3 +395,60 @@ fn cat_001_002_pcap_matches_reference_json() {
         }
     }
 }
+
+/// Runs `azbias decode ARGS FILE`: stdout lines as JSON, and stderr.
+fn decode_with(arguments: &[&str], path: &PathBuf) -> (Vec<Value>, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_azbias"))
+        .arg("decode")
+        .args(arguments)
+        .arg(path)
+        .output()
+        .expect("azbias runs");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "azbias decode failed: {stderr}");
+    let lines = String::from_utf8(output.stdout)
+        .expect("UTF-8 output")
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap_or_else(|error| panic!("{error}: {line}")))
+        .collect();
+    (lines, stderr)
+}
+
+/// canalA.gps (ENAIRE recorder) starts with a 2200-byte header of 0xCD bytes, which reads as a raw block of
+/// category 205: detection must weigh the whole file and pick GPS, which decodes its 30 651 CAT001 and 716
+/// CAT002 records without an error.
+#[test]
+fn a_gps_file_with_a_0xcd_header_is_detected_as_gps() {
+    let Some(path) = sample("canalA.gps") else {
+        return;
+    };
+    let (lines, stderr) = decode_with(&["--stats", "--verbose"], &path);
+    let stats = &lines[0];
+    assert_eq!(stats["format"], "gps", "{stats}");
+    assert_eq!(stats["errors"], 0, "{stats}");
+    assert_eq!(stats["records_by_category"]["1"], 30_651, "{stats}");
+    assert_eq!(stats["records_by_category"]["2"], 716, "{stats}");
+    assert!(
+        stderr.contains("detected gps:") && stderr.contains("categories 001 002"),
+        "{stderr}"
+    );
+}
+
+/// Every other sample keeps the framing it has.
+#[test]
+fn the_other_samples_keep_their_detection() {
+    for (name, format) in [
+        ("cat048.raw", "raw"),
+        ("cat034.raw", "raw"),
+        ("parsegps.gps", "gps"),
+        ("cat_034_048.pcap", "pcap"),
+        ("cat_001_002.pcap", "pcap-oradis"),
+    ] {
+        let Some(path) = sample(name) else {
+            return;
+        };
+        let (lines, _) = decode_with(&["--stats"], &path);
+        assert_eq!(lines[0]["format"], format, "{name}: {}", lines[0]);
+        assert_eq!(lines[0]["errors"], 0, "{name}: {}", lines[0]);
+    }
+}

@@ -32,13 +32,6 @@ impl Framing for GpsFraming {
     }
 }
 
-pub(super) fn looks_like_gps(bytes: &[u8]) -> bool {
-    bytes.len() > FILE_HEADER
-        && FramedStream::new(bytes, GpsFraming)
-            .starting_at(FILE_HEADER)
-            .starts_well()
-}
-
 /// The file header, then a [`FramedStream`] of blocks with trailers.
 #[derive(Debug)]
 pub(super) struct GpsReader<'a> {

@@ -47,27 +47,168 @@ pub enum Format {
 }
 
 impl Format {
-    /// Recognises a recording by its first bytes: capture files by their magic number, recorder formats by a run
-    /// of consecutive well-formed frames at the start. `None` when nothing fits.
+    /// Recognises a recording; `None` when nothing fits. See [`Format::detect_explained`].
     pub fn detect(bytes: &[u8]) -> Option<Format> {
-        if let Some(capture) = pcap::detect(bytes) {
-            return Some(capture);
-        }
-        // The FINAL trailer is the most specific test. Raw blocks come next: three good blocks from byte 0 are
-        // rarely anything else, while the GPS test looks only past a 2200-byte header, where a long raw
-        // recording can by chance hold three block-plus-10-byte runs.
-        if FramedStream::new(bytes, final_::FinalFraming).starts_well() {
-            Some(Format::Final)
-        } else if FramedStream::new(bytes, raw::RawFraming).starts_well() {
-            Some(Format::Raw)
-        } else if gps::looks_like_gps(bytes) {
-            Some(Format::Gps)
-        } else if FramedStream::new(bytes, oradis::OradisFraming).starts_well() {
-            Some(Format::Oradis)
-        } else {
-            None
-        }
+        Format::detect_explained(bytes).map(|detection| detection.format)
     }
+
+    /// Recognises a recording and says why. Capture files are recognised by their magic number. For the
+    /// recorder formats (FINAL, raw, GPS, ORADIS) each candidate framing reads the whole file, and the one under
+    /// which the most bytes are well-formed ASTERIX wins: frames that chain to the end, whose payloads are data
+    /// blocks of decoded categories whose records all decode. The first plausible frame is not enough: a GPS
+    /// file's 2200-byte 0xCD header reads as one raw block of category 205, the rest as garbage. On a tie the
+    /// more specific framing wins (FINAL, then raw, GPS, ORADIS).
+    pub fn detect_explained(bytes: &[u8]) -> Option<Detection> {
+        if let Some(capture) = pcap::detect(bytes) {
+            return Some(Detection {
+                format: capture,
+                evidence: None,
+                file_len: bytes.len(),
+            });
+        }
+        let candidates = [Format::Final, Format::Raw, Format::Gps, Format::Oradis];
+        let mut best: Option<Detection> = None;
+        for format in candidates {
+            let evidence = Evidence::of(bytes, format);
+            let better = best
+                .as_ref()
+                .and_then(|best| best.evidence)
+                .is_none_or(|best| evidence.asterix_bytes > best.asterix_bytes);
+            if evidence.asterix_bytes > 0 && better {
+                best = Some(Detection {
+                    format,
+                    evidence: Some(evidence),
+                    file_len: bytes.len(),
+                });
+            }
+        }
+        best
+    }
+}
+
+/// Which framing detection chose, and on what evidence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Detection {
+    pub format: Format,
+    /// What the framing made of the file; `None` for a capture recognised by its magic number.
+    pub evidence: Option<Evidence>,
+    file_len: usize,
+}
+
+impl fmt::Display for Detection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Some(evidence) = self.evidence else {
+            return write!(f, "{}: recognised by its magic number", self.format);
+        };
+        write!(
+            f,
+            "{}: {} of {} bytes are well-formed ASTERIX in {} of {} frames ({} damaged parts{}); categories",
+            self.format,
+            evidence.asterix_bytes,
+            self.file_len,
+            evidence.asterix_frames,
+            evidence.frames,
+            evidence.damaged,
+            if evidence.reaches_end {
+                ", frames chain to the end"
+            } else {
+                ""
+            },
+        )?;
+        for category in (0..=255u8).filter(|&category| evidence.has_category(category)) {
+            write!(f, " {category:03}")?;
+        }
+        write!(f, ", {} data sources", evidence.sources)
+    }
+}
+
+/// What one candidate framing makes of a whole file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Evidence {
+    /// Frames read (payloads delivered).
+    pub frames: usize,
+    /// Frames whose payload is data blocks of decoded categories whose every record decodes.
+    pub asterix_frames: usize,
+    /// Payload bytes of those frames.
+    pub asterix_bytes: usize,
+    /// Damaged parts the reader had to skip.
+    pub damaged: usize,
+    /// No damaged part follows the last frame: the frames chain to the end of the file.
+    pub reaches_end: bool,
+    /// Decoded categories seen in well-formed payloads (bit per category).
+    categories: [u64; 4],
+    /// Distinct SAC/SIC pairs seen, up to [`Evidence::MAX_SOURCES`].
+    pub sources: usize,
+}
+
+impl Evidence {
+    /// More distinct data sources than this are not counted: a recording of real radars has a few.
+    const MAX_SOURCES: usize = 64;
+
+    fn of(bytes: &[u8], format: Format) -> Evidence {
+        let mut evidence = Evidence {
+            frames: 0,
+            asterix_frames: 0,
+            asterix_bytes: 0,
+            damaged: 0,
+            reaches_end: false,
+            categories: [0; 4],
+            sources: 0,
+        };
+        let mut sources = std::collections::HashSet::new();
+        for chunk in read(bytes, format) {
+            let Ok(chunk) = chunk else {
+                evidence.damaged += 1;
+                evidence.reaches_end = false;
+                continue;
+            };
+            evidence.frames += 1;
+            evidence.reaches_end = true;
+            if let Some(categories) = asterix_payload(chunk.payload, &mut sources, Self::MAX_SOURCES) {
+                evidence.asterix_frames += 1;
+                evidence.asterix_bytes += chunk.payload.len();
+                for (word, bits) in evidence.categories.iter_mut().zip(categories) {
+                    *word |= bits;
+                }
+            }
+        }
+        evidence.sources = sources.len();
+        evidence
+    }
+
+    pub fn has_category(&self, category: u8) -> bool {
+        self.categories[usize::from(category / 64)] & (1 << (category % 64)) != 0
+    }
+}
+
+/// The categories (bit per category) of a payload made of data blocks that chain exactly to its end, each of a
+/// decoded category with every record decoding; `None` otherwise. Adds the data sources seen to `sources`.
+fn asterix_payload(
+    payload: &[u8],
+    sources: &mut std::collections::HashSet<(u8, u8)>,
+    max_sources: usize,
+) -> Option<[u64; 4]> {
+    use azbias_core::asterix::{blocks, Record};
+    let mut categories = [0u64; 4];
+    for block in blocks(payload) {
+        let block = block.ok()?;
+        for record in block.records() {
+            let record = record.ok()?;
+            let source = match &record {
+                Record::Cat001(record) => record.data_source(),
+                Record::Cat002(record) => record.data_source(),
+                Record::Cat021(record) => record.data_source(),
+                Record::Cat034(record) => record.data_source(),
+                Record::Cat048(record) => record.data_source(),
+            };
+            if let Some(source) = source.filter(|_| sources.len() < max_sources) {
+                sources.insert((source.sac, source.sic));
+            }
+        }
+        let category = block.category();
+        categories[usize::from(category / 64)] |= 1 << (category % 64);
+    }
+    (categories != [0; 4]).then_some(categories)
 }
 
 impl fmt::Display for Format {

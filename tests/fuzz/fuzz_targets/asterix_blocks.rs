@@ -2,7 +2,7 @@
 //! decodes to the same values.
 #![no_main]
 
-use azbias_core::asterix::{blocks, cat034, cat048, Record, TargetReport, TimeOfDay};
+use azbias_core::asterix::{blocks, cat021, cat034, cat048, Record, TargetReport, TimeOfDay};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -23,6 +23,12 @@ fuzz_target!(|data: &[u8]| {
                     let len = repr.emit(&mut buf).expect("a decoded record re-encodes");
                     let again = cat034::Record::new_checked(&buf[..len]).expect("the re-encoded record decodes");
                     assert_eq!(cat034::Repr::parse(&again), repr);
+                }
+                Ok(Record::Cat021(record)) => {
+                    let repr = cat021::Repr::parse(&record);
+                    let len = repr.emit(&mut buf).expect("a decoded record re-encodes");
+                    let again = cat021::Record::new_checked(&buf[..len]).expect("the re-encoded record decodes");
+                    assert_eq!(cat021::Repr::parse(&again), repr);
                 }
                 Ok(Record::Cat001(record)) => {
                     let _ = TargetReport::from_cat001(&record, Some(TimeOfDay { raw: 0 }));
