@@ -18,7 +18,7 @@ use azbias_core::asterix::{
     cat048, AircraftAddress, BlockWriter, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
 };
 use azbias_core::plot::{Altitude, METRES_PER_FOOT};
-use azbias_core::sim::{Scenario, SimPlot, TestOptions};
+use azbias_core::sim::{azimuth_bias_only, Scenario, SimPlot, TestOptions, STANDARD_ERRORS};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
@@ -31,6 +31,8 @@ fn scenario() -> Mixed {
     Mixed::mixed(
         &TestOptions {
             radars: 4,
+            // The daemon estimates azimuth biases alone today: radars with only those.
+            errors: azimuth_bias_only(STANDARD_ERRORS),
             ..TestOptions::default()
         },
         4,

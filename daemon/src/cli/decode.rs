@@ -11,7 +11,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use azbias_core::asterix::{self, cat001, cat002, cat034, cat048, DataSource, Record, TimeOfDay};
+use azbias_core::asterix::{self, cat001, cat002, cat021, cat034, cat048, DataSource, Record, TimeOfDay};
 use serde::Serialize;
 
 use crate::decode::{decode_recording, Decoded, DecodedRecord};
@@ -29,6 +29,9 @@ pub struct DecodeArgs {
     /// Add each record's bytes (`record_hex`) and its items' bytes (`items`: [id, hex] pairs) to its line.
     #[arg(long, conflicts_with = "stats")]
     pub raw: bool,
+    /// Say on stderr which framing detection chose for each file, and on what evidence.
+    #[arg(long)]
+    pub verbose: bool,
     /// Recordings: raw blocks, pcap, pcapng, FINAL, GPS or ORADIS.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
@@ -47,7 +50,11 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
                 continue;
             }
         };
-        let format = args.format.or_else(|| Format::detect(&bytes)).unwrap_or_else(|| {
+        let detection = args.format.is_none().then(|| Format::detect_explained(&bytes)).flatten();
+        if let (true, Some(detection)) = (args.verbose, &detection) {
+            eprintln!("{}: detected {detection}", path.display());
+        }
+        let format = args.format.or(detection.map(|detection| detection.format)).unwrap_or_else(|| {
             eprintln!(
                 "{}: format not recognised, reading it as raw data blocks (see --format)",
                 path.display()
@@ -151,6 +158,16 @@ struct RecordLine<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     recorded_tod_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    lat_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lon_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    geometric_height_ft: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nic: Option<u8>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nacp: Option<u8>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     record_hex: Option<Hex<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     items: Option<Vec<(String, Hex<'a>)>>,
@@ -183,6 +200,11 @@ impl<'a> RecordLine<'a> {
             rotation_period_s: None,
             recorded_unix_s: None,
             recorded_tod_s: None,
+            lat_deg: None,
+            lon_deg: None,
+            geometric_height_ft: None,
+            nic: None,
+            nacp: None,
             record_hex: raw.then_some(Hex(record.bytes())),
             items: raw.then(|| record.items().map(|(id, bytes)| (id.to_string(), Hex(bytes))).collect()),
         };
@@ -196,6 +218,7 @@ impl<'a> RecordLine<'a> {
             Record::Cat034(record) => line.fill_cat034(record),
             Record::Cat001(record) => line.fill_cat001(record, decoded.time_reference),
             Record::Cat002(record) => line.fill_cat002(record),
+            Record::Cat021(record) => line.fill_cat021(record),
         }
         line
     }
@@ -226,7 +249,7 @@ impl<'a> RecordLine<'a> {
         self.height_ft = record.measured_height().map(|height| height.feet());
         self.address = record.aircraft_address().map(|address| format!("{:06x}", address.0));
         self.track_number = record.track_number().map(|number| number.0);
-        self.callsign = record.aircraft_identification().map(callsign_text);
+        self.callsign = record.aircraft_identification().map(|callsign| callsign.to_string());
         if let Some(position) = record.calculated_position() {
             self.x_nm = Some(position.x_nm());
             self.y_nm = Some(position.y_nm());
@@ -271,6 +294,29 @@ impl<'a> RecordLine<'a> {
         self.velocity(record.velocity());
     }
 
+    /// An ADS-B report: time of applicability for position (else of reception), the high-resolution position
+    /// (else the normal one), geometric height, flight level, identity and quality.
+    fn fill_cat021(&mut self, record: &cat021::Record<'_>) {
+        self.source(record.data_source());
+        let time = record.time_of_applicability_position().or(record.time_of_reception_position());
+        self.tod_s = time.map(|time| time.seconds());
+        let position = match (record.high_resolution_position(), record.position()) {
+            (Some(position), _) => Some((position.latitude_deg(), position.longitude_deg())),
+            (None, Some(position)) => Some((position.latitude_deg(), position.longitude_deg())),
+            (None, None) => None,
+        };
+        self.lat_deg = position.map(|(latitude, _)| latitude);
+        self.lon_deg = position.map(|(_, longitude)| longitude);
+        self.geometric_height_ft = record.geometric_height().map(|height| height.feet());
+        self.fl = record.flight_level().map(|level| level.flight_level());
+        self.address = record.target_address().map(|address| format!("{:06x}", address.0));
+        self.callsign = record.target_identification().map(|callsign| callsign.to_string());
+        let quality = record.quality_indicators();
+        self.nic = quality.map(|quality| quality.nic());
+        self.nacp = quality.and_then(|quality| quality.nacp());
+        self.track_number = record.track_number().map(|number| number.0);
+    }
+
     fn fill_cat002(&mut self, record: &cat002::Record<'_>) {
         self.service_message(
             record.data_source(),
@@ -280,15 +326,6 @@ impl<'a> RecordLine<'a> {
         self.sector_deg = record.sector().map(|sector| sector.azimuth_deg());
         self.rotation_period_s = record.rotation_period().map(|period| period.seconds());
     }
-}
-
-/// The identification as text without its padding. All codes 0 (outside the ICAO alphabet) is what transponders
-/// without a flight identification send: that reads as blank, as in the reference decoders.
-fn callsign_text(callsign: asterix::Callsign) -> String {
-    if callsign.packed == [0; 6] {
-        return String::new();
-    }
-    String::from_utf8_lossy(&callsign.ascii()).trim_end().to_owned()
 }
 
 /// Bytes written as lowercase hex.
