@@ -5,7 +5,8 @@ use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::problem::{Problem, ProblemConfig};
-use crate::scenario::{build_problem, ScenarioError};
+use crate::radar::{Term, TermSet};
+use crate::scenario::{build_problem_estimating, ScenarioError};
 use crate::sim::PaperScenario;
 
 /// Capacities of the paper-size problem: 4 radars, 3 tracks, 256 vertices, 2048 plots.
@@ -14,14 +15,20 @@ pub type PaperProblem = Problem<4, 3, 256, 2048>;
 /// Vertex spacing that gives the paper's ~600 unknowns on [`PaperScenario::paper_size`].
 pub const PAPER_VERTEX_SPACING_S: f64 = 12.5;
 
-/// The paper-size problem simulated with noise seed `seed`.
+/// The paper-size problem simulated with noise seed `seed`: the source's configuration, radars whose only error is
+/// an azimuth bias, estimated alone. (The whole error model on the Cortex-M is not measured yet.)
 pub fn paper_problem(seed: u64) -> Result<PaperProblem, ScenarioError> {
     let scenario = PaperScenario::paper_size().map_err(ScenarioError::Sim)?;
     let config = ProblemConfig {
         vertex_spacing_s: PAPER_VERTEX_SPACING_S,
         ..ProblemConfig::default()
     };
-    build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(seed), config)
+    build_problem_estimating(
+        &scenario,
+        &Xoshiro256PlusPlus::seed_from_u64(seed),
+        config,
+        TermSet::of(&[Term::AzimuthBias]),
+    )
 }
 
 /// Solves the paper-size problem with both solvers and writes one line per solver, radar and term:

@@ -242,7 +242,8 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             Some([4.0, 5.0, 6.0, 10.0]),
             defaults.sigma_range_m,
             defaults.sigma_azimuth_rad,
-            &defaults.errors,
+            // The source's configuration: radars whose only error is an azimuth bias.
+            &azimuth_bias_only(defaults.errors),
             true,
         )?;
         scenario.weather_offset_m = defaults.weather_offset_m;

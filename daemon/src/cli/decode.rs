@@ -50,17 +50,24 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
                 continue;
             }
         };
-        let detection = args.format.is_none().then(|| Format::detect_explained(&bytes)).flatten();
+        let detection = args
+            .format
+            .is_none()
+            .then(|| Format::detect_explained(&bytes))
+            .flatten();
         if let (true, Some(detection)) = (args.verbose, &detection) {
             eprintln!("{}: detected {detection}", path.display());
         }
-        let format = args.format.or(detection.map(|detection| detection.format)).unwrap_or_else(|| {
-            eprintln!(
-                "{}: format not recognised, reading it as raw data blocks (see --format)",
-                path.display()
-            );
-            Format::Raw
-        });
+        let format = args
+            .format
+            .or(detection.map(|detection| detection.format))
+            .unwrap_or_else(|| {
+                eprintln!(
+                    "{}: format not recognised, reading it as raw data blocks (see --format)",
+                    path.display()
+                );
+                Format::Raw
+            });
         let written = if args.stats {
             let stats = Stats::of(&bytes, format, path);
             records += stats.records;
@@ -298,7 +305,9 @@ impl<'a> RecordLine<'a> {
     /// (else the normal one), geometric height, flight level, identity and quality.
     fn fill_cat021(&mut self, record: &cat021::Record<'_>) {
         self.source(record.data_source());
-        let time = record.time_of_applicability_position().or(record.time_of_reception_position());
+        let time = record
+            .time_of_applicability_position()
+            .or(record.time_of_reception_position());
         self.tod_s = time.map(|time| time.seconds());
         let position = match (record.high_resolution_position(), record.position()) {
             (Some(position), _) => Some((position.latitude_deg(), position.longitude_deg())),
