@@ -27,6 +27,9 @@ pub const MAX_CHORD_ERROR_M: f64 = 15.0;
 /// placement: long enough that plot noise does not look like a turn.
 const ACCELERATION_WINDOW_S: f64 = 20.0;
 
+/// Fewest plots a segment in a manoeuvre may hold (see [`Problem::add_track`]).
+pub const MIN_PLOTS_PER_MANOEUVRE_SEGMENT: usize = 2;
+
 /// Fewest plots a track segment may hold: with fewer, a vertex is pinned by too little data.
 pub const MIN_PLOTS_PER_SEGMENT: usize = 3;
 
@@ -340,9 +343,17 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 in_segment += 1;
                 let remaining = stored.len() - 1 - i;
                 let segment_start = times[times.len() - 1];
-                let spans = stored[i].plot.time_s - segment_start >= self.spacing_at(stored, segment_start);
+                let spacing = self.spacing_at(stored, segment_start);
+                let spans = stored[i].plot.time_s - segment_start >= spacing;
+                // In a manoeuvre a segment may hold fewer plots: its vertices are still pinned by the plots of
+                // the segments on either side, and a longer chord would miss the arc.
+                let fewest = if spacing < self.config.vertex_spacing_s {
+                    MIN_PLOTS_PER_MANOEUVRE_SEGMENT
+                } else {
+                    MIN_PLOTS_PER_SEGMENT
+                };
                 let gap_to_next = stored[i + 1].plot.time_s > stored[i].plot.time_s;
-                if spans && in_segment >= MIN_PLOTS_PER_SEGMENT && remaining >= MIN_PLOTS_PER_SEGMENT && gap_to_next {
+                if spans && in_segment >= fewest && remaining >= MIN_PLOTS_PER_SEGMENT && gap_to_next {
                     push_time(&mut times, 0.5 * (stored[i].plot.time_s + stored[i + 1].plot.time_s))?;
                     in_segment = 0;
                 }

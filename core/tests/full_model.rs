@@ -192,3 +192,70 @@ fn a_gain_the_geometry_cannot_separate_is_reported_unobservable() {
         assert!(error.abs() < 3.0, "radar {radar} {term:?}: {error} sigma");
     }
 }
+
+/// An aircraft flying straight, then a standard-rate (3 deg/s) turn through 180 degrees, then straight again: its
+/// turn plots fit the track as well as its straight ones (residual RMS within 10 %), since vertices are placed
+/// closer where the track turns; with the plain 20 s spacing the turn would miss the arc by hundreds of metres.
+#[test]
+fn turn_plots_fit_as_well_as_straight_ones() {
+    let options = TestOptions {
+        radars: 3,
+        ..TestOptions::default()
+    };
+    let mut scenario = Scenario::<4, 16, 8>::straight(&options, 0).unwrap();
+    let start_s = 36_000.0;
+    let state = FlightState {
+        time_s: start_s,
+        position: Geodetic::from_degrees(56.45, 60.35, 8000.0),
+        heading_rad: 80f64.to_radians(),
+        speed_mps: 230.0,
+        vertical_rate_mps: 0.0,
+    };
+    let (straight_s, turn_s) = (400.0, 60.0);
+    let mut flight = Flight::new(state).with_identity(Some(0x155F0B), None);
+    flight
+        .straight(straight_s)
+        .unwrap()
+        .turn(180f64.to_radians(), 3f64.to_radians())
+        .unwrap()
+        .straight(straight_s)
+        .unwrap();
+    scenario.add_flight(flight).unwrap();
+    let problem: Box<BusyProblem> = Box::new(
+        build_problem(
+            &scenario,
+            &Xoshiro256PlusPlus::seed_from_u64(36),
+            ProblemConfig::default(),
+        )
+        .unwrap(),
+    );
+    let mut estimate = Estimate::from_plots(&*problem);
+    let report = Box::new(Solver::new()).solve(&problem, &mut estimate, &LmConfig::default());
+    assert!(report.termination.was_successful(), "{report:?}");
+    let (turn_from, turn_to) = (start_s + straight_s, start_s + straight_s + turn_s);
+    let (mut turn, mut straight) = ((0.0, 0), (0.0, 0));
+    for tracked in problem.plots() {
+        let squared = problem.plot_residual(&estimate, tracked).squared_norm();
+        // Stamps carry the time bias (at most 0.15 s here): a margin keeps the classification on the truth's side.
+        let time = tracked.plot.time_s;
+        let sum = if time > turn_from + 1.0 && time < turn_to - 1.0 {
+            &mut turn
+        } else if time < turn_from - 1.0 || time > turn_to + 1.0 {
+            &mut straight
+        } else {
+            continue;
+        };
+        sum.0 += squared;
+        sum.1 += 1;
+    }
+    assert!(turn.1 > 20, "{} turn plots", turn.1);
+    let (turn_rms, straight_rms) = ((turn.0 / turn.1 as f64).sqrt(), (straight.0 / straight.1 as f64).sqrt());
+    eprintln!(
+        "residual RMS (sigmas): turn {turn_rms:.3} over {}, straight {straight_rms:.3} over {}",
+        turn.1, straight.1
+    );
+    assert!(
+        turn_rms <= 1.1 * straight_rms,
+        "turn {turn_rms} vs straight {straight_rms}"
+    );
+}

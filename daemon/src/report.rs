@@ -9,7 +9,8 @@
 use std::collections::BTreeMap;
 use std::time::SystemTime;
 
-use azbias_core::solve::{BiasStatus, RadarEstimate, Termination};
+use azbias_core::radar::{Term, TermSet};
+use azbias_core::solve::{BiasStatus, RadarEstimate, Termination, TimeBiasGauge};
 use serde::{Deserialize, Serialize};
 
 use crate::config::RadarConfig;
@@ -38,6 +39,10 @@ pub struct Report {
     pub iterations: usize,
     /// Cost per degree of freedom; about 1 when the configured sigmas are right.
     pub residual_variance: Option<f64>,
+    /// Which convention fixes the time-stamp biases: `mean_zero` (the estimated time biases sum to zero: only
+    /// their differences are observable), `reference` (a radar holding its time bias at zero sets the clock),
+    /// `not_estimated`; `null` without a solve.
+    pub time_bias_gauge: Option<String>,
     /// How the window's plots were used.
     pub association: AssociationSummary,
     /// Counts since the station started (or since its checkpoint was made).
@@ -70,6 +75,7 @@ pub struct SolveSummary {
     pub termination: Termination,
     pub iterations: usize,
     pub residual_variance: f64,
+    pub time_bias_gauge: TimeBiasGauge,
 }
 
 /// What [`Report::assemble`] puts together.
@@ -108,6 +114,7 @@ impl Report {
                 .to_owned(),
             iterations: parts.solved.map_or(0, |s| s.iterations),
             residual_variance: parts.solved.map(|s| s.residual_variance),
+            time_bias_gauge: parts.solved.map(|s| gauge_name(s.time_bias_gauge).to_owned()),
             association,
             counters: parts.counters,
             feeds: Vec::new(),
@@ -125,19 +132,67 @@ fn termination_name(termination: Termination) -> &'static str {
     }
 }
 
+fn gauge_name(gauge: TimeBiasGauge) -> &'static str {
+    match gauge {
+        TimeBiasGauge::NotEstimated => "not_estimated",
+        TimeBiasGauge::MeanZero => "mean_zero",
+        TimeBiasGauge::Reference => "reference",
+    }
+}
+
+/// A term's name in `unobservable_terms`.
+pub fn term_name(term: Term) -> &'static str {
+    match term {
+        Term::AzimuthBias => "azimuth_bias",
+        Term::EccentricitySin => "ecc_sin",
+        Term::EccentricityCos => "ecc_cos",
+        Term::RangeBias => "range_bias",
+        Term::RangeGain => "range_gain",
+        Term::TimeBias => "time_bias",
+    }
+}
+
+/// A term's value and sigma in report units (angles in degrees): absent (`None`) when the radar does not
+/// estimate it, `Some(None)` when it is estimated but this window does not determine it.
+fn reported(estimate: &RadarEstimate, configured: TermSet, term: Term) -> (Option<Option<f64>>, Option<Option<f64>>) {
+    if !configured.contains(term) {
+        return (None, None);
+    }
+    let unit = |value: f64| if term.is_angle() { value.to_degrees() } else { value };
+    (
+        Some(estimate.term(term).map(unit)),
+        Some(estimate.sigma(term).map(unit)),
+    )
+}
+
 impl RadarReport {
     /// A radar's line for one window: its status and residuals from the solve's `estimate`, and, where the window
     /// estimated its bias, that estimate and the combined one `combine(bias_rad, sigma_rad)` returns.
+    ///
+    /// `configured` are the terms the radar estimates: the keys of the others are absent from its line. The terms
+    /// other than the azimuth bias are the window's own estimates (not yet combined over windows).
     pub fn of_window(
         radar: &RadarConfig,
+        configured: TermSet,
         estimate: Option<&RadarEstimate>,
         combine: impl FnOnce(f64, f64) -> BiasFilter,
     ) -> RadarReport {
         let status = match estimate.map(|e| e.status) {
             Some(BiasStatus::Ok) => Status::Ok,
             Some(BiasStatus::Unobservable) => Status::Unobservable,
+            Some(BiasStatus::Reference) if estimate.is_some_and(|e| e.plots > 0) => Status::Reference,
             Some(BiasStatus::NoData | BiasStatus::Reference) | None => Status::NoData,
         };
+        let solved = estimate.filter(|_| status == Status::Ok);
+        let term = |term: Term| solved.map_or((None, None), |e| reported(e, configured, term));
+        let (ecc_sin_deg, ecc_sin_sigma_deg) = term(Term::EccentricitySin);
+        let (ecc_cos_deg, ecc_cos_sigma_deg) = term(Term::EccentricityCos);
+        let (range_bias_m, range_bias_sigma_m) = term(Term::RangeBias);
+        let (range_gain, range_gain_sigma) = term(Term::RangeGain);
+        let (time_bias_s, time_bias_sigma_s) = term(Term::TimeBias);
+        let unobservable_terms = estimate
+            .map(|e| e.unobservable.iter().map(|t| term_name(t).to_owned()).collect())
+            .unwrap_or_default();
         let window_estimate = estimate.and_then(|e| e.azimuth_bias_rad().zip(e.azimuth_bias_sigma_rad()));
         let mut line = RadarReport {
             name: radar.name.clone(),
@@ -147,6 +202,17 @@ impl RadarReport {
             azimuth_bias_sigma_deg: None,
             plots: estimate.map_or(0, |e| e.plots),
             status,
+            ecc_sin_deg,
+            ecc_sin_sigma_deg,
+            ecc_cos_deg,
+            ecc_cos_sigma_deg,
+            range_bias_m,
+            range_bias_sigma_m,
+            range_gain,
+            range_gain_sigma,
+            time_bias_s,
+            time_bias_sigma_s,
+            unobservable_terms,
             window_azimuth_bias_deg: None,
             window_azimuth_bias_sigma_deg: None,
             azimuth_residual_rms_deg: estimate
@@ -163,7 +229,8 @@ impl RadarReport {
                 line.window_azimuth_bias_deg = Some(bias.to_degrees());
                 line.window_azimuth_bias_sigma_deg = Some(sigma.to_degrees());
             }
-            (Status::Ok, _) => line.status = Status::Unobservable,
+            // Another term is determined, the azimuth bias is not (or is not estimated).
+            (Status::Ok, _) => {}
             _ => {}
         }
         line
@@ -183,6 +250,31 @@ pub struct RadarReport {
     /// Plots of this radar in the solve.
     pub plots: usize,
     pub status: Status,
+    /// The other terms of the error model, this window's estimates (see docs/report-schema.md): absent when the
+    /// radar does not estimate the term, `null` when it does but the window does not determine it.
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub ecc_sin_deg: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub ecc_sin_sigma_deg: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub ecc_cos_deg: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub ecc_cos_sigma_deg: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub range_bias_m: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub range_bias_sigma_m: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub range_gain: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub range_gain_sigma: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub time_bias_s: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    pub time_bias_sigma_s: Option<Option<f64>>,
+    /// Estimated terms this window's geometry cannot separate from the others: held at zero, `null` above.
+    #[serde(default)]
+    pub unobservable_terms: Vec<String>,
     /// Extras: this window's own estimate, before combining with earlier windows (`null` unless `ok`).
     pub window_azimuth_bias_deg: Option<f64>,
     pub window_azimuth_bias_sigma_deg: Option<f64>,
@@ -201,6 +293,8 @@ pub enum Status {
     Ok,
     /// It has plots in the solve, but none that another radar's plots tie down.
     Unobservable,
+    /// A reference radar (`terms = []`): its errors are held at zero, the others are tied to it.
+    Reference,
     /// No plot of it is in the solve.
     NoData,
 }
@@ -271,6 +365,11 @@ impl Report {
     }
 }
 
+/// A key that is present, with a value or `null`: `Some(value)` (a missing key is `None` by `#[serde(default)]`).
+fn present<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<Option<f64>>, D::Error> {
+    Option::<f64>::deserialize(deserializer).map(Some)
+}
+
 /// RFC 3339 UTC text of a wall-clock time, to the millisecond.
 pub fn format_utc(time: SystemTime) -> String {
     humantime::format_rfc3339_millis(time).to_string()
@@ -296,6 +395,17 @@ mod tests {
                 azimuth_bias_sigma_deg: None,
                 plots: 0,
                 status: Status::NoData,
+                ecc_sin_deg: None,
+                ecc_sin_sigma_deg: None,
+                ecc_cos_deg: None,
+                ecc_cos_sigma_deg: None,
+                range_bias_m: Some(None),
+                range_bias_sigma_m: Some(None),
+                range_gain: None,
+                range_gain_sigma: None,
+                time_bias_s: None,
+                time_bias_sigma_s: None,
+                unobservable_terms: vec!["range_bias".into()],
                 window_azimuth_bias_deg: None,
                 window_azimuth_bias_sigma_deg: None,
                 azimuth_residual_rms_deg: None,
@@ -310,6 +420,7 @@ mod tests {
             termination: "no_aircraft".into(),
             iterations: 0,
             residual_variance: None,
+            time_bias_gauge: None,
             association: AssociationSummary::default(),
             counters: Counters::default(),
             feeds: Vec::new(),
@@ -331,6 +442,12 @@ mod tests {
         }
         assert!(radar["azimuth_bias_deg"].is_null());
         assert_eq!(radar["status"], "no_data");
+        // A term the radar estimates but the window does not determine is null; one it does not estimate is absent.
+        assert!(radar["range_bias_m"].is_null() && radar.get("range_bias_m").is_some());
+        assert!(radar.get("range_gain").is_none());
+        assert_eq!(radar["unobservable_terms"][0], "range_bias");
+        let back: Report = serde_json::from_value(value.clone()).unwrap();
+        assert_eq!(back, report);
         for key in ["aircraft", "plots", "solver", "converged", "solve_ms"] {
             assert!(value.get(key).is_some(), "{key}");
         }

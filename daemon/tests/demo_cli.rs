@@ -1,5 +1,5 @@
-//! `azbias demo --json` on the built-in scenario: the printed estimates are within 3 printed sigmas of the
-//! printed truth, for both solvers, and the seed changes the draw.
+//! `azbias demo --json` on the built-in scenario: every printed estimate (all five error terms) is within 3
+//! printed sigmas of the printed truth, for both solvers, and the seed changes the draw.
 
 use std::process::Command;
 
@@ -22,6 +22,14 @@ fn check(result: &serde_json::Value) {
         let sigma = radar["azimuth_bias_sigma_deg"].as_f64().unwrap();
         let truth = radar["true_azimuth_bias_deg"].as_f64().unwrap();
         assert!(sigma > 0.0 && (estimate - truth).abs() < 3.0 * sigma, "{radar}");
+        let terms = radar["terms"].as_array().unwrap();
+        assert_eq!(terms.len(), 6, "{radar}");
+        for term in terms {
+            if let (Some(estimate), Some(sigma)) = (term["estimate"].as_f64(), term["sigma"].as_f64()) {
+                let truth = term["truth"].as_f64().unwrap();
+                assert!(sigma > 0.0 && (estimate - truth).abs() < 3.0 * sigma, "{term}");
+            }
+        }
     }
     assert_eq!(result["termination"], "Converged");
 }

@@ -27,12 +27,17 @@ const SAC: u8 = 9;
 const RECORDS_PER_BLOCK: usize = 12;
 type Mixed = Scenario<4, 8, 4>;
 
+/// Radars whose only errors are azimuth biases, estimated alone (the source's model, as configured by
+/// [`config`]).
 fn scenario() -> Mixed {
+    scenario_with(azimuth_bias_only(STANDARD_ERRORS))
+}
+
+fn scenario_with(errors: [azbias_core::radar::RadarErrors; 4]) -> Mixed {
     Mixed::mixed(
         &TestOptions {
             radars: 4,
-            // The daemon estimates azimuth biases alone today: radars with only those.
-            errors: azimuth_bias_only(STANDARD_ERRORS),
+            errors,
             ..TestOptions::default()
         },
         4,
@@ -88,12 +93,18 @@ fn blocks(plots: &[SimPlot], shift_s: f64) -> Vec<Vec<u8>> {
     records.chunks(RECORDS_PER_BLOCK).map(block).collect()
 }
 
+/// The scenario's radars estimating their azimuth bias alone (`terms = ["azimuth_bias"]`), then `extra`.
 fn config(scenario: &Mixed, extra: &str) -> String {
+    config_estimating(scenario, "terms = [\"azimuth_bias\"]\n", extra)
+}
+
+/// The scenario's radars, each table ending with `radar_keys`, then `extra`.
+fn config_estimating(scenario: &Mixed, radar_keys: &str, extra: &str) -> String {
     let mut text = String::new();
     for (i, radar) in scenario.radars().iter().enumerate() {
         text += &format!(
             "[[radar]]\nname = \"{}\"\nsac = {SAC}\nsic = {}\nlatitude_deg = {}\nlongitude_deg = {}\nheight_m = {}\n\
-             range_sigma_m = {}\nazimuth_sigma_deg = {}\n\n",
+             range_sigma_m = {}\nazimuth_sigma_deg = {}\n{radar_keys}\n",
             ["A", "B", "C", "D"][i],
             i + 1,
             radar.site.latitude_deg(),
@@ -190,6 +201,64 @@ fn recording_gives_the_simulated_biases() {
     assert!(
         picture.starts_with("<svg") && picture.contains("id=\"legend\"") && picture.contains("reconstructed track")
     );
+}
+
+/// Radars with the whole error model, estimated whole (the default `terms`): every term the report gives is within
+/// 3 reported sigmas of the truth (time biases in the report's gauge), under the report keys.
+#[test]
+fn recording_gives_every_simulated_term() {
+    let scenario = scenario_with(STANDARD_ERRORS);
+    let plots = plots(&scenario, 7);
+    let files = Files::new();
+    let recording = files.write("mixed.ast", &blocks(&plots, 0.0).concat());
+    let config = files.write("station.toml", config_estimating(&scenario, "", "").as_bytes());
+    let (report, _) = estimate(&config, &[&recording], &[]);
+    assert_eq!(report["converged"], true, "{report}");
+    assert_eq!(report["time_bias_gauge"], "mean_zero", "{report}");
+    let truth: Vec<_> = scenario.radars().iter().map(|radar| radar.errors).collect();
+    let mean_time_bias = truth.iter().map(|t| t.time_bias_s).sum::<f64>() / truth.len() as f64;
+    // Report key, its sigma's key, its name in `unobservable_terms`, and the truth's shift into the gauge.
+    let keys: [(&str, &str, &str, f64); 6] = [
+        ("azimuth_bias_deg", "azimuth_bias_sigma_deg", "azimuth_bias", 0.0),
+        ("ecc_sin_deg", "ecc_sin_sigma_deg", "ecc_sin", 0.0),
+        ("ecc_cos_deg", "ecc_cos_sigma_deg", "ecc_cos", 0.0),
+        ("range_bias_m", "range_bias_sigma_m", "range_bias", 0.0),
+        ("range_gain", "range_gain_sigma", "range_gain", 0.0),
+        ("time_bias_s", "time_bias_sigma_s", "time_bias", mean_time_bias),
+    ];
+    let mut checked = 0;
+    for (radar, truth) in report["radars"].as_array().expect("radars").iter().zip(&truth) {
+        assert_eq!(radar["status"], "ok", "{radar}");
+        let truths = [
+            truth.azimuth_bias_rad.to_degrees(),
+            truth.ecc_sin_rad.to_degrees(),
+            truth.ecc_cos_rad.to_degrees(),
+            truth.range_bias_m,
+            truth.range_gain,
+            truth.time_bias_s,
+        ];
+        for ((key, sigma_key, name, shift), truth) in keys.iter().zip(truths) {
+            // Every term is estimated, so every key is present; null only where the window cannot tell it.
+            let value = radar.get(*key).unwrap_or_else(|| panic!("{key} missing: {radar}"));
+            let truth = truth - shift;
+            if let (Some(value), Some(sigma)) = (value.as_f64(), radar[*sigma_key].as_f64()) {
+                assert!(
+                    (value - truth).abs() < 3.0 * sigma,
+                    "{}: {key} {value} +- {sigma}, truth {truth}",
+                    radar["name"]
+                );
+                checked += 1;
+            } else {
+                let listed = radar["unobservable_terms"]
+                    .as_array()
+                    .expect("list")
+                    .iter()
+                    .any(|t| t == name);
+                assert!(listed, "{key}: {radar}");
+            }
+        }
+    }
+    assert!(checked >= 20, "{checked} terms checked: {report}");
 }
 
 #[test]

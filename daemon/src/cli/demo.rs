@@ -4,11 +4,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::radar::{RadarErrors, Term};
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::Scenario;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
-use azbias_core::solve::{Estimate, SolveReport};
+use azbias_core::solve::{Estimate, SolveReport, TimeBiasGauge};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::Serialize;
@@ -47,6 +48,29 @@ struct RadarLine {
     azimuth_bias_deg: Option<f64>,
     azimuth_bias_sigma_deg: Option<f64>,
     true_azimuth_bias_deg: f64,
+    /// Every term of the error model: the truth (time biases in the report's gauge), the estimate and its sigma.
+    terms: Vec<TermLine>,
+}
+
+#[derive(Serialize)]
+struct TermLine {
+    /// The report key's stem (`range_bias`, ...).
+    term: &'static str,
+    /// `deg`, `m`, `s` or `1`.
+    unit: &'static str,
+    truth: f64,
+    estimate: Option<f64>,
+    sigma: Option<f64>,
+}
+
+/// A term's unit in reports, and the factor from the core's unit to it.
+fn unit(term: Term) -> (&'static str, f64) {
+    match term {
+        Term::AzimuthBias | Term::EccentricitySin | Term::EccentricityCos => ("deg", 180.0 / std::f64::consts::PI),
+        Term::RangeBias => ("m", 1.0),
+        Term::RangeGain => ("1", 1.0),
+        Term::TimeBias => ("s", 1.0),
+    }
 }
 
 #[derive(Serialize)]
@@ -90,7 +114,12 @@ pub fn run(args: &DemoArgs) -> ExitCode {
     };
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;
 
-    let truths = scenario.biases_rad();
+    let truths: Vec<RadarErrors> = scenario.radars().iter().map(|radar| radar.errors).collect();
+    // Without a reference the time biases are known up to a common shift: the truth in the same gauge.
+    let mean_time_bias = match report.time_bias_gauge {
+        TimeBiasGauge::MeanZero => truths.iter().map(|t| t.time_bias_s).sum::<f64>() / truths.len() as f64,
+        TimeBiasGauge::Reference | TimeBiasGauge::NotEstimated => 0.0,
+    };
     let output = DemoOutput {
         seed: args.seed,
         solver: format!("{:?}", report.solver),
@@ -111,7 +140,21 @@ pub fn run(args: &DemoArgs) -> ExitCode {
                 plots: radar.plots,
                 azimuth_bias_deg: radar.azimuth_bias_rad().map(f64::to_degrees),
                 azimuth_bias_sigma_deg: radar.azimuth_bias_sigma_rad().map(f64::to_degrees),
-                true_azimuth_bias_deg: truth.to_degrees(),
+                true_azimuth_bias_deg: truth.azimuth_bias_rad.to_degrees(),
+                terms: Term::ALL
+                    .iter()
+                    .map(|&term| {
+                        let (unit, factor) = unit(term);
+                        let shift = if term == Term::TimeBias { mean_time_bias } else { 0.0 };
+                        TermLine {
+                            term: crate::report::term_name(term),
+                            unit,
+                            truth: (truth.get(term) - shift) * factor,
+                            estimate: radar.term(term).map(|v| v * factor),
+                            sigma: radar.sigma(term).map(|v| v * factor),
+                        }
+                    })
+                    .collect(),
             })
             .collect(),
     };
@@ -146,24 +189,28 @@ fn print_table(output: &DemoOutput) {
     );
     println!();
     println!(
-        "{:<16} {:>6} {:>12} {:>12} {:>12} {:>8}",
-        "radar", "plots", "true (deg)", "est. (deg)", "1-sigma", "error/s"
+        "{:<16} {:>6} {:<16} {:>12} {:>12} {:>12} {:>8}",
+        "radar", "plots", "term", "true", "estimate", "1-sigma", "error/s"
     );
     for radar in &output.radars {
-        match (radar.azimuth_bias_deg, radar.azimuth_bias_sigma_deg) {
-            (Some(bias), Some(sigma)) => println!(
-                "{:<16} {:>6} {:>+12.4} {:>+12.4} {:>12.4} {:>+8.2}",
-                radar.name,
-                radar.plots,
-                radar.true_azimuth_bias_deg,
-                bias,
-                sigma,
-                (bias - radar.true_azimuth_bias_deg) / sigma
-            ),
-            _ => println!(
-                "{:<16} {:>6} {:>+12.4} {:>12}",
-                radar.name, radar.plots, radar.true_azimuth_bias_deg, radar.status
-            ),
+        for line in &radar.terms {
+            let term = format!("{} ({})", line.term, line.unit);
+            match (line.estimate, line.sigma) {
+                (Some(estimate), Some(sigma)) => println!(
+                    "{:<16} {:>6} {:<16} {:>+12.5} {:>+12.5} {:>12.5} {:>+8.2}",
+                    radar.name,
+                    radar.plots,
+                    term,
+                    line.truth,
+                    estimate,
+                    sigma,
+                    (estimate - line.truth) / sigma
+                ),
+                _ => println!(
+                    "{:<16} {:>6} {:<16} {:>+12.5} {:>12}",
+                    radar.name, radar.plots, term, line.truth, "unobservable"
+                ),
+            }
         }
     }
 }

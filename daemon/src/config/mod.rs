@@ -4,11 +4,13 @@
 //!
 //! The tables (see docs/example-config.toml for a commented file):
 //! - `[[radar]]` (one or more): `name`, `sac`, `sic`, `latitude_deg`, `longitude_deg`, `height_m` (antenna, above
-//!   the WGS-84 ellipsoid), optional `range_sigma_m`, `azimuth_sigma_deg`.
+//!   the WGS-84 ellipsoid), optional `range_sigma_m`, `azimuth_sigma_deg`, and `terms` (the error terms to
+//!   estimate for this radar, overriding `[estimator] terms`; `[]` for a reference radar held at zero error).
 //! - `[[feed]]` (any number): `kind = "udp"` with `address` (bind address), optional `group` (multicast group to
 //!   join) and `interface`; or `kind = "serial"` with `path`, optional `baud` and `framing` (`"hdlc"` or `"raw"`).
 //!   Optional `name` for logs.
-//! - `[estimator]`: `window_s`, `period_s`, `vertex_spacing_s`, `solver`, `max_plots`, `bias_drift_deg_per_sqrt_h`.
+//! - `[estimator]`: `window_s`, `period_s`, `vertex_spacing_s`, `solver`, `max_plots`, `bias_drift_deg_per_sqrt_h`,
+//!   `terms` (default all: `["azimuth_bias", "eccentricity", "range_bias", "range_gain", "time_bias"]`).
 //! - `[association]`: `gate_m`, `max_gap_s`, `max_speed_mps`.
 //! - `[report]`: `path` (`"-"` for stdout).
 //! - `[checkpoint]`: `path`, `interval_s`.
@@ -31,7 +33,7 @@ pub use self::diagnostic::{ConfigError, Problem};
 use self::file::File;
 pub use crate::associate::{AssociationConfig, DEFAULT_GATE_M, DEFAULT_MAX_GAP_S, DEFAULT_MAX_SPEED_MPS};
 
-use azbias_core::radar::{DEFAULT_AZIMUTH_SIGMA_DEG, DEFAULT_RANGE_SIGMA_M};
+use azbias_core::radar::{Term, TermSet, DEFAULT_AZIMUTH_SIGMA_DEG, DEFAULT_RANGE_SIGMA_M};
 
 /// Most radars one station estimates at once: the radar capacity of its problem.
 pub const MAX_RADARS: usize = crate::station::MAX_RADARS;
@@ -78,17 +80,61 @@ pub struct RadarConfig {
     pub range_sigma_m: f64,
     #[serde(default = "default_azimuth_sigma_deg")]
     pub azimuth_sigma_deg: f64,
+    /// The error terms to estimate for this radar; `None`: those of `[estimator] terms`. `[]`: a reference radar.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terms: Option<Vec<TermName>>,
 }
 
 impl RadarConfig {
-    /// The radar as the core's estimator knows it.
-    pub fn to_radar(&self) -> azbias_core::radar::Radar {
+    /// The radar as the core's estimator knows it, estimating its own `terms` or else `default_terms`.
+    pub fn to_radar(&self, default_terms: &[TermName]) -> azbias_core::radar::Radar {
         azbias_core::radar::Radar {
             site: azbias_core::geo::Geodetic::from_degrees(self.latitude_deg, self.longitude_deg, self.height_m),
             range_sigma_m: self.range_sigma_m,
             azimuth_sigma_rad: self.azimuth_sigma_deg.to_radians(),
-            terms: azbias_core::radar::TermSet::of(&[azbias_core::radar::Term::AzimuthBias]),
+            terms: TermName::set(self.terms.as_deref().unwrap_or(default_terms)),
         }
+    }
+}
+
+/// An error term as the configuration names it. `eccentricity` is the once-per-revolution azimuth error, two
+/// unknowns (its sine and cosine parts).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TermName {
+    AzimuthBias,
+    Eccentricity,
+    RangeBias,
+    RangeGain,
+    TimeBias,
+}
+
+impl TermName {
+    /// The whole error model, the default.
+    pub const ALL: [TermName; 5] = [
+        TermName::AzimuthBias,
+        TermName::Eccentricity,
+        TermName::RangeBias,
+        TermName::RangeGain,
+        TermName::TimeBias,
+    ];
+
+    /// The core's terms for these names.
+    pub fn set(names: &[TermName]) -> TermSet {
+        let mut set = TermSet::NONE;
+        for name in names {
+            match name {
+                TermName::AzimuthBias => set.insert(Term::AzimuthBias),
+                TermName::Eccentricity => {
+                    set.insert(Term::EccentricitySin);
+                    set.insert(Term::EccentricityCos);
+                }
+                TermName::RangeBias => set.insert(Term::RangeBias),
+                TermName::RangeGain => set.insert(Term::RangeGain),
+                TermName::TimeBias => set.insert(Term::TimeBias),
+            }
+        }
+        set
     }
 }
 
@@ -168,6 +214,8 @@ pub struct EstimatorConfig {
     /// How fast a radar's bias may drift: the random walk of the filter that combines successive solves
     /// (deg per square-root hour).
     pub bias_drift_deg_per_sqrt_h: f64,
+    /// The error terms estimated for every radar that does not name its own.
+    pub terms: Vec<TermName>,
 }
 
 impl Default for EstimatorConfig {
@@ -179,6 +227,7 @@ impl Default for EstimatorConfig {
             solver: SolverKind::Lm,
             max_plots: DEFAULT_MAX_PLOTS,
             bias_drift_deg_per_sqrt_h: DEFAULT_BIAS_DRIFT_DEG_PER_SQRT_H,
+            terms: TermName::ALL.to_vec(),
         }
     }
 }
@@ -356,6 +405,42 @@ path = "biases.jsonl"
         let text = format!("{GOOD}\n[bogus]\nx = 1\n");
         let error = parse(&text).unwrap_err();
         assert_eq!(error.problems()[0].key.as_deref(), Some("bogus"), "{error}");
+    }
+
+    #[test]
+    fn terms_default_to_the_whole_model_and_are_overridden_per_radar() {
+        let config = parse(GOOD).unwrap();
+        assert_eq!(TermName::set(&config.estimator.terms), TermSet::ALL);
+        let text = GOOD
+            .replace(
+                "period_s = 60",
+                "period_s = 60\nterms = [\"azimuth_bias\", \"range_bias\"]",
+            )
+            .replace(
+                "height_m = 300.0\nrange_sigma_m",
+                "height_m = 300.0\nterms = []\nrange_sigma_m",
+            );
+        let config = parse(&text).unwrap();
+        let radars: Vec<_> = config
+            .radars
+            .iter()
+            .map(|r| r.to_radar(&config.estimator.terms))
+            .collect();
+        assert_eq!(radars[0].terms, TermSet::NONE);
+        assert_eq!(radars[1].terms, TermSet::of(&[Term::AzimuthBias, Term::RangeBias]));
+    }
+
+    #[test]
+    fn unknown_term_names_line() {
+        let text = GOOD.replace(
+            "period_s = 60",
+            "period_s = 60\nterms = [\"azimuth_bias\", \"range_drift\"]",
+        );
+        let error = parse(&text).unwrap_err();
+        let message = error.to_string();
+        let line = text.lines().position(|l| l.starts_with("terms")).unwrap() + 1;
+        assert_eq!(error.problems()[0].line, Some(line), "{message}");
+        assert!(message.contains("range_drift"), "{message}");
     }
 
     #[test]

@@ -120,7 +120,11 @@ pub struct Station {
 impl Station {
     /// A station for a checked configuration, with nothing buffered.
     pub fn new(config: Config) -> Station {
-        let radars: Vec<Radar> = config.radars.iter().map(|radar| radar.to_radar()).collect();
+        let radars: Vec<Radar> = config
+            .radars
+            .iter()
+            .map(|radar| radar.to_radar(&config.estimator.terms))
+            .collect();
         let associator = Associator::new(&radars, config.association.clone());
         let filters = vec![None; radars.len()];
         let history = vec![VecDeque::new(); radars.len()];
@@ -275,7 +279,8 @@ impl Station {
             .enumerate()
             .map(|(index, radar)| {
                 let estimate = outcome.as_ref().and_then(|o| o.radars.get(index));
-                RadarReport::of_window(radar, estimate, |bias, sigma| {
+                let configured = self.radars[index].terms;
+                RadarReport::of_window(radar, configured, estimate, |bias, sigma| {
                     self.combine(index, bias, sigma, covered_s, end_s, drift_rad2_per_s)
                 })
             })
@@ -286,6 +291,7 @@ impl Station {
             termination: o.termination,
             iterations: o.iterations,
             residual_variance: o.residual_variance,
+            time_bias_gauge: o.time_bias_gauge,
         });
         if let Some(outcome) = outcome {
             self.last_solution = Some(outcome.solution);

@@ -24,8 +24,11 @@ const HOOKE_JEEVES_SEED: u64 = 0x5eed_a2b1;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Solution {
     pub tracks: Vec<SolvedTrack>,
-    /// The window's estimate per radar (rad), where it was observable.
+    /// The window's azimuth bias per radar (rad), where it was observable.
     pub biases_rad: Vec<Option<f64>>,
+    /// The window's whole error estimate per radar (unobservable and unestimated terms zero): the next solve of
+    /// the same window starts from it.
+    pub errors: Vec<azbias_core::radar::RadarErrors>,
     /// Radar sites in the system frame.
     pub sites: Vec<[f64; 3]>,
 }
@@ -64,6 +67,7 @@ pub(super) struct SolveOutcome {
     pub(super) termination: Termination,
     pub(super) iterations: usize,
     pub(super) residual_variance: f64,
+    pub(super) time_bias_gauge: azbias_core::solve::TimeBiasGauge,
     pub(super) aircraft: usize,
     pub(super) plots: usize,
     pub(super) solution: Solution,
@@ -126,6 +130,7 @@ fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, Problem
         termination: report.termination,
         iterations: report.iterations,
         residual_variance: report.residual_variance,
+        time_bias_gauge: report.time_bias_gauge,
         aircraft: problem.tracks().len(),
         plots: problem.plots().len(),
         solution,
@@ -160,8 +165,8 @@ fn warm_start<const R: usize>(
             for (t, old) in warm.tracks.iter().enumerate() {
                 estimate.altitude_offsets_m[t] = old.altitude_offset_m;
             }
-            for (i, bias) in warm.biases_rad.iter().enumerate().take(R) {
-                estimate.radar_errors[i].azimuth_bias_rad = bias.unwrap_or(0.0);
+            for (i, errors) in warm.errors.iter().enumerate().take(R) {
+                estimate.radar_errors[i] = *errors;
             }
             return estimate;
         }
@@ -218,6 +223,7 @@ fn solution_of<const R: usize>(
     Solution {
         tracks,
         biases_rad: report.radars.iter().map(|radar| radar.azimuth_bias_rad()).collect(),
+        errors: estimate.radar_errors[..geometries.len()].to_vec(),
         sites: geometries
             .iter()
             .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())
