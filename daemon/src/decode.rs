@@ -2,7 +2,7 @@
 //!
 //! [`PayloadWalk`] walks one payload (a datagram, a deframed frame, a recording chunk) and is the one walk the
 //! station ([`crate::station`]) and `azbias decode` ([`crate::cli::decode`]) share; [`decode_recording`] walks a
-//! whole recording with it. [`error_name`] is the one stable name of each codec error, for counting.
+//! whole recording with it. Codec errors are counted by `asterix::Error::name()`, their one stable name.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -206,74 +206,14 @@ fn clock_time_of_day(time: RecorderTime) -> Option<TimeOfDay> {
 fn codec_error(offset: usize, what: &str, error: &asterix::Error) -> DecodeError {
     DecodeError {
         offset,
-        kind: error_name(error).to_owned(),
+        kind: error.name().to_owned(),
         message: format!("{what}: {error}"),
-    }
-}
-
-/// The stable snake_case name of a codec error, for counting (`--stats`, the report's `decode_errors`). The
-/// codec's enum is `#[non_exhaustive]`: a variant added later counts as `other` until it is named here.
-pub fn error_name(error: &asterix::Error) -> &'static str {
-    match error {
-        asterix::Error::TruncatedBlock { .. } => "truncated_block",
-        asterix::Error::BlockLengthTooSmall { .. } => "block_length_too_small",
-        asterix::Error::UnknownCategory { .. } => "unknown_category",
-        asterix::Error::FspecRunsPastEnd => "fspec_runs_past_end",
-        asterix::Error::FspecTooLong => "fspec_too_long",
-        asterix::Error::EmptyRecord => "empty_record",
-        asterix::Error::UndefinedItem { .. } => "undefined_item",
-        asterix::Error::TruncatedItem { .. } => "truncated_item",
-        asterix::Error::InvalidItem { .. } => "invalid_item",
-        asterix::Error::MissingTargetDescriptor => "missing_target_descriptor",
-        asterix::Error::MissingItem { .. } => "missing_item",
-        asterix::Error::BufferTooSmall { .. } => "buffer_too_small",
-        asterix::Error::ValueOutOfRange => "value_out_of_range",
-        asterix::Error::CategoryMismatch { .. } => "category_mismatch",
-        _ => "other",
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Each name is the variant's own name in snake_case, derived here independently from its `Debug` form.
-    #[test]
-    fn error_names_are_the_variants_in_snake_case() {
-        let errors = [
-            asterix::Error::TruncatedBlock {
-                declared: 9,
-                available: 3,
-            },
-            asterix::Error::BlockLengthTooSmall { declared: 2 },
-            asterix::Error::UnknownCategory { category: 7 },
-            asterix::Error::FspecRunsPastEnd,
-            asterix::Error::FspecTooLong,
-            asterix::Error::EmptyRecord,
-            asterix::Error::UndefinedItem { frn: 3 },
-            asterix::Error::TruncatedItem { frn: 3 },
-            asterix::Error::InvalidItem { frn: 3 },
-            asterix::Error::MissingTargetDescriptor,
-            asterix::Error::MissingItem { item: 40 },
-            asterix::Error::BufferTooSmall {
-                needed: 2,
-                available: 1,
-            },
-            asterix::Error::ValueOutOfRange,
-            asterix::Error::CategoryMismatch { block: 48, record: 34 },
-        ];
-        for error in errors {
-            let debug = format!("{error:?}");
-            let mut expected = String::new();
-            for character in debug.chars().take_while(|character| character.is_alphanumeric()) {
-                if character.is_uppercase() && !expected.is_empty() {
-                    expected.push('_');
-                }
-                expected.push(character.to_ascii_lowercase());
-            }
-            assert_eq!(error_name(&error), expected, "{debug}");
-        }
-    }
 
     #[test]
     fn clock_time_of_day_of_a_capture() {

@@ -6,7 +6,7 @@ use azbias_core::asterix::{DataSource, Record, TargetReport, TimeOfDay};
 
 use super::{Ingested, Source, Station, DUPLICATE_MEMORY, MAX_SOURCES};
 use crate::associate::PlotInput;
-use crate::decode::{error_name, Walked};
+use crate::decode::Walked;
 
 /// A plot as the wire quantises it: radar, time (1/128 s), range (1/256 NM), azimuth (2^-16 turn).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -49,7 +49,7 @@ impl Station {
                 }
             }
             Walked::BlockError { error, .. } | Walked::RecordError { error, .. } => {
-                self.counters.decode_error(error_name(&error));
+                self.counters.decode_error(error.name());
                 ingested.errors += 1;
             }
         });
