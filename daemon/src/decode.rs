@@ -16,6 +16,11 @@ use crate::recording::{self, Format, RecorderTime};
 #[derive(Debug)]
 pub enum Decoded<'a> {
     Record(DecodedRecord<'a>),
+    /// A data block of a category azbias does not decode (CAT008, CAT062, ...): skipped, to be counted.
+    Skipped {
+        offset: usize,
+        category: u8,
+    },
     Error(DecodeError),
 }
 
@@ -72,6 +77,7 @@ pub fn decode_recording<'a>(bytes: &'a [u8], format: Format, mut sink: impl FnMu
         };
         walk.payload(chunk.payload, chunk.offset, |walked| match walked {
             Walked::Block => {}
+            Walked::SkippedBlock { offset, category } => sink(Decoded::Skipped { offset, category }),
             Walked::Record {
                 offset,
                 record,
@@ -107,6 +113,8 @@ pub fn decode_recording<'a>(bytes: &'a [u8], format: Format, mut sink: impl FnMu
 pub enum Walked<'a> {
     /// A data block whose header is sound (its records follow).
     Block,
+    /// A sound data block of a category azbias does not decode, skipped whole (its header gives its length).
+    SkippedBlock { offset: usize, category: u8 },
     Record {
         /// Offset of the record's first byte (its FSPEC), counted from the payload's `offset`.
         offset: usize,
@@ -146,8 +154,16 @@ impl PayloadWalk {
                     })
                 }
             };
-            sink(Walked::Block);
             let category = block.category();
+            if !asterix::is_decoded_category(category) {
+                sink(Walked::SkippedBlock {
+                    offset: block_offset,
+                    category,
+                });
+                block_offset += block.into_inner().len();
+                continue;
+            }
+            sink(Walked::Block);
             // `Block::records` borrows the view; walking the block's own bytes keeps the records' lifetime `'a`.
             let block_bytes: &'a [u8] = block.into_inner();
             let mut rest = &block_bytes[asterix::HEADER_LEN..];

@@ -340,6 +340,10 @@ pub struct Counters {
     /// Decode errors by kind (`truncated_block`, `unknown_category`, ...), each ending the rest of its block or
     /// payload.
     pub decode_errors: BTreeMap<String, u64>,
+    /// Data blocks of categories azbias does not decode (weather, surface movement, tracker output, ...), by
+    /// category: skipped whole, not errors.
+    #[serde(default)]
+    pub skipped_blocks_by_category: BTreeMap<u8, u64>,
     /// Plots by source (feed index in the configuration, or recording number).
     pub plots_by_source: BTreeMap<u16, u64>,
     /// Solves that failed to run (problem could not be built), by reason.

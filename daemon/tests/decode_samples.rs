@@ -452,3 +452,59 @@ fn the_other_samples_keep_their_detection() {
         assert_eq!(lines[0]["errors"], 0, "{name}: {}", lines[0]);
     }
 }
+
+/// A LAN carries many categories besides radar plots: blocks of categories azbias does not decode are skipped
+/// whole, counted by category in `--stats`, and summed up on one stderr line, never an error line per block.
+#[test]
+fn other_categories_are_counted_not_printed() {
+    // A CAT048 block with one record (FSPEC 0x80: I048/010 only, SAC 1 SIC 2), then weather (CAT008) and tracker
+    // (CAT062) blocks whose contents azbias never looks at.
+    let plot_block = [48u8, 0x00, 0x06, 0x80, 0x01, 0x02];
+    let weather_block = [8u8, 0x00, 0x05, 0xAA, 0xBB];
+    let tracker_block = [62u8, 0x00, 0x04, 0x00];
+    let mut bytes = Vec::new();
+    for i in 0..300 {
+        bytes.extend_from_slice(&plot_block);
+        bytes.extend_from_slice(if i % 3 == 0 {
+            &tracker_block[..]
+        } else {
+            &weather_block[..]
+        });
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lan.raw");
+    std::fs::write(&path, &bytes).unwrap();
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_azbias"))
+            .args(["decode", "--format", "raw"])
+            .args(extra)
+            .arg(&path)
+            .output()
+            .unwrap()
+    };
+
+    let output = run(&[]);
+    assert!(output.status.success());
+    let lines: Vec<Value> = output
+        .stdout
+        .split(|b| *b == b'\n')
+        .filter(|l| !l.is_empty())
+        .map(|l| serde_json::from_slice(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 300);
+    assert!(lines.iter().all(|line| line["cat"] == 48 && line["sic"] == 2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("300 blocks") && stderr.contains("CAT008 x200") && stderr.contains("CAT062 x100"),
+        "{stderr}"
+    );
+
+    let output = run(&["--stats"]);
+    let stats: Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(stats["records"], 300);
+    assert_eq!(stats["errors"], 0);
+    assert_eq!(stats["skipped_blocks_by_category"]["8"], 200);
+    assert_eq!(stats["skipped_blocks_by_category"]["62"], 100);
+    assert!(output.stderr.is_empty(), "{}", String::from_utf8_lossy(&output.stderr));
+}

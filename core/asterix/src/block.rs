@@ -153,6 +153,15 @@ pub enum Record<'a> {
     Cat048(cat048::Record<'a>),
 }
 
+/// Whether [`Record::new_checked`] decodes records of `category`. A real LAN carries many others (weather,
+/// surface movement, tracker output, ...): their blocks can be skipped whole by their length.
+pub const fn is_decoded_category(category: u8) -> bool {
+    matches!(
+        category,
+        cat001::CATEGORY | cat002::CATEGORY | cat021::CATEGORY | cat034::CATEGORY | cat048::CATEGORY
+    )
+}
+
 impl<'a> Record<'a> {
     /// Checks the record of `category` at the start of `bytes`.
     #[inline]

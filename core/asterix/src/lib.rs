@@ -65,7 +65,7 @@ pub mod framing;
 pub mod item;
 mod uap;
 
-pub use block::{blocks, Block, BlockWriter, Blocks, Record, Records, HEADER_LEN};
+pub use block::{blocks, is_decoded_category, Block, BlockWriter, Blocks, Record, Records, HEADER_LEN};
 pub use error::Error;
 pub use item::{
     AircraftAddress, Callsign, CartesianPosition, DataSource, FlightLevel, OctalCode, PolarPosition, PolarVelocity,

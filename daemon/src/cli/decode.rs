@@ -103,6 +103,7 @@ pub fn write_records(
     written: &mut u64,
 ) -> io::Result<()> {
     let mut result = Ok(());
+    let mut skipped = BTreeMap::new();
     decode_recording(bytes, format, |decoded| {
         if result.is_err() {
             return;
@@ -114,10 +115,27 @@ pub fn write_records(
                     .map_err(io::Error::from)
                     .and_then(|()| out.write_all(b"\n"));
             }
+            Decoded::Skipped { category, .. } => *skipped.entry(category).or_default() += 1,
             Decoded::Error(error) => eprintln!("{}: {error}", path.display()),
         }
     });
+    if !skipped.is_empty() {
+        eprintln!("{}: skipped {}", path.display(), skipped_summary(&skipped));
+    }
     result
+}
+
+/// `CAT008 x3, CAT062 x120`: the categories skipped and their block counts, for one summary line.
+fn skipped_summary(skipped: &BTreeMap<u8, u64>) -> String {
+    let parts: Vec<String> = skipped
+        .iter()
+        .map(|(category, blocks)| format!("CAT{category:03} x{blocks}"))
+        .collect();
+    format!(
+        "{} blocks of categories azbias does not decode ({})",
+        skipped.values().sum::<u64>(),
+        parts.join(", ")
+    )
 }
 
 /// One output line. `cat`, `sac`, `sic` and `tod_s` are always there (null when the record lacks them).
@@ -362,6 +380,8 @@ struct Stats {
     records_by_category: BTreeMap<u8, u64>,
     errors: u64,
     errors_by_kind: BTreeMap<String, u64>,
+    /// Data blocks of categories azbias does not decode, by category (skipped, not errors).
+    skipped_blocks_by_category: BTreeMap<u8, u64>,
 }
 
 impl Stats {
@@ -373,6 +393,7 @@ impl Stats {
             records_by_category: BTreeMap::new(),
             errors: 0,
             errors_by_kind: BTreeMap::new(),
+            skipped_blocks_by_category: BTreeMap::new(),
         };
         decode_recording(bytes, format, |decoded| match decoded {
             Decoded::Record(record) => {
@@ -382,6 +403,7 @@ impl Stats {
                     .entry(record.record.raw().category())
                     .or_default() += 1;
             }
+            Decoded::Skipped { category, .. } => *stats.skipped_blocks_by_category.entry(category).or_default() += 1,
             Decoded::Error(error) => {
                 eprintln!("{}: {error}", path.display());
                 stats.errors += 1;

@@ -38,6 +38,10 @@ impl Station {
         let mut walk = std::mem::take(&mut self.walk);
         walk.payload(payload, 0, |walked| match walked {
             Walked::Block => self.counters.blocks += 1,
+            Walked::SkippedBlock { category, .. } => {
+                self.counters.blocks += 1;
+                *self.counters.skipped_blocks_by_category.entry(category).or_default() += 1;
+            }
             Walked::Record {
                 record, cat002_time, ..
             } => {

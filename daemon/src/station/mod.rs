@@ -404,6 +404,11 @@ mod tests {
             station.counters().decode_errors
         );
         assert_eq!(station.counters().plots_by_source.get(&0), Some(&2));
+        // Weather and tracker blocks on the same LAN are counted by category, not as errors.
+        let _ = station.ingest(&[8, 0, 5, 0xAA, 0xBB, 62, 0, 4, 0x00, 8, 0, 3], Source(0));
+        assert_eq!(station.counters().decode_error_total(), 3);
+        let skipped = &station.counters().skipped_blocks_by_category;
+        assert_eq!((skipped.get(&8), skipped.get(&62)), (Some(&2), Some(&1)), "{skipped:?}");
     }
 
     #[test]
