@@ -79,6 +79,19 @@ pub enum Loss {
 }
 
 impl Loss {
+    /// The same loss with its threshold multiplied by `factor`.
+    pub fn scaled(self, factor: f64) -> Loss {
+        match self {
+            Loss::Squared => Loss::Squared,
+            Loss::Huber { threshold } => Loss::Huber {
+                threshold: threshold * factor,
+            },
+            Loss::Capped { threshold } => Loss::Capped {
+                threshold: threshold * factor,
+            },
+        }
+    }
+
     /// The loss of squared norm `squared`, and the weight the residual takes in the Gauss–Newton normal
     /// equations there (iteratively reweighted least squares).
     pub fn apply(&self, squared: f64) -> (f64, f64) {

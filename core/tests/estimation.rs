@@ -80,11 +80,17 @@ fn truth<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>) -> Vec<Ra
     scenario.radars().iter().map(|radar| radar.errors).collect()
 }
 
-fn run<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>, seed: u64, config: ProblemConfig, label: &str) {
+fn run<const F: usize, const S: usize>(
+    scenario: &Scenario<4, F, S>,
+    seed: u64,
+    config: ProblemConfig,
+    label: &str,
+) -> SolveReport<4> {
     let rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let problem: Box<TestProblem> = Box::new(build_problem_estimating(scenario, &rng, config, AZIMUTH_ONLY).unwrap());
     let (report, _) = solve_lm(&problem);
     check_biases(&report, &truth(scenario), label);
+    report
 }
 
 #[test]
@@ -201,6 +207,42 @@ fn geometric_weighting_also_finds_the_biases() {
         8,
         config,
         "demo, geometric residual",
+    );
+}
+
+/// The geometric residual's outlier threshold follows each plot's cross-range noise: an aircraft 160-250 km
+/// from the radars (cross-range noise 220-350 m at 0.08 degrees) loses next to no clean plot, where a fixed
+/// 6 x 50 m = 300 m would cut off many of them.
+#[test]
+fn geometric_weighting_keeps_far_plots() {
+    let config = ProblemConfig {
+        weighting: Weighting::Geometric,
+        ..ProblemConfig::default()
+    };
+    let mut scenario = Scenario::<4, 4, 8>::straight(&TestOptions { radars: 2, ..options() }, 0).unwrap();
+    let state = FlightState {
+        time_s: 36_000.0,
+        position: Geodetic::from_degrees(55.3, 59.6, 9000.0),
+        heading_rad: 90f64.to_radians(),
+        speed_mps: 230.0,
+        vertical_rate_mps: 0.0,
+    };
+    let mut far = Flight::new(state).with_identity(Some(0x155F0C), None);
+    far.straight(900.0).unwrap();
+    scenario.add_flight(far).unwrap();
+    let rng = Xoshiro256PlusPlus::seed_from_u64(9);
+    let problem: Box<TestProblem> = Box::new(build_problem_estimating(&scenario, &rng, config, AZIMUTH_ONLY).unwrap());
+    let (report, _) = solve_lm(&problem);
+    assert!(report.termination.was_successful(), "{report:?}");
+    for (radar, truth) in report.radars.iter().zip(truth(&scenario)) {
+        let error = radar.azimuth_bias_rad().unwrap() - truth.azimuth_bias_rad;
+        assert!(error.abs() < 3.0 * radar.azimuth_bias_sigma_rad().unwrap(), "{radar:?}");
+    }
+    let outliers: usize = report.radars.iter().map(|r| r.outliers).sum();
+    assert!(
+        outliers * 50 < report.plots,
+        "{outliers} outliers of {} plots",
+        report.plots
     );
 }
 

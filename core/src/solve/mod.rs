@@ -102,7 +102,11 @@ pub struct TrackPoint {
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
     /// Cost of plot `index` at `estimate` under the final loss ([`Self::final_loss`]).
     pub fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
-        self.final_loss().apply(self.plot_squared_residual(estimate, index)).0
+        let tracked = &self.plots()[index];
+        self.final_loss()
+            .scaled(self.plot_scale(tracked))
+            .apply(self.plot_squared_residual(estimate, index))
+            .0
     }
 
     /// Squared residual norm of plot `index` at `estimate`.
@@ -148,6 +152,21 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 
     /// One sigma in residual units: 1 for maximum likelihood, the default range sigma for the geometric residual.
+    /// How much larger than one sigma unit this plot's noise is, for its robust thresholds: 1 for maximum
+    /// likelihood (residuals are already in sigmas); for the geometric residual (metres) the larger of the range
+    /// sigma and the cross-range sigma `range * azimuth sigma`, over the 50 m unit, so that a plot at 200 km
+    /// (cross-range 280 m at 0.08 degrees) is not an outlier for being far away.
+    pub fn plot_scale(&self, tracked: &TrackedPlot) -> f64 {
+        match self.config().weighting {
+            Weighting::MaximumLikelihood => 1.0,
+            Weighting::Geometric => {
+                let radar = &self.radars()[usize::from(tracked.plot.radar)].radar;
+                let cross_range = tracked.plot.range_m * radar.azimuth_sigma_rad;
+                radar.range_sigma_m.max(cross_range) / crate::radar::DEFAULT_RANGE_SIGMA_M
+            }
+        }
+    }
+
     fn sigma_unit(&self) -> f64 {
         match self.config().weighting {
             Weighting::MaximumLikelihood => 1.0,

@@ -177,7 +177,7 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 estimate.altitude_offsets_m[track],
             );
             let (before, after) = (1.0 - point.weight, point.weight);
-            let (plot_cost, robust_weight) = loss.apply(residual.squared_norm());
+            let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(residual.squared_norm());
             cost += plot_cost;
             if robust_weight == 0.0 {
                 continue;

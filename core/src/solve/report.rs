@@ -232,7 +232,13 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         let squared = problem
             .residual(tracked, &point.position, &point.velocity, errors, offset)
             .squared_norm();
-        if problem.final_loss().apply(squared).1 < 1.0 {
+        if problem
+            .final_loss()
+            .scaled(problem.plot_scale(tracked))
+            .apply(squared)
+            .1
+            < 1.0
+        {
             outliers[radar_index] += 1;
             continue;
         }
