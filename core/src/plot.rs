@@ -1,7 +1,7 @@
 //! Plots: what one radar measured of one aircraft at one instant.
 
 /// Feet to metres (exact, international foot).
-pub const METRES_PER_FOOT: f64 = 0.3048;
+pub use azbias_asterix::item::METRES_PER_FOOT;
 
 /// One radar plot. Azimuth is clockwise from true north in the radar site's local horizontal plane, as the
 /// radar measured it: still carrying the radar's bias (`bias = measured azimuth - true azimuth`).

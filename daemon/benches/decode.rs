@@ -3,31 +3,26 @@
 //!
 //! The capture is synthesised: the paper-size simulated scenario (four radars, three aircraft) repeated hour after
 //! hour until it holds `RECORDS` records: CAT048 target reports shaped like the sample's Mode S reports (about 50
-//! bytes, 13 items) in blocks of up to 1 400 bytes per radar, each block followed by a CAT034 north marker of its
-//! radar; one block per datagram to UDP port 8600. It is also written to `target/tmp/decode_bench.pcap` so that peer decoders can be
-//! timed on the same file.
+//! bytes, up to 12 items: the recording encoder's and velocity, track status, communications) in blocks of up to
+//! 1 400 bytes per radar, each block followed by a CAT034 north marker of its radar; one block per datagram to UDP
+//! port 8600. It is also written to `target/tmp/decode_bench.pcap` so that peer decoders can be timed on the same
+//! file.
 //!
 //! `cargo bench -p azbias --bench decode`
 
-use std::borrow::Cow;
 use std::path::Path;
 use std::time::Duration;
 
 use azbias::cli::decode::write_records;
 use azbias::decode::{decode_recording, Decoded};
 use azbias::recording;
+use azbias::recording::write::{self, UdpCapture};
 use azbias_core::asterix::cat034::{self, MessageType};
-use azbias_core::asterix::cat048::{self, Communications, TargetDescriptor, TrackNumber, TrackStatus};
-use azbias_core::asterix::item::{Extended, METRES_PER_NAUTICAL_MILE};
-use azbias_core::asterix::{
-    AircraftAddress, BlockWriter, Callsign, DataSource, EncodeRecord, FlightLevel, OctalCode, PolarPosition,
-    PolarVelocity, TimeOfDay,
-};
-use azbias_core::plot::{Altitude, METRES_PER_FOOT};
+use azbias_core::asterix::cat048::{self, Communications, TrackStatus};
+use azbias_core::asterix::item::Extended;
+use azbias_core::asterix::{BlockWriter, DataSource, EncodeRecord, PolarVelocity, TimeOfDay};
 use azbias_core::sim::{PaperScenario, SimPlot};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use etherparse::PacketBuilder;
-use pcap_file::pcap::{PcapPacket, PcapWriter};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -38,36 +33,20 @@ const SECONDS_PER_HOUR: f64 = 3600.0;
 /// 2026-01-01T00:00:00Z.
 const CAPTURE_DAY: Duration = Duration::from_secs(1_767_225_600);
 
-/// A CAT048 report of a simulated plot, with the items a Mode S radar sends.
+/// A CAT048 report of a simulated plot `hour` hours later, with the items a Mode S radar sends beside those of
+/// the recording's encoder.
 fn target_report(plot: &SimPlot, hour: usize, index: usize) -> cat048::Repr<'static> {
-    let time_s = plot.plot.time_s + hour as f64 * SECONDS_PER_HOUR;
-    let flight_level = match plot.plot.altitude {
-        Some(Altitude::Pressure { metres }) => FlightLevel::from_flight_level(metres / METRES_PER_FOOT / 100.0).ok(),
-        _ => None,
+    let mut later = *plot;
+    later.plot.time_s += hour as f64 * SECONDS_PER_HOUR;
+    let source = DataSource {
+        sac: 25,
+        sic: 200 + plot.plot.radar,
     };
     cat048::Repr {
-        data_source: Some(DataSource {
-            sac: 25,
-            sic: 200 + plot.plot.radar,
-        }),
-        time_of_day: Some(TimeOfDay::from_seconds(time_s).expect("time of day")),
-        target_descriptor: Some(TargetDescriptor(Extended::new(&[0xA0]).expect("I048/020"))),
-        measured_position: Some(
-            PolarPosition::from_range_azimuth(
-                plot.plot.range_m / METRES_PER_NAUTICAL_MILE,
-                plot.plot.azimuth_rad.to_degrees(),
-            )
-            .expect("position"),
-        ),
-        mode3a: plot.mode3a.map(OctalCode::new),
-        flight_level,
-        aircraft_address: plot.mode_s_address.map(AircraftAddress),
-        aircraft_identification: Some(Callsign::new("AZB1234").expect("callsign")),
-        track_number: Some(TrackNumber(plot.aircraft.unwrap_or(0) as u16)),
         velocity: Some(PolarVelocity::from_speed_heading(430.0, (index % 360) as f64).expect("velocity")),
         track_status: Some(TrackStatus(Extended::new(&[0x40, 0x00]).expect("I048/170"))),
         communications: Some(Communications { raw: 0x20F5 }),
-        ..Default::default()
+        ..write::target_report(source, &later).expect("plot encodes")
     }
 }
 
@@ -85,14 +64,14 @@ fn north_marker(radar: u8, time_s: f64) -> cat034::Repr<'static> {
 
 /// Writes blocks as UDP datagrams of a pcap, one block per datagram.
 struct CaptureWriter {
-    pcap: PcapWriter<Vec<u8>>,
+    capture: UdpCapture<Vec<u8>>,
     buffer: Vec<u8>,
 }
 
 impl CaptureWriter {
     fn new() -> Self {
         CaptureWriter {
-            pcap: PcapWriter::new(Vec::new()).expect("pcap header"),
+            capture: UdpCapture::new(Vec::new()).expect("pcap header"),
             buffer: vec![0; BLOCK_CAPACITY],
         }
     }
@@ -102,18 +81,8 @@ impl CaptureWriter {
         for record in records {
             block.push(record).expect("record fits");
         }
-        let builder = PacketBuilder::ethernet2([2, 0, 0, 0, 0, 1], [1, 0, 0x5E, 0, 0, 1])
-            .ipv4([10, 0, 0, 1], [239, 0, 0, 1], 16)
-            .udp(40_000, 8600);
-        let mut frame = Vec::with_capacity(builder.size(block.len()));
-        builder.write(&mut frame, block.finish()).expect("frame");
         let timestamp = CAPTURE_DAY + Duration::from_secs_f64(time_s);
-        let packet = PcapPacket {
-            timestamp,
-            orig_len: frame.len() as u32,
-            data: Cow::Borrowed(&frame),
-        };
-        self.pcap.write_packet(&packet).expect("packet");
+        self.capture.write(timestamp, block.finish()).expect("packet");
     }
 }
 
@@ -151,7 +120,7 @@ fn synthetic_capture() -> (Vec<u8>, usize) {
     for waiting in pending.iter().filter(|waiting| !waiting.is_empty()) {
         capture.write_block(waiting, last_time_s);
     }
-    (capture.pcap.into_writer(), records)
+    (capture.capture.into_inner(), records)
 }
 
 fn decode_benchmarks(criterion: &mut Criterion) {

@@ -2,22 +2,22 @@
 //!
 //! Four radars (the standard sites A-D, biases +0.30/-0.20/+0.15/-0.10 degrees) watch seven aircraft (the mixed
 //! preset: four straight flights, one without Mode S, a 270 degree turn, a take-off and a landing). Their plots are
-//! encoded here with the core's CAT048 encoder into a raw recording, independently of `azbias simulate`, with a
-//! matching configuration; the binary's report must put every bias within 3 of its reported sigmas of the truth.
+//! encoded with the recording encoder (`recording::write`) and packed here into a raw recording, independently of
+//! how `azbias simulate` packs them, with a matching configuration; the binary's report must put every bias within
+//! 3 of its reported sigmas of the truth.
 //! Then the same with damage (a pcap of datagrams with garbage, truncated and undecodable blocks, an unknown radar,
 //! duplicated blocks: all counted, exactly, and every good plot used), across midnight, packed differently (the
 //! same reports), with a damaged checkpoint, and with a bad configuration.
 //!
 //! These tests run the binary, so they live in the daemon crate (`CARGO_BIN_EXE_azbias`).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::time::Duration;
 
-use azbias_core::asterix::item::METRES_PER_NAUTICAL_MILE;
-use azbias_core::asterix::{
-    cat048, AircraftAddress, BlockWriter, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
-};
-use azbias_core::plot::{Altitude, METRES_PER_FOOT};
+use azbias::recording::write::{self, UdpCapture};
+use azbias_core::asterix::{cat048, BlockWriter, DataSource};
 use azbias_core::sim::{azimuth_bias_only, Scenario, SimPlot, TestOptions, STANDARD_ERRORS};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -56,23 +56,9 @@ fn plots(scenario: &Mixed, seed: u64) -> Vec<SimPlot> {
 
 /// One plot as a CAT048 record of radar SAC/`sic`, its time shifted by `shift_s` (mod one day).
 fn record(plot: &SimPlot, sic: u8, shift_s: f64) -> cat048::Repr<'static> {
-    let p = &plot.plot;
-    let flight_level = match p.altitude {
-        Some(Altitude::Pressure { metres }) => Some(metres / METRES_PER_FOOT / 100.0),
-        _ => None,
-    };
-    cat048::Repr {
-        data_source: Some(DataSource { sac: SAC, sic }),
-        time_of_day: Some(TimeOfDay::from_seconds((p.time_s + shift_s).rem_euclid(86_400.0)).expect("time of day")),
-        measured_position: Some(
-            PolarPosition::from_range_azimuth(p.range_m / METRES_PER_NAUTICAL_MILE, p.azimuth_rad.to_degrees())
-                .expect("position"),
-        ),
-        mode3a: plot.mode3a.map(OctalCode::new),
-        flight_level: flight_level.map(|level| FlightLevel::from_flight_level(level).expect("flight level")),
-        aircraft_address: plot.mode_s_address.map(AircraftAddress),
-        ..Default::default()
-    }
+    let mut shifted = *plot;
+    shifted.plot.time_s += shift_s;
+    write::target_report(DataSource { sac: SAC, sic }, &shifted).expect("plot encodes")
 }
 
 fn block(records: &[cat048::Repr<'_>]) -> Vec<u8> {
@@ -333,22 +319,13 @@ fn damage_is_counted_and_the_good_plots_still_give_the_biases() {
 
 /// Ethernet/IPv4/UDP packets to port 8600, one per datagram, a millisecond apart.
 fn write_pcap(path: &Path, datagrams: &[Vec<u8>]) {
-    use etherparse::PacketBuilder;
-    use pcap_file::pcap::{PcapPacket, PcapWriter};
-    let mut writer = PcapWriter::new(std::fs::File::create(path).expect("pcap file")).expect("pcap header");
+    let file = std::fs::File::create(path).expect("pcap file");
+    let mut capture = UdpCapture::new(std::io::BufWriter::new(file)).expect("pcap header");
     for (i, datagram) in datagrams.iter().enumerate() {
-        let builder = PacketBuilder::ethernet2([2, 0, 0, 0, 0, 1], [2, 0, 0, 0, 0, 2])
-            .ipv4([10, 0, 0, 1], [10, 0, 0, 2], 16)
-            .udp(40_000, 8600);
-        let mut frame = Vec::with_capacity(builder.size(datagram.len()));
-        builder.write(&mut frame, datagram).expect("frame");
-        let packet = PcapPacket {
-            timestamp: std::time::Duration::from_millis(1_704_067_200_000 + i as u64),
-            orig_len: frame.len() as u32,
-            data: std::borrow::Cow::Borrowed(&frame),
-        };
-        writer.write_packet(&packet).expect("packet");
+        let timestamp = Duration::from_secs(write::CAPTURE_DAY_UNIX_S) + Duration::from_millis(i as u64);
+        capture.write(timestamp, datagram).expect("packet");
     }
+    capture.into_inner().flush().expect("pcap written");
 }
 
 fn block_records(block: &[u8]) -> u64 {

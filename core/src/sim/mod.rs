@@ -41,13 +41,15 @@ use crate::math::{atan2, sqrt, wrap_pi, wrap_two_pi};
 use crate::plot::{Altitude, Plot};
 
 pub use flight::{Flight, FlightState, Landing, Segment, TakeOff, Turn, Vertical, STANDARD_GRAVITY_MPS2};
-pub use presets::{azimuth_bias_only, TestOptions, STANDARD_ERRORS};
+pub use presets::{azimuth_bias_only, TestOptions, BUSY_BIASES_DEG, BUSY_MORE_SITES, STANDARD_ERRORS};
 pub use radar::SimRadar;
 
 /// The capacities [`Scenario::demo`] needs.
 pub type DemoScenario = Scenario<3, 1, 3>;
 /// The capacities [`Scenario::paper_size`] needs.
 pub type PaperScenario = Scenario<4, 3, 5>;
+/// The capacities [`Scenario::busy`] needs.
+pub type BusyScenario = Scenario<8, 60, 3>;
 
 /// Fixed-point iterations allowed for one beam crossing before the crossing is given up (and counted).
 pub const MAX_CROSSING_ITERATIONS: usize = 64;

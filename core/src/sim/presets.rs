@@ -15,6 +15,9 @@
 
 use core::f64::consts::PI;
 
+use rand_core::{RngCore, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
 use crate::geo::Geodetic;
 use crate::radar::RadarErrors;
 
@@ -31,6 +34,18 @@ const SITES: [(f64, f64, f64, f64, f64); 4] = [
     (56.000, 61.100, 320.0, 10.0, 2.5),
     (56.500, 62.000, 260.0, 8.0, 4.0),
 ];
+
+/// The busy preset's four sites beyond the standard ones: (latitude deg, longitude deg, height m, period s).
+pub const BUSY_MORE_SITES: [(f64, f64, f64, f64); 4] = [
+    (57.300, 61.600, 290.0, 5.0),
+    (56.200, 60.000, 310.0, 12.0),
+    (57.700, 60.900, 270.0, 4.0),
+    (55.900, 62.400, 250.0, 6.5),
+];
+/// The busy preset's azimuth biases (degrees), radar by radar.
+pub const BUSY_BIASES_DEG: [f64; 8] = [0.30, -0.20, 0.15, -0.10, 0.25, -0.05, 0.10, -0.30];
+/// How many aircraft the busy preset flies.
+const BUSY_AIRCRAFT: u32 = 60;
 
 /// Koltsovo runway 08R/26L: the western end, its true heading, and the field's height above the ellipsoid.
 const RUNWAY_WEST: (f64, f64) = (56.7380, 60.7650);
@@ -354,6 +369,56 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             for flight in source.flights() {
                 scenario.add_flight(flight.clone())?;
             }
+        }
+        Ok(scenario)
+    }
+
+    /// A busy hour: eight radars around Yekaterinburg (the four standard sites, with the antennas at
+    /// `0.8 * index` rad at midnight, and four more: [`BUSY_MORE_SITES`]) with azimuth biases [`BUSY_BIASES_DEG`],
+    /// and 60 aircraft over one hour from 10:00: each flies 10 to 25 minutes at 6 to 12 km and 180 to 250 m/s,
+    /// straight, a turn of up to 120 degrees, straight again, from a start drawn from `seed`; two in three have a
+    /// Mode S address, all a Mode-3/A code. Needs `R >= 8, F >= 60, S >= 3` ([`super::BusyScenario`]).
+    pub fn busy(seed: u64) -> Result<Self, SimError> {
+        let sites = SITES
+            .iter()
+            .map(|&(latitude, longitude, height, period, _)| (latitude, longitude, height, period))
+            .chain(BUSY_MORE_SITES);
+        let mut scenario = Scenario::new();
+        scenario.weather_offset_m = 120.0;
+        for (index, (latitude, longitude, height, period)) in sites.enumerate() {
+            scenario.add_radar(SimRadar {
+                initial_azimuth_rad: index as f64 * 0.8,
+                errors: RadarErrors {
+                    azimuth_bias_rad: BUSY_BIASES_DEG[index].to_radians(),
+                    ..Default::default()
+                },
+                ..SimRadar::new(Geodetic::from_degrees(latitude, longitude, height), period)
+            })?;
+        }
+        // The flights' own stream, apart from the noise's.
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xb05e_5eed);
+        let mut uniform =
+            |low: f64, high: f64| low + (high - low) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        for index in 0..BUSY_AIRCRAFT {
+            let start_s = TEN_OCLOCK_S + uniform(0.0, 2400.0);
+            let duration_s = uniform(600.0, 1500.0);
+            let state = FlightState {
+                time_s: start_s,
+                position: Geodetic::from_degrees(uniform(56.0, 57.5), uniform(60.0, 62.2), uniform(6000.0, 12_000.0)),
+                heading_rad: uniform(0.0, 360.0).to_radians(),
+                speed_mps: uniform(180.0, 250.0),
+                vertical_rate_mps: 0.0,
+            };
+            let address = (index % 3 != 2).then_some(0x155F00 + index);
+            let mut flight = Flight::new(state).with_identity(address, Some(0o2000 + index as u16));
+            let turn_deg = uniform(-120.0, 120.0);
+            let first_s = duration_s * uniform(0.3, 0.6);
+            let turn_s = turn_deg.abs() / 1.5;
+            flight
+                .straight(first_s)?
+                .turn(turn_deg.to_radians(), 1.5f64.to_radians())?
+                .straight((duration_s - first_s - turn_s).max(60.0))?;
+            scenario.add_flight(flight)?;
         }
         Ok(scenario)
     }

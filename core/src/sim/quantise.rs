@@ -4,14 +4,19 @@
 use core::f64::consts::PI;
 
 pub use crate::asterix::item::METRES_PER_NAUTICAL_MILE;
-/// I048/040 slant range LSB: 1/256 NM (about 7.23 m).
-pub const RANGE_LSB_M: f64 = METRES_PER_NAUTICAL_MILE / 256.0;
-/// I048/040 azimuth LSB: 360/2^16 degrees (about 9.59e-5 rad).
-pub const AZIMUTH_LSB_RAD: f64 = 2.0 * PI / 65_536.0;
-/// I048/090 flight level LSB: 1/4 FL = 25 ft = 7.62 m.
-pub const ALTITUDE_LSB_M: f64 = 25.0 * crate::plot::METRES_PER_FOOT;
 /// I048/140 time of day LSB: 1/128 s.
-pub const TIME_LSB_S: f64 = 1.0 / 128.0;
+pub use crate::asterix::item::TIME_LSB_S;
+use crate::asterix::item::{FEET_PER_QUARTER_FLIGHT_LEVEL, METRES_PER_FOOT};
+use crate::asterix::PolarPosition;
+
+/// Steps of the I048/040 azimuth in a turn.
+const AZIMUTH_STEPS: f64 = (1u32 << PolarPosition::<8>::THETA_BITS) as f64;
+/// I048/040 slant range LSB: 1/256 NM (about 7.23 m).
+pub const RANGE_LSB_M: f64 = METRES_PER_NAUTICAL_MILE * PolarPosition::<8>::NM_PER_RHO;
+/// I048/040 azimuth LSB: 360/2^16 degrees (about 9.59e-5 rad).
+pub const AZIMUTH_LSB_RAD: f64 = 2.0 * PI / AZIMUTH_STEPS;
+/// I048/090 flight level LSB: 1/4 FL = 25 ft = 7.62 m.
+pub const ALTITUDE_LSB_M: f64 = FEET_PER_QUARTER_FLIGHT_LEVEL * METRES_PER_FOOT;
 
 /// The nearest multiple of `lsb`.
 fn to_lsb(value: f64, lsb: f64) -> f64 {
@@ -26,7 +31,7 @@ pub fn range_m(range_m: f64) -> f64 {
 /// Azimuth to the nearest 360/2^16 degrees, in [0, 2 pi) (a value that rounds up to 2 pi becomes 0, as the 16-bit
 /// field wraps).
 pub fn azimuth_rad(azimuth_rad: f64) -> f64 {
-    let counts = libm::round(crate::math::wrap_two_pi(azimuth_rad) / AZIMUTH_LSB_RAD) % 65_536.0;
+    let counts = libm::round(crate::math::wrap_two_pi(azimuth_rad) / AZIMUTH_LSB_RAD) % AZIMUTH_STEPS;
     counts * AZIMUTH_LSB_RAD
 }
 

@@ -3,7 +3,7 @@
 //! The chosen scenario's plots are encoded as CAT048 target reports (I048/010 SAC/SIC, 140 time of day, 020
 //! descriptor, 040 measured polar position, 070 Mode-3/A, 090 flight level, 220 Mode S address, 240 callsign, 161
 //! track number) with one CAT034 north marker per antenna revolution, packed as a multiplexer would (every
-//! [`FLUSH_S`] of plot time, or when a block is full, the blocks of all radars with pending records go out
+//! [`FLUSH_S`](crate::recording::multiplex::FLUSH_S) of plot time, or when a block is full, the blocks of all radars with pending records go out
 //! together as one datagram, one HDLC frame, one pcap packet), and written to any of: a recording (raw `.ast` or
 //! pcap), a UDP destination (unicast or multicast), a serial port (HDLC or raw framing). Output is paced by the
 //! plots' time of day divided by `--speed`, or as fast as possible with `--fast`.
@@ -13,38 +13,22 @@
 //! end to end with nothing else to set up.
 
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::Write;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use azbias_core::asterix::cat048::{self, TargetDescriptor, TrackNumber};
-use azbias_core::asterix::item::{Extended, RotationPeriod, METRES_PER_NAUTICAL_MILE};
-use azbias_core::asterix::{
-    cat034, AircraftAddress, BlockWriter, Callsign, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
-};
+use azbias_core::asterix::DataSource;
 use azbias_core::framing::hdlc;
-use azbias_core::geo::Geodetic;
-use azbias_core::plot::{Altitude, METRES_PER_FOOT};
-use azbias_core::sim::{Flight, FlightState, Scenario, SimError, SimPlot, SimRadar, TestOptions};
-use rand_core::{RngCore, SeedableRng};
+use azbias_core::sim::{BusyScenario, Scenario, SimError, TestOptions};
+use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::Serialize;
 
 use crate::feed::Framing;
-
-/// Plot time gathered into one datagram/frame before it goes out (s).
-pub const FLUSH_S: f64 = 0.5;
-/// Records per data block at most (blocks then stay well under 1 kB).
-pub const MAX_RECORDS_PER_BLOCK: usize = 20;
-const BLOCK_BUFFER: usize = 2048;
-const SECONDS_PER_DAY: f64 = 86_400.0;
-/// 2024-01-01T00:00:00Z: the day pcap time stamps are put on (the plots carry only a time of day).
-const CAPTURE_DAY_UNIX_S: u64 = 1_704_067_200;
-const PCAP_SOURCE_PORT: u16 = 40_000;
-const PCAP_DESTINATION_PORT: u16 = 8600;
+use crate::recording::multiplex::{Packer, Packet};
+use crate::recording::write::{RecordingWriter, WriteFormat};
 
 /// The ready-made scenarios.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -57,15 +41,6 @@ pub enum Preset {
     Mixed,
     /// 8 radars, 60 aircraft over an hour, flights drawn from the seed.
     Busy,
-}
-
-/// Recording formats `simulate` writes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum RecordingFormat {
-    /// Data blocks back to back (`.ast`).
-    Raw,
-    /// Classic pcap of Ethernet/IPv4/UDP packets to port 8600, one per datagram.
-    Pcap,
 }
 
 #[derive(Debug, clap::Args)]
@@ -86,7 +61,7 @@ pub struct SimulateArgs {
     recording: Option<PathBuf>,
     /// Recording format; by default pcap for a `.pcap` name, raw otherwise.
     #[arg(long, value_enum)]
-    recording_format: Option<RecordingFormat>,
+    recording_format: Option<WriteFormat>,
     /// Send datagrams to this address (a multicast group too: TTL 1, loopback on).
     #[arg(long)]
     udp: Option<SocketAddr>,
@@ -197,7 +172,7 @@ fn simulate(args: &SimulateArgs) -> Result<Truth, String> {
             };
             emit(args, &Scenario::<4, 8, 4>::mixed(&options, 5).map_err(sim)?)
         }
-        Preset::Busy => emit(args, &busy(args.seed).map_err(sim)?),
+        Preset::Busy => emit(args, &BusyScenario::busy(args.seed).map_err(sim)?),
     }
 }
 
@@ -264,20 +239,55 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     packer.flush(&mut |packet| outputs.write(&packet))?;
     outputs.finish()?;
 
-    let truth = Truth {
+    let played = Played {
+        plots: summary.plots,
+        false_plots: summary.false_plots,
+        north_markers: packer.north_markers(),
+        per_radar,
+        start_tod_s: first_time,
+        end_tod_s: last_time,
+    };
+    let truth = truth(args, &scenario, &sources, &played);
+    if let Some(path) = &args.truth {
+        let text = serde_json::to_string_pretty(&truth).map_err(|e| format!("truth: {e}"))?;
+        write_text(path, &(text + "\n"))?;
+    }
+    Ok(truth)
+}
+
+/// What a run of the scenario emitted.
+struct Played {
+    plots: usize,
+    false_plots: usize,
+    north_markers: usize,
+    /// Plots of each radar.
+    per_radar: Vec<usize>,
+    start_tod_s: Option<f64>,
+    end_tod_s: Option<f64>,
+}
+
+/// The truth file's content: the scenario, its radars as simulated, and what the run emitted.
+fn truth<const R: usize, const F: usize, const S: usize>(
+    args: &SimulateArgs,
+    scenario: &Scenario<R, F, S>,
+    sources: &[DataSource],
+    played: &Played,
+) -> Truth {
+    let radar_count = scenario.radars().len();
+    Truth {
         scenario: format!("{:?}", args.scenario).to_lowercase(),
         seed: args.seed,
         aircraft: scenario.flights().len(),
-        plots: summary.plots,
-        false_plots: summary.false_plots,
-        north_markers: packer.north_markers,
-        start_tod_s: first_time,
-        end_tod_s: last_time,
+        plots: played.plots,
+        false_plots: played.false_plots,
+        north_markers: played.north_markers,
+        start_tod_s: played.start_tod_s,
+        end_tod_s: played.end_tod_s,
         radars: scenario
             .radars()
             .iter()
-            .zip(&sources)
-            .zip(&per_radar)
+            .zip(sources)
+            .zip(&played.per_radar)
             .enumerate()
             .map(|(index, ((radar, source), &plots))| TruthRadar {
                 name: radar_name(index, radar_count),
@@ -293,12 +303,7 @@ fn emit<const R: usize, const F: usize, const S: usize>(
                 plots,
             })
             .collect(),
-    };
-    if let Some(path) = &args.truth {
-        let text = serde_json::to_string_pretty(&truth).map_err(|e| format!("truth: {e}"))?;
-        write_text(path, &(text + "\n"))?;
     }
-    Ok(truth)
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), String> {
@@ -396,170 +401,6 @@ fn toml_string(value: &str) -> String {
     quoted
 }
 
-/// One unit of output: whole data blocks, at the plot time of its latest record.
-struct Packet<'a> {
-    time_s: f64,
-    blocks: &'a [u8],
-}
-
-/// Gathers records into per-radar blocks and blocks into packets.
-struct Packer<'s> {
-    sources: &'s [DataSource],
-    radars: Vec<SimRadar>,
-    /// Pending CAT048 records per radar.
-    pending: Vec<Vec<cat048::Repr<'static>>>,
-    /// Pending CAT034 north markers (radar, time).
-    markers: Vec<(usize, f64)>,
-    /// The next north crossing of each radar's antenna, when markers are on.
-    next_north: Vec<Option<f64>>,
-    /// Plot time of the packet's first record.
-    opened_s: Option<f64>,
-    latest_s: f64,
-    bytes: Vec<u8>,
-    markers_on: bool,
-    north_markers: usize,
-}
-
-impl<'s> Packer<'s> {
-    fn new<const R: usize, const F: usize, const S: usize>(
-        scenario: &Scenario<R, F, S>,
-        sources: &'s [DataSource],
-        north_markers: bool,
-    ) -> Self {
-        let count = scenario.radars().len();
-        Packer {
-            sources,
-            radars: scenario.radars().to_vec(),
-            pending: vec![Vec::new(); count],
-            markers: Vec::new(),
-            next_north: vec![None; count],
-            opened_s: None,
-            latest_s: f64::NEG_INFINITY,
-            bytes: Vec::new(),
-            markers_on: north_markers,
-            north_markers: 0,
-        }
-    }
-
-    /// The first north crossing of the radar's antenna at or after `time_s`.
-    fn north_after(radar: &SimRadar, time_s: f64) -> f64 {
-        let turns = radar.initial_azimuth_rad / core::f64::consts::TAU + time_s / radar.rotation_period_s;
-        (turns.ceil() - radar.initial_azimuth_rad / core::f64::consts::TAU) * radar.rotation_period_s
-    }
-
-    fn plot(
-        &mut self,
-        simulated: &SimPlot,
-        write: &mut dyn FnMut(Packet<'_>) -> Result<(), String>,
-    ) -> Result<(), String> {
-        let time_s = simulated.plot.time_s;
-        if self.opened_s.is_some_and(|opened| time_s - opened >= FLUSH_S) {
-            self.flush(write)?;
-        }
-        if self.markers_on {
-            for (r, radar) in self.radars.iter().enumerate() {
-                let next = self.next_north[r].get_or_insert_with(|| Self::north_after(radar, time_s));
-                while *next <= time_s {
-                    self.markers.push((r, *next));
-                    *next += radar.rotation_period_s;
-                }
-            }
-        }
-        let r = usize::from(simulated.plot.radar);
-        self.pending[r].push(record(self.sources[r], simulated)?);
-        self.opened_s.get_or_insert(time_s);
-        self.latest_s = self.latest_s.max(time_s);
-        if self.pending[r].len() >= MAX_RECORDS_PER_BLOCK {
-            self.flush(write)?;
-        }
-        Ok(())
-    }
-
-    fn flush(&mut self, write: &mut dyn FnMut(Packet<'_>) -> Result<(), String>) -> Result<(), String> {
-        self.bytes.clear();
-        let mut buffer = [0u8; BLOCK_BUFFER];
-        let encode = |e| format!("encoding: {e}");
-        for (r, time_s) in self.markers.drain(..) {
-            let marker = cat034::Repr {
-                data_source: Some(self.sources[r]),
-                message_type: Some(cat034::MessageType::NORTH_MARKER),
-                time_of_day: Some(time_of_day(time_s)?),
-                rotation_period: Some(RotationPeriod((self.radars[r].rotation_period_s * 128.0).round() as u16)),
-                ..Default::default()
-            };
-            let mut block = BlockWriter::new(&mut buffer, cat034::CATEGORY).map_err(encode)?;
-            block.push(&marker).map_err(encode)?;
-            self.bytes.extend_from_slice(block.finish());
-            self.north_markers += 1;
-        }
-        for records in &mut self.pending {
-            if records.is_empty() {
-                continue;
-            }
-            let mut block = BlockWriter::new(&mut buffer, cat048::CATEGORY).map_err(encode)?;
-            for record in records.drain(..) {
-                block.push(&record).map_err(encode)?;
-            }
-            self.bytes.extend_from_slice(block.finish());
-        }
-        self.opened_s = None;
-        if self.bytes.is_empty() {
-            return Ok(());
-        }
-        write(Packet {
-            time_s: self.latest_s,
-            blocks: &self.bytes,
-        })
-    }
-}
-
-fn time_of_day(time_s: f64) -> Result<TimeOfDay, String> {
-    TimeOfDay::from_seconds(time_s.rem_euclid(SECONDS_PER_DAY)).map_err(|e| format!("time of day {time_s}: {e}"))
-}
-
-/// The CAT048 record of one simulated plot.
-fn record(source: DataSource, simulated: &SimPlot) -> Result<cat048::Repr<'static>, String> {
-    let plot = &simulated.plot;
-    let bad = |what: &str| {
-        let what = what.to_owned();
-        move |e| format!("plot at {} s: {what}: {e}", plot.time_s)
-    };
-    // I048/020 TYP: 5 Mode S roll-call, 2 single SSR detection, 1 single PSR detection (a false plot).
-    let detection: u8 = match (simulated.aircraft, simulated.mode_s_address) {
-        (None, _) => 1,
-        (Some(_), Some(_)) => 5,
-        (Some(_), None) => 2,
-    };
-    let descriptor = TargetDescriptor(Extended::new(&[detection << 5]).map_err(bad("descriptor"))?);
-    let flight_level = match plot.altitude {
-        Some(Altitude::Pressure { metres }) => {
-            Some(FlightLevel::from_flight_level(metres / METRES_PER_FOOT / 100.0).map_err(bad("flight level"))?)
-        }
-        _ => None,
-    };
-    let callsign = match (simulated.aircraft, simulated.mode_s_address) {
-        (Some(index), Some(_)) => Some(Callsign::new(&format!("AZB{:04}", index + 1)).map_err(bad("callsign"))?),
-        _ => None,
-    };
-    Ok(cat048::Repr {
-        data_source: Some(source),
-        time_of_day: Some(time_of_day(plot.time_s)?),
-        target_descriptor: Some(descriptor),
-        measured_position: Some(
-            PolarPosition::from_range_azimuth(plot.range_m / METRES_PER_NAUTICAL_MILE, plot.azimuth_rad.to_degrees())
-                .map_err(bad("position"))?,
-        ),
-        mode3a: simulated.mode3a.map(OctalCode::new),
-        flight_level,
-        aircraft_address: simulated.mode_s_address.map(AircraftAddress),
-        aircraft_identification: callsign,
-        track_number: simulated
-            .aircraft
-            .map(|index| TrackNumber((index as u16 + 1) & TrackNumber::MASK)),
-        ..Default::default()
-    })
-}
-
 /// Paces packets by plot time: packet at plot time `t` goes out at `start + (t - t0) / speed`.
 struct Pacer {
     speed: Option<f64>,
@@ -584,15 +425,10 @@ impl Pacer {
 
 /// Every output the arguments asked for.
 struct Outputs {
-    recording: Option<(PathBuf, Recording)>,
+    recording: Option<RecordingWriter>,
     udp: Option<(UdpSocket, SocketAddr)>,
     serial: Option<(PathBuf, Box<dyn serialport::SerialPort>, Framing)>,
     frame: Vec<u8>,
-}
-
-enum Recording {
-    Raw(BufWriter<File>),
-    Pcap(pcap_file::pcap::PcapWriter<BufWriter<File>>),
 }
 
 impl Outputs {
@@ -600,20 +436,8 @@ impl Outputs {
         let recording = match &args.recording {
             None => None,
             Some(path) => {
-                let format = args.recording_format.unwrap_or_else(|| {
-                    match path.extension().and_then(|extension| extension.to_str()) {
-                        Some("pcap") => RecordingFormat::Pcap,
-                        _ => RecordingFormat::Raw,
-                    }
-                });
-                let file = BufWriter::new(File::create(path).map_err(|e| format!("{}: {e}", path.display()))?);
-                let recording = match format {
-                    RecordingFormat::Raw => Recording::Raw(file),
-                    RecordingFormat::Pcap => Recording::Pcap(
-                        pcap_file::pcap::PcapWriter::new(file).map_err(|e| format!("{}: {e}", path.display()))?,
-                    ),
-                };
-                Some((path.clone(), recording))
+                let format = args.recording_format.unwrap_or_else(|| WriteFormat::of_path(path));
+                Some(RecordingWriter::create(path, format)?)
             }
         };
         let udp = match args.udp {
@@ -655,22 +479,8 @@ impl Outputs {
     }
 
     fn write(&mut self, packet: &Packet<'_>) -> Result<(), String> {
-        if let Some((path, recording)) = &mut self.recording {
-            let failed = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-            match recording {
-                Recording::Raw(file) => file.write_all(packet.blocks).map_err(|e| failed(&e))?,
-                Recording::Pcap(writer) => {
-                    let frame = ethernet_frame(packet.blocks).map_err(|e| failed(&e))?;
-                    let timestamp = Duration::from_secs(CAPTURE_DAY_UNIX_S)
-                        + Duration::from_secs_f64(packet.time_s.rem_euclid(SECONDS_PER_DAY));
-                    let packet = pcap_file::pcap::PcapPacket {
-                        timestamp,
-                        orig_len: frame.len() as u32,
-                        data: std::borrow::Cow::Borrowed(&frame),
-                    };
-                    writer.write_packet(&packet).map_err(|e| failed(&e))?;
-                }
-            }
+        if let Some(recording) = &mut self.recording {
+            recording.write(packet.time_s, packet.blocks)?;
         }
         if let Some((socket, destination)) = &self.udp {
             socket
@@ -692,85 +502,12 @@ impl Outputs {
     }
 
     fn finish(self) -> Result<(), String> {
-        if let Some((path, recording)) = self.recording {
-            let flushed = match recording {
-                Recording::Raw(mut file) => file.flush(),
-                Recording::Pcap(writer) => writer.into_writer().flush(),
-            };
-            flushed.map_err(|e| format!("{}: {e}", path.display()))?;
+        if let Some(recording) = self.recording {
+            recording.finish()?;
         }
         if let Some((path, mut port, _)) = self.serial {
             port.flush().map_err(|e| format!("{}: {e}", path.display()))?;
         }
         Ok(())
     }
-}
-
-/// An Ethernet/IPv4/UDP frame carrying `payload` to port 8600 of a multicast group.
-fn ethernet_frame(payload: &[u8]) -> io::Result<Vec<u8>> {
-    let builder = etherparse::PacketBuilder::ethernet2([2, 0, 0, 0, 0, 1], [1, 0, 0x5e, 1, 1, 1])
-        .ipv4([10, 0, 0, 1], [239, 1, 1, 1], 16)
-        .udp(PCAP_SOURCE_PORT, PCAP_DESTINATION_PORT);
-    let mut frame = Vec::with_capacity(builder.size(payload.len()));
-    builder
-        .write(&mut frame, payload)
-        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
-    Ok(frame)
-}
-
-/// Capacities of the busy scenario.
-pub type BusyScenario = Scenario<8, 60, 3>;
-
-/// Eight radars around Yekaterinburg (the four standard sites and four more) and 60 aircraft over one hour from
-/// 10:00: each flies 10 to 25 minutes at 6 to 12 km and 180 to 250 m/s, straight, a turn of up to 120 degrees,
-/// straight again, from a start drawn from `seed`; two in three have a Mode S address, all a Mode-3/A code.
-pub fn busy(seed: u64) -> Result<BusyScenario, SimError> {
-    const SITES: [(f64, f64, f64, f64); 8] = [
-        (56.745, 60.800, 280.0, 4.8),
-        (57.250, 60.250, 300.0, 6.0),
-        (56.000, 61.100, 320.0, 10.0),
-        (56.500, 62.000, 260.0, 8.0),
-        (57.300, 61.600, 290.0, 5.0),
-        (56.200, 60.000, 310.0, 12.0),
-        (57.700, 60.900, 270.0, 4.0),
-        (55.900, 62.400, 250.0, 6.5),
-    ];
-    const BIASES_DEG: [f64; 8] = [0.30, -0.20, 0.15, -0.10, 0.25, -0.05, 0.10, -0.30];
-    let mut scenario = BusyScenario::new();
-    scenario.weather_offset_m = 120.0;
-    for (index, &(latitude, longitude, height, period)) in SITES.iter().enumerate() {
-        scenario.add_radar(SimRadar {
-            initial_azimuth_rad: index as f64 * 0.8,
-            errors: azbias_core::radar::RadarErrors {
-                azimuth_bias_rad: BIASES_DEG[index].to_radians(),
-                ..Default::default()
-            },
-            ..SimRadar::new(Geodetic::from_degrees(latitude, longitude, height), period)
-        })?;
-    }
-    // The flights' own stream, apart from the noise's.
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xb05e_5eed);
-    let mut uniform = |low: f64, high: f64| low + (high - low) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-    for index in 0..60u32 {
-        let start_s = 36_000.0 + uniform(0.0, 2400.0);
-        let duration_s = uniform(600.0, 1500.0);
-        let state = FlightState {
-            time_s: start_s,
-            position: Geodetic::from_degrees(uniform(56.0, 57.5), uniform(60.0, 62.2), uniform(6000.0, 12_000.0)),
-            heading_rad: uniform(0.0, 360.0).to_radians(),
-            speed_mps: uniform(180.0, 250.0),
-            vertical_rate_mps: 0.0,
-        };
-        let address = (index % 3 != 2).then_some(0x155F00 + index);
-        let mut flight = Flight::new(state).with_identity(address, Some(0o2000 + index as u16));
-        let turn_deg = uniform(-120.0, 120.0);
-        let first_s = duration_s * uniform(0.3, 0.6);
-        let turn_s = turn_deg.abs() / 1.5;
-        flight
-            .straight(first_s)?
-            .turn(turn_deg.to_radians(), 1.5f64.to_radians())?
-            .straight((duration_s - first_s - turn_s).max(60.0))?;
-        scenario.add_flight(flight)?;
-    }
-    Ok(scenario)
 }

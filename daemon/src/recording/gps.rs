@@ -3,6 +3,8 @@
 
 use std::time::Duration;
 
+use azbias_core::asterix::item::TIME_TICKS_PER_SECOND;
+
 use super::stream::{block_len, Frame, FramedStream, Framing};
 use super::{be_uint, Chunk, ErrorKind, RecorderTime, RecordingError};
 
@@ -27,7 +29,9 @@ impl Framing for GpsFraming {
         Ok(Frame {
             len: block + TRAILER,
             payload: 0..block,
-            time: Some(RecorderTime::OfDay(Duration::from_nanos(ticks * 1_000_000_000 / 128))),
+            time: Some(RecorderTime::OfDay(Duration::from_nanos(
+                ticks * 1_000_000_000 / u64::from(TIME_TICKS_PER_SECOND),
+            ))),
         })
     }
 }

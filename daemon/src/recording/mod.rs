@@ -12,13 +12,18 @@
 //! Formats (see docs of [`Format`] and ASTERIX.md "Carriage"): raw blocks, ORADIS, FINAL and GPS recorder files,
 //! and classic pcap or pcapng captures (Ethernet, Linux SLL, raw IP or BSD loopback links; IPv4/IPv6 UDP) whose
 //! UDP payloads are either data blocks or ORADIS frames.
+//!
+//! Writing is in [`write`] (simulated plots as CAT048, raw and pcap recordings) and [`multiplex`] (records into
+//! blocks and payloads).
 
 mod final_;
 mod gps;
+pub mod multiplex;
 mod oradis;
 mod pcap;
 mod raw;
 mod stream;
+pub mod write;
 
 use std::fmt;
 use std::time::Duration;

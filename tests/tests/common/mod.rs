@@ -1,18 +1,11 @@
 //! What the tshark cross-checks share: finding tshark, writing a UDP capture, running tshark, reading its JSON.
 
-use std::borrow::Cow;
+use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::process::Command;
-use std::time::Duration;
 
-use etherparse::PacketBuilder;
-use pcap_file::pcap::{PcapPacket, PcapWriter};
+use azbias::recording::write::{capture_timestamp, UdpCapture};
 use serde_json::Value;
-
-/// Wireshark's default ASTERIX port: datagrams sent to it are dissected without `-d`.
-pub const ASTERIX_PORT: u16 = 8600;
-/// 2016-05-05T00:00:00Z: the capture's day (any day would do; the time of day comes from the records).
-pub const CAPTURE_DAY_UNIX_S: u64 = 1_462_406_400;
 
 pub fn tshark_present() -> bool {
     if Command::new("tshark")
@@ -30,23 +23,16 @@ pub fn tshark_present() -> bool {
     false
 }
 
-/// Writes Ethernet/IPv4/UDP frames to `ASTERIX_PORT`, one per `(time of day in s, datagram)`.
+/// Writes Ethernet/IPv4/UDP frames to Wireshark's default ASTERIX port (dissected without `-d`), one per `(time of day in s, datagram)`.
 pub fn write_capture(path: &Path, datagrams: &[(f64, Vec<u8>)]) {
-    let mut writer = PcapWriter::new(std::fs::File::create(path).expect("capture file")).expect("pcap header");
+    let file = std::fs::File::create(path).expect("capture file");
+    let mut capture = UdpCapture::new(BufWriter::new(file)).expect("pcap header");
     for (time_of_day, datagram) in datagrams {
-        let builder = PacketBuilder::ethernet2([2, 0, 0, 0, 0, 1], [1, 0, 0x5e, 0, 0, 1])
-            .ipv4([10, 0, 0, 1], [239, 0, 0, 1], 16)
-            .udp(40_000, ASTERIX_PORT);
-        let mut frame = Vec::with_capacity(builder.size(datagram.len()));
-        builder.write(&mut frame, datagram).expect("frame");
-        let timestamp = Duration::from_secs(CAPTURE_DAY_UNIX_S) + Duration::from_secs_f64(*time_of_day);
-        let packet = PcapPacket {
-            timestamp,
-            orig_len: frame.len() as u32,
-            data: Cow::Borrowed(&frame),
-        };
-        writer.write_packet(&packet).expect("packet written");
+        capture
+            .write(capture_timestamp(*time_of_day), datagram)
+            .expect("packet written");
     }
+    capture.into_inner().flush().expect("capture written");
 }
 
 /// tshark's JSON of the capture: one value per frame.

@@ -14,8 +14,8 @@ pub use code::{AircraftAddress, Callsign, DataSource, FlightLevel, OctalCode};
 pub use position::{CartesianPosition, CollimationError, PolarPosition, PolarVelocity, PolarWindow, Sector};
 pub(crate) use scale::{quantise, sign_extend};
 pub use scale::{
-    turn_deg, KNOTS_PER_NM_PER_S, METRES_PER_FOOT, METRES_PER_NAUTICAL_MILE, SECONDS_PER_DAY, TIME_LSB_S,
-    TIME_TICKS_PER_SECOND,
+    turn_deg, FEET_PER_QUARTER_FLIGHT_LEVEL, KNOTS_PER_NM_PER_S, METRES_PER_FOOT, METRES_PER_NAUTICAL_MILE,
+    SECONDS_PER_DAY, TIME_LSB_S, TIME_TICKS_PER_SECOND,
 };
 pub use structure::{Extended, FxSequence, Repetitive};
 pub use time::{RotationPeriod, TimeOfDay, TruncatedTimeOfDay};

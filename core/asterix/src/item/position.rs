@@ -13,7 +13,10 @@ pub struct PolarPosition<const RHO_FRACTION_BITS: u32> {
 }
 
 impl<const RHO_FRACTION_BITS: u32> PolarPosition<RHO_FRACTION_BITS> {
-    const NM_PER_RHO: f64 = 1.0 / (1u32 << RHO_FRACTION_BITS) as f64;
+    /// The range LSB (NM).
+    pub const NM_PER_RHO: f64 = 1.0 / (1u32 << RHO_FRACTION_BITS) as f64;
+    /// The azimuth is this many bits of a turn.
+    pub const THETA_BITS: u32 = 16;
 
     pub fn from_bytes(bytes: [u8; 4]) -> Self {
         PolarPosition {
@@ -33,7 +36,7 @@ impl<const RHO_FRACTION_BITS: u32> PolarPosition<RHO_FRACTION_BITS> {
         self.range_nm() * METRES_PER_NAUTICAL_MILE
     }
     pub fn azimuth_deg(&self) -> f64 {
-        turn_deg(f64::from(self.theta), 16)
+        turn_deg(f64::from(self.theta), Self::THETA_BITS)
     }
     /// The position quantised to the wire LSBs; the azimuth wraps through north, a range beyond the field is an
     /// error.
@@ -41,7 +44,7 @@ impl<const RHO_FRACTION_BITS: u32> PolarPosition<RHO_FRACTION_BITS> {
         let rho = quantise(range_nm, Self::NM_PER_RHO, 0, i64::from(u16::MAX))? as u16;
         Ok(PolarPosition {
             rho,
-            theta: quantise_turn(azimuth_deg, 16)? as u16,
+            theta: quantise_turn(azimuth_deg, Self::THETA_BITS)? as u16,
         })
     }
 }
