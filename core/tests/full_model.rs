@@ -230,7 +230,8 @@ fn turn_plots_fit_as_well_as_straight_ones() {
         .unwrap(),
     );
     let mut estimate = Estimate::from_plots(&*problem);
-    let report = Box::new(Solver::new()).solve(&problem, &mut estimate, &LmConfig::default());
+    let mut solver = Box::new(Solver::new());
+    let report = solver.solve(&problem, &mut estimate, &LmConfig::default());
     assert!(report.termination.was_successful(), "{report:?}");
     let (turn_from, turn_to) = (start_s + straight_s, start_s + straight_s + turn_s);
     let (mut turn, mut straight) = ((0.0, 0), (0.0, 0));

@@ -41,7 +41,7 @@ use crate::math::{atan2, sqrt, wrap_pi, wrap_two_pi};
 use crate::plot::{Altitude, Plot};
 
 pub use flight::{Flight, FlightState, Landing, Segment, TakeOff, Turn, Vertical, STANDARD_GRAVITY_MPS2};
-pub use presets::{azimuth_bias_only, TestOptions, BUSY_BIASES_DEG, BUSY_MORE_SITES, STANDARD_ERRORS};
+pub use presets::{azimuth_bias_only, TestOptions, BUSY_ERRORS, BUSY_MORE_SITES, STANDARD_ERRORS};
 pub use radar::SimRadar;
 
 /// The capacities [`Scenario::demo`] needs.

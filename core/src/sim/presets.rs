@@ -42,8 +42,46 @@ pub const BUSY_MORE_SITES: [(f64, f64, f64, f64); 4] = [
     (57.700, 60.900, 270.0, 4.0),
     (55.900, 62.400, 250.0, 6.5),
 ];
-/// The busy preset's azimuth biases (degrees), radar by radar.
-pub const BUSY_BIASES_DEG: [f64; 8] = [0.30, -0.20, 0.15, -0.10, 0.25, -0.05, 0.10, -0.30];
+/// The busy preset's errors, radar by radar: the [`STANDARD_ERRORS`] for the four standard sites, and four more
+/// of the same sizes.
+pub const BUSY_ERRORS: [RadarErrors; 8] = [
+    STANDARD_ERRORS[0],
+    STANDARD_ERRORS[1],
+    STANDARD_ERRORS[2],
+    STANDARD_ERRORS[3],
+    RadarErrors {
+        azimuth_bias_rad: deg(0.25),
+        ecc_sin_rad: deg(0.03),
+        ecc_cos_rad: deg(0.02),
+        range_bias_m: 30.0,
+        range_gain: 1e-4,
+        time_bias_s: 0.08,
+    },
+    RadarErrors {
+        azimuth_bias_rad: deg(-0.05),
+        ecc_sin_rad: deg(-0.02),
+        ecc_cos_rad: deg(0.04),
+        range_bias_m: -70.0,
+        range_gain: 4e-4,
+        time_bias_s: -0.10,
+    },
+    RadarErrors {
+        azimuth_bias_rad: deg(0.10),
+        ecc_sin_rad: deg(0.05),
+        ecc_cos_rad: deg(-0.03),
+        range_bias_m: 90.0,
+        range_gain: -2e-4,
+        time_bias_s: 0.03,
+    },
+    RadarErrors {
+        azimuth_bias_rad: deg(-0.30),
+        ecc_sin_rad: deg(-0.04),
+        ecc_cos_rad: deg(-0.05),
+        range_bias_m: -25.0,
+        range_gain: 2e-4,
+        time_bias_s: -0.12,
+    },
+];
 /// How many aircraft the busy preset flies.
 const BUSY_AIRCRAFT: u32 = 60;
 
@@ -374,7 +412,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
     }
 
     /// A busy hour: eight radars around Yekaterinburg (the four standard sites, with the antennas at
-    /// `0.8 * index` rad at midnight, and four more: [`BUSY_MORE_SITES`]) with azimuth biases [`BUSY_BIASES_DEG`],
+    /// `0.8 * index` rad at midnight, and four more: [`BUSY_MORE_SITES`]) with the errors [`BUSY_ERRORS`],
     /// and 60 aircraft over one hour from 10:00: each flies 10 to 25 minutes at 6 to 12 km and 180 to 250 m/s,
     /// straight, a turn of up to 120 degrees, straight again, from a start drawn from `seed`; two in three have a
     /// Mode S address, all a Mode-3/A code. Needs `R >= 8, F >= 60, S >= 3` ([`super::BusyScenario`]).
@@ -388,10 +426,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         for (index, (latitude, longitude, height, period)) in sites.enumerate() {
             scenario.add_radar(SimRadar {
                 initial_azimuth_rad: index as f64 * 0.8,
-                errors: RadarErrors {
-                    azimuth_bias_rad: BUSY_BIASES_DEG[index].to_radians(),
-                    ..Default::default()
-                },
+                errors: BUSY_ERRORS[index],
                 ..SimRadar::new(Geodetic::from_degrees(latitude, longitude, height), period)
             })?;
         }

@@ -8,7 +8,7 @@
 //! pcap), a UDP destination (unicast or multicast), a serial port (HDLC or raw framing). Output is paced by the
 //! plots' time of day divided by `--speed`, or as fast as possible with `--fast`.
 //!
-//! Beside the feed it writes the truth (each radar's site and azimuth bias, as JSON) and a configuration for
+//! Beside the feed it writes the truth (each radar's site and errors under the report's keys, as JSON) and a configuration for
 //! `azbias run`/`estimate` that names the same radars and a feed matching the output, so a scenario can be run
 //! end to end with nothing else to set up.
 
@@ -117,7 +117,13 @@ struct TruthRadar {
     longitude_deg: f64,
     height_m: f64,
     rotation_period_s: f64,
+    /// The simulated errors, under the report's keys.
     azimuth_bias_deg: f64,
+    ecc_sin_deg: f64,
+    ecc_cos_deg: f64,
+    range_bias_m: f64,
+    range_gain: f64,
+    time_bias_s: f64,
     range_sigma_m: f64,
     azimuth_sigma_deg: f64,
     plots: usize,
@@ -298,6 +304,11 @@ fn truth<const R: usize, const F: usize, const S: usize>(
                 height_m: radar.site.height_m,
                 rotation_period_s: radar.rotation_period_s,
                 azimuth_bias_deg: radar.errors.azimuth_bias_rad.to_degrees(),
+                ecc_sin_deg: radar.errors.ecc_sin_rad.to_degrees(),
+                ecc_cos_deg: radar.errors.ecc_cos_rad.to_degrees(),
+                range_bias_m: radar.errors.range_bias_m,
+                range_gain: radar.errors.range_gain,
+                time_bias_s: radar.errors.time_bias_s,
                 range_sigma_m: radar.sigma_range_m,
                 azimuth_sigma_deg: radar.sigma_azimuth_rad.to_degrees(),
                 plots,
