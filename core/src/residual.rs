@@ -46,6 +46,8 @@ impl PlotResidual {
     }
 
     /// Appends a component; its time-bias derivative follows from its point gradient and the track velocity.
+    /// Inlined so that where only the values are used (the cost, Hooke–Jeeves) the derivatives are not computed.
+    #[inline(always)]
     fn push(
         &mut self,
         value: f64,
@@ -121,7 +123,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
         let horizontal_squared = local.x * local.x + local.y * local.y;
         let theta = atan2(local.x, local.y);
-        let (sin_t, cos_t) = (sin(theta), cos(theta));
+        // sin and cos of the azimuth straight from the position: equal to sin(theta), cos(theta) to rounding, and
+        // two transcendental calls fewer on the hottest path of both solvers.
+        let horizontal = sqrt(horizontal_squared);
+        let (sin_t, cos_t) = (local.x / horizontal, local.y / horizontal);
         let sigma_a = radar.radar.azimuth_sigma_rad;
         let predicted = theta + errors.azimuth_bias_rad + errors.ecc_sin_rad * sin_t + errors.ecc_cos_rad * cos_t;
         // d(predicted)/d(theta): the eccentricity turns with the azimuth.

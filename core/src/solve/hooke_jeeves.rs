@@ -121,7 +121,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         let mut free = estimated;
         let (gauge, mut members) = time_gauge(problem, &free);
         let mut sweeps = 0;
-        let termination = loop {
+        let (termination, cost, covariance) = loop {
             for (errors, free) in estimate.radar_errors.iter_mut().zip(&free) {
                 for term in free.complement().iter() {
                     *errors.get_mut(term) = 0.0;
@@ -129,31 +129,25 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
             }
             let (termination, search_sweeps) = self.search(problem, estimate, config, &free, members.as_ref(), rng);
             sweeps += search_sweeps;
-            if termination == Termination::Diverged {
-                break termination;
-            }
             self.normal.fixed = free.map(TermSet::complement);
             self.normal.time_gauge = members;
-            self.normal.assemble(problem, estimate, problem.final_loss());
-            let observable = term_covariance(problem, &mut self.normal, &free).observable;
-            if observable == free {
-                break termination;
+            let cost = self.normal.assemble(problem, estimate, problem.final_loss());
+            let covariance = term_covariance(problem, &mut self.normal, &free);
+            if termination == Termination::Diverged || covariance.observable == free {
+                break (termination, cost, covariance);
             }
-            free = hold_one_unobservable(&free, &observable);
+            free = hold_one_unobservable(&free, &covariance.observable);
             if let Some(members) = members.as_mut() {
                 for (member, free) in members.iter_mut().zip(&free) {
                     *member &= free.contains(Term::TimeBias);
                 }
             }
         };
-        self.normal.time_gauge = members;
-        let cost = self.normal.assemble(problem, estimate, problem.final_loss());
         finish(
             problem,
             estimate,
-            &mut self.normal,
+            covariance,
             &estimated,
-            &free,
             gauge,
             cost,
             Solver::HookeJeeves,

@@ -89,23 +89,24 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         self.normal.time_gauge = members;
         let mut iterations = 0;
         let mut rounds = 0;
-        let (termination, cost) = loop {
+        let (termination, cost, covariance) = loop {
             hold_at_zero(estimate, &free);
             self.normal.fixed = free.map(TermSet::complement);
-            let (termination, phase_iterations) = self.phases(problem, estimate, config);
-            iterations += phase_iterations;
-            let cost = self.normal.assemble(problem, estimate, problem.final_loss());
-            if termination == Termination::Diverged || rounds == MAX_OBSERVABILITY_ROUNDS {
-                break (termination, cost);
+            let phase = self.phases(problem, estimate, config);
+            iterations += phase.iterations;
+            // The last phase leaves the system assembled at the estimate under the final loss, unless its stall
+            // check solved (and so eliminated) it.
+            let cost = if self.normal.is_consumed() {
+                self.normal.assemble(problem, estimate, problem.final_loss())
+            } else {
+                phase.cost
+            };
+            let covariance = term_covariance(problem, &mut self.normal, &free);
+            let done = phase.termination == Termination::Diverged || rounds == MAX_OBSERVABILITY_ROUNDS;
+            if done || free == covariance.observable {
+                break (phase.termination, cost, covariance);
             }
-            let observable = term_covariance(problem, &mut self.normal, &free).observable;
-            if free == observable {
-                break (
-                    termination,
-                    self.normal.assemble(problem, estimate, problem.final_loss()),
-                );
-            }
-            free = hold_one_unobservable(&free, &observable);
+            free = hold_one_unobservable(&free, &covariance.observable);
             if let Some(members) = self.normal.time_gauge.as_mut() {
                 for (member, free) in members.iter_mut().zip(&free) {
                     *member &= free.contains(Term::TimeBias);
@@ -116,9 +117,8 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         finish(
             problem,
             estimate,
-            &mut self.normal,
+            covariance,
             &estimated,
-            &free,
             gauge,
             cost,
             Solver::LevenbergMarquardt,
@@ -133,7 +133,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         problem: &Problem<R, T, V, P>,
         estimate: &mut Estimate<R, T, V>,
         config: &LmConfig,
-    ) -> (Termination, usize) {
+    ) -> Phase {
         let mut iterations = 0;
         if let Some(loss) = problem.first_phase_loss() {
             // The first phase only has to bring the estimate where the final loss tells outliers apart.
@@ -144,14 +144,18 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
             let phase = self.minimise(problem, estimate, &rough, loss);
             iterations += phase.iterations;
             if phase.termination == Termination::Diverged {
-                return (phase.termination, iterations);
+                return Phase { iterations, ..phase };
             }
         }
         let phase = self.minimise(problem, estimate, config, problem.final_loss());
-        (phase.termination, iterations + phase.iterations)
+        Phase {
+            iterations: iterations + phase.iterations,
+            ..phase
+        }
     }
 
-    /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`.
+    /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`, unless
+    /// the damping ran away (the stall check solves it).
     fn minimise<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -198,6 +202,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         Phase {
             termination,
             iterations,
+            cost,
         }
     }
 }
@@ -237,6 +242,8 @@ fn hold_at_zero<const R: usize, const T: usize, const V: usize>(estimate: &mut E
 struct Phase {
     termination: Termination,
     iterations: usize,
+    /// The cost at the estimate it ended at, under its loss.
+    cost: f64,
 }
 
 /// `trial = base + step`, over every unknown.

@@ -16,6 +16,7 @@ use nalgebra::{Cholesky, Matrix3, Vector3};
 use super::Estimate;
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
+use crate::residual::PlotResidual;
 
 /// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
 /// own, below which it is reported unobservable: the geometry cannot tell it from the tracks and the other terms
@@ -110,6 +111,67 @@ impl<const R: usize> TrackBlock<R> {
     };
 }
 
+/// One plot's contribution `J^T W J`, `J^T W e` to the normal equations, by unknown kind: its track point (3), its
+/// radar's terms and its track's altitude offset.
+struct PlotBlocks {
+    point: Matrix3<f64>,
+    point_terms: [Vector3<f64>; TERMS],
+    point_offset: Vector3<f64>,
+    point_rhs: Vector3<f64>,
+    terms: [[f64; TERMS]; TERMS],
+    terms_rhs: [f64; TERMS],
+    offset_terms: [f64; TERMS],
+    offset: f64,
+    offset_rhs: f64,
+    /// Whether any component depends on the altitude offset.
+    has_offset: bool,
+}
+
+impl PlotBlocks {
+    fn of(residual: &PlotResidual, weight: f64) -> Self {
+        let mut blocks = PlotBlocks {
+            point: Matrix3::zeros(),
+            point_terms: [Vector3::zeros(); TERMS],
+            point_offset: Vector3::zeros(),
+            point_rhs: Vector3::zeros(),
+            terms: [[0.0; TERMS]; TERMS],
+            terms_rhs: [0.0; TERMS],
+            offset_terms: [0.0; TERMS],
+            offset: 0.0,
+            offset_rhs: 0.0,
+            has_offset: false,
+        };
+        for c in 0..residual.len {
+            let e = residual.values[c] * weight;
+            let g = residual.d_point[c];
+            let o = residual.d_offset[c];
+            let b = &residual.d_terms[c];
+            let weighted = g * weight;
+            blocks.point += weighted * g.transpose();
+            blocks.point_rhs += g * e;
+            for i in 0..TERMS {
+                if b[i] == 0.0 {
+                    continue;
+                }
+                let weighted_b = b[i] * weight;
+                blocks.point_terms[i] += g * weighted_b;
+                blocks.terms_rhs[i] += b[i] * e;
+                for (product, b_j) in blocks.terms[i].iter_mut().zip(b) {
+                    *product += weighted_b * b_j;
+                }
+                blocks.offset_terms[i] += o * weighted_b;
+            }
+            if o != 0.0 {
+                blocks.has_offset = true;
+                blocks.point_offset += weighted * o;
+                blocks.offset += o * o * weight;
+                blocks.offset_rhs += o * e;
+            }
+        }
+        blocks
+    }
+}
+
 /// Normal-equation storage for a problem with capacities `R` radars, `T` tracks and `V` vertices.
 #[derive(Clone, Debug)]
 pub struct NormalEquations<const R: usize, const T: usize, const V: usize> {
@@ -123,6 +185,8 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize> {
     pub(crate) fixed: [TermSet; R],
     /// Radars whose time biases sum to zero (the time gauge), when no radar holds its time bias fixed.
     pub(crate) time_gauge: Option<[bool; R]>,
+    /// Whether [`Self::reduce`] has eliminated the vertex blocks in place since the last assembly.
+    consumed: bool,
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
@@ -144,6 +208,7 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             raw_diagonal: [[0.0; TERMS]; R],
             fixed: [TermSet::NONE; R],
             time_gauge: None,
+            consumed: true,
         }
     }
 
@@ -184,39 +249,33 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             }
             self.vertices[k].radars[radar] = true;
             self.vertices[k + 1].radars[radar] = true;
-            let row_scale = libm::sqrt(robust_weight);
-            for c in 0..residual.len {
-                // The robust weight w enters as residual and Jacobian rows scaled by sqrt(w).
-                let e = residual.values[c] * row_scale;
-                let g = residual.d_point[c] * row_scale;
-                let o = residual.d_offset[c] * row_scale;
-                let d_terms: [f64; TERMS] = core::array::from_fn(|i| residual.d_terms[c][i] * row_scale);
-                let outer = g * g.transpose();
-                self.vertices[k].diagonal += outer * (before * before);
-                self.vertices[k + 1].diagonal += outer * (after * after);
-                self.vertices[k].upper += outer * (before * after);
-                self.vertices[k].rhs -= g * (before * e);
-                self.vertices[k + 1].rhs -= g * (after * e);
-                for (i, b) in d_terms.iter().enumerate() {
-                    if *b == 0.0 {
-                        continue;
-                    }
-                    self.vertices[k].terms[radar][i] += g * (before * b);
-                    self.vertices[k + 1].terms[radar][i] += g * (after * b);
-                    self.terms_rhs[radar][i] -= b * e;
-                    for (j, b2) in d_terms.iter().enumerate() {
-                        self.terms.add(radar * TERMS + i, radar * TERMS + j, b * b2);
-                    }
-                    if o != 0.0 {
-                        self.tracks[track].offset_terms[radar][i] += o * b;
-                    }
+            // The plot's own normal-equation blocks, summed over its components with the robust weight w (rows
+            // scaled by sqrt(w)), then spread over its segment's two vertices: the point blocks once per plot
+            // rather than once per component and vertex.
+            let plot = PlotBlocks::of(&residual, robust_weight);
+            let (head, tail) = self.vertices.split_at_mut(k + 1);
+            let (first, second) = (&mut head[k], &mut tail[0]);
+            first.diagonal += plot.point * (before * before);
+            second.diagonal += plot.point * (after * after);
+            first.upper += plot.point * (before * after);
+            first.rhs -= plot.point_rhs * before;
+            second.rhs -= plot.point_rhs * after;
+            for i in 0..TERMS {
+                first.terms[radar][i] += plot.point_terms[i] * before;
+                second.terms[radar][i] += plot.point_terms[i] * after;
+                self.terms_rhs[radar][i] -= plot.terms_rhs[i];
+                for j in 0..TERMS {
+                    self.terms.add(radar * TERMS + i, radar * TERMS + j, plot.terms[i][j]);
                 }
-                if o != 0.0 {
-                    self.vertices[k].offset += g * (before * o);
-                    self.vertices[k + 1].offset += g * (after * o);
-                    let block = &mut self.tracks[track];
-                    block.offset_diagonal += o * o;
-                    block.offset_rhs -= o * e;
+            }
+            if plot.has_offset {
+                first.offset += plot.point_offset * before;
+                second.offset += plot.point_offset * after;
+                let block = &mut self.tracks[track];
+                block.offset_diagonal += plot.offset;
+                block.offset_rhs -= plot.offset_rhs;
+                for i in 0..TERMS {
+                    block.offset_terms[radar][i] += plot.offset_terms[i];
                 }
             }
         }
@@ -236,7 +295,13 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
         for block in self.vertices[..problem.vertex_count()].iter_mut() {
             block.gradient = block.rhs;
         }
+        self.consumed = false;
         cost
+    }
+
+    /// Whether the system is no longer as assembled: [`Self::reduce`] (and so [`Self::solve`]) eliminates in place.
+    pub fn is_consumed(&self) -> bool {
+        self.consumed
     }
 
     /// The decrease of the cost's Gauss–Newton model along `step` solved from this system: `step . (-J^T e) / 2`
@@ -279,6 +344,7 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
     /// Eliminates every track unknown from the damped system `N + lambda diag N` (in place: the vertex blocks
     /// are consumed) and returns the reduced term system. `None` when a pivot is not positive definite.
     pub fn reduce<const P: usize>(&mut self, problem: &Problem<R, T, V, P>, lambda: f64) -> Option<Reduced<R, T>> {
+        self.consumed = true;
         let mut reduced = Reduced {
             terms: self.terms,
             rhs: self.terms_rhs,
@@ -326,13 +392,22 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 let offset_scaled = block.diagonal * block.offset;
                 offset_pivot -= block.offset.dot(&offset_scaled);
                 offset_rhs -= offset_scaled.dot(&block.rhs);
-                for &r in active {
+                // The complement is symmetric: each pair of term columns is formed once and stored both ways.
+                let size = TermMatrix::<R>::SIZE;
+                let flat = reduced.terms.flat_mut();
+                for (a, &r) in active.iter().enumerate() {
                     for i in 0..TERMS {
                         let scaled = block.diagonal * block.terms[r][i];
                         let row = r * TERMS + i;
-                        for &s in active {
-                            for j in 0..TERMS {
-                                reduced.terms.add(row, s * TERMS + j, -block.terms[s][j].dot(&scaled));
+                        for &s in &active[a..] {
+                            let first_j = if s == r { i } else { 0 };
+                            for j in first_j..TERMS {
+                                let column = s * TERMS + j;
+                                let product = block.terms[s][j].dot(&scaled);
+                                flat[row * size + column] -= product;
+                                if column != row {
+                                    flat[column * size + row] -= product;
+                                }
                             }
                         }
                         reduced.rhs[r][i] -= scaled.dot(&block.rhs);

@@ -196,17 +196,16 @@ pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, co
     }
 }
 
-/// Builds the report at the solver's final estimate from `normal`, which must hold the system assembled there,
-/// and the `cost` there: covariance from the normal matrix, scaled by the residual variance where that exceeds 1,
-/// and residual statistics per radar. `estimated` are the terms that were to be estimated, `free` those of them
-/// still free at the end (the others were found unobservable and held at zero), `gauge` the time gauge.
+/// Builds the report at the solver's final estimate from `covariance` ([`term_covariance`] of the system
+/// assembled there) and the `cost` there: covariance from the normal matrix, scaled by the residual variance where that exceeds 1,
+/// and residual statistics per radar. `estimated` are the terms that were to be estimated (those the
+/// covariance does not find observable were held at zero), `gauge` the time gauge.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
     estimate: &Estimate<R, T, V>,
-    normal: &mut NormalEquations<R, T, V>,
+    covariance: TermCovariance<R>,
     estimated: &[TermSet; R],
-    free: &[TermSet; R],
     gauge: TimeBiasGauge,
     cost: f64,
     solver: Solver,
@@ -214,7 +213,7 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
     iterations: usize,
 ) -> SolveReport<R> {
     let plots_per_radar = problem.plots_per_radar();
-    let TermCovariance { covariance, observable } = term_covariance(problem, normal, free);
+    let TermCovariance { covariance, observable } = covariance;
 
     // Statistics over the inliers: plots within the outlier threshold (all of them without a robust loss).
     // Outliers, which do not pull in the solve, would otherwise inflate the residual variance and so every sigma.
