@@ -180,10 +180,13 @@ fn paper_full_hooke_jeeves(c: &mut Criterion) {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
         solver.solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)
     };
+    let started = std::time::Instant::now();
     let report = solve(&mut solver);
     eprintln!(
-        "paper_full/hooke_jeeves: {:?} after {} sweeps",
-        report.termination, report.iterations
+        "paper_full/hooke_jeeves: {:?} after {} sweeps, one solve {:?}",
+        report.termination,
+        report.iterations,
+        started.elapsed()
     );
     let mut group = c.benchmark_group("paper_full");
     group.sample_size(10);
