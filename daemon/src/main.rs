@@ -5,10 +5,13 @@ use std::process::ExitCode;
 use azbias::cli::{decode, demo, estimate, run, simulate, validate};
 use clap::{Parser, Subcommand};
 
+/// `azbias --version`: the crate's version and the commit it was built from (`unknown` outside a git tree).
+const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("AZBIAS_BUILD_COMMIT"), ")");
+
 #[derive(Debug, Parser)]
 #[command(
     name = "azbias",
-    version,
+    version = VERSION,
     about = "Finds radars' azimuth biases from their plots of shared aircraft"
 )]
 struct Cli {
