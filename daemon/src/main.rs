@@ -2,8 +2,8 @@
 
 use std::process::ExitCode;
 
-use azbias::cli::{decode, demo, estimate, run, simulate, validate};
-use clap::{Parser, Subcommand};
+use azbias::cli::{decode, demo, estimate, generate, run, simulate, validate};
+use clap::{CommandFactory, Parser, Subcommand};
 
 /// `azbias --version`: the crate's version and the commit it was built from (`unknown` outside a git tree).
 const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("AZBIAS_BUILD_COMMIT"), ")");
@@ -33,6 +33,9 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Estimate the biases from recordings with the station's pipeline; prints the report (JSON) to stdout.
     Estimate(estimate::EstimateArgs),
+    /// Write the man pages or a shell's completions (a packaging step).
+    #[command(hide = true)]
+    Generate(generate::GenerateArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,5 +46,6 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Estimate(args) => estimate::run(&args),
+        Command::Generate(args) => generate::run(&args, Cli::command()),
     }
 }

@@ -3,6 +3,7 @@
 pub mod decode;
 pub mod demo;
 pub mod estimate;
+pub mod generate;
 pub mod run;
 pub mod simulate;
 pub mod validate;
