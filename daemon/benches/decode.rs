@@ -153,6 +153,7 @@ fn decode_benchmarks(criterion: &mut Criterion) {
                 &path,
                 false,
                 &mut written,
+                &mut |_offset| {},
             )
             .expect("sink");
             assert_eq!(written, records as u64);

@@ -14,6 +14,7 @@ use std::process::ExitCode;
 use azbias_core::asterix::{self, cat001, cat002, cat021, cat034, cat048, DataSource, Record, TimeOfDay};
 use serde::Serialize;
 
+use super::progress;
 use crate::decode::{decode_recording, Decoded, DecodedRecord};
 use crate::recording::{Format, RecorderTime};
 
@@ -42,11 +43,13 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
     let mut records = 0u64;
+    let progress = progress::over_files(&args.files);
+    let mut bytes_done = 0u64;
     for path in &args.files {
         let bytes = match std::fs::read(path) {
             Ok(bytes) => bytes,
             Err(error) => {
-                eprintln!("{}: {error}", path.display());
+                progress.suspend(|| eprintln!("{}: {error}", path.display()));
                 continue;
             }
         };
@@ -75,8 +78,11 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
                 .map_err(io::Error::from)
                 .and_then(|()| writeln!(out))
         } else {
-            write_records(&mut out, &bytes, format, path, args.raw, &mut records)
+            let mut at_offset = |offset: usize| progress.set_position(bytes_done + offset as u64);
+            write_records(&mut out, &bytes, format, path, args.raw, &mut records, &mut at_offset)
         };
+        bytes_done += bytes.len() as u64;
+        progress.set_position(bytes_done);
         if let Err(error) = written.and_then(|()| out.flush()) {
             // A closed pipe (`azbias decode f | head`) is an ordinary end; anything else is worth a word.
             if error.kind() != io::ErrorKind::BrokenPipe {
@@ -85,6 +91,7 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
             break;
         }
     }
+    progress.finish_and_clear();
     if records == 0 {
         ExitCode::FAILURE
     } else {
@@ -93,7 +100,8 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
 }
 
 /// Writes every record of a recording as a JSON line to `out` and its errors to stderr, counting the records in
-/// `written` (kept up to date even when writing fails midway, e.g. on a closed pipe).
+/// `written` (kept up to date even when writing fails midway, e.g. on a closed pipe); `at_offset` hears each
+/// record's file offset (for progress).
 pub fn write_records(
     out: &mut impl Write,
     bytes: &[u8],
@@ -101,6 +109,7 @@ pub fn write_records(
     path: &Path,
     raw: bool,
     written: &mut u64,
+    at_offset: &mut impl FnMut(usize),
 ) -> io::Result<()> {
     let mut result = Ok(());
     let mut skipped = BTreeMap::new();
@@ -111,6 +120,7 @@ pub fn write_records(
         match decoded {
             Decoded::Record(record) => {
                 *written += 1;
+                at_offset(record.offset);
                 result = serde_json::to_writer(&mut *out, &RecordLine::new(&record, raw))
                     .map_err(io::Error::from)
                     .and_then(|()| out.write_all(b"\n"));

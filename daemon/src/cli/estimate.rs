@@ -15,6 +15,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Instant, SystemTime};
 
+use super::progress;
 use crate::checkpoint::{self, Restored};
 use crate::config::{Config, SolverKind};
 use crate::recording::{self, Format};
@@ -104,11 +105,13 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut readable = 0;
+    let progress = progress::over_files(&args.recordings);
+    let mut bytes_done = 0u64;
     for (index, path) in args.recordings.iter().enumerate() {
         let bytes = match std::fs::read(path) {
             Ok(bytes) => bytes,
             Err(error) => {
-                eprintln!("{}: {error}", path.display());
+                progress.suspend(|| eprintln!("{}: {error}", path.display()));
                 continue;
             }
         };
@@ -124,6 +127,7 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
         for chunk in recording::read(&bytes, format) {
             match chunk {
                 Ok(chunk) => {
+                    progress.set_position(bytes_done + chunk.offset as u64);
                     let _ingested = station.ingest(chunk.payload, source);
                     if args.window_s.is_some() {
                         if let Some(report) = station.poll(now()) {
@@ -132,12 +136,14 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
                     }
                 }
                 Err(error) => {
-                    eprintln!("{}: {error}", path.display());
+                    progress.suspend(|| eprintln!("{}: {error}", path.display()));
                     station.count_error(&format!("recording_{}", error.kind.name()));
                 }
             }
         }
+        bytes_done += bytes.len() as u64;
     }
+    progress.finish_and_clear();
     if readable == 0 {
         return ExitCode::FAILURE;
     }
