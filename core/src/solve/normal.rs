@@ -357,6 +357,9 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             reduced.terms.add(i, i, lambda * diagonal);
         }
         let mut active = [0usize; R];
+        // Held terms are replaced by identity rows before any solve, so their columns need no elimination: an
+        // azimuth-only problem costs what it did before the other terms existed.
+        let free: [[bool; TERMS]; R] = core::array::from_fn(|r| Term::ALL.map(|term| !self.fixed[r].contains(term)));
         for (t, track) in problem.tracks().iter().enumerate() {
             let mut offset_pivot = self.tracks[t].offset_diagonal * (1.0 + lambda);
             let mut offset_terms = self.tracks[t].offset_terms;
@@ -371,7 +374,7 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                     block.diagonal -= lower * previous.upper;
                     for r in (0..R).filter(|r| previous.radars[*r]) {
                         block.radars[r] = true;
-                        for i in 0..TERMS {
+                        for i in (0..TERMS).filter(|i| free[r][*i]) {
                             block.terms[r][i] -= lower * previous.terms[r][i];
                         }
                     }
@@ -396,12 +399,12 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 let size = TermMatrix::<R>::SIZE;
                 let flat = reduced.terms.flat_mut();
                 for (a, &r) in active.iter().enumerate() {
-                    for i in 0..TERMS {
+                    for i in (0..TERMS).filter(|i| free[r][*i]) {
                         let scaled = block.diagonal * block.terms[r][i];
                         let row = r * TERMS + i;
                         for &s in &active[a..] {
                             let first_j = if s == r { i } else { 0 };
-                            for j in first_j..TERMS {
+                            for j in (first_j..TERMS).filter(|j| free[s][*j]) {
                                 let column = s * TERMS + j;
                                 let product = block.terms[s][j].dot(&scaled);
                                 flat[row * size + column] -= product;
