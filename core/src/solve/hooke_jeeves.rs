@@ -16,7 +16,7 @@ use super::normal::NormalEquations;
 use super::report::{
     finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
 };
-use super::Estimate;
+use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::Problem;
 use crate::radar::{Term, TermSet};
 
@@ -122,11 +122,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         let (gauge, mut members) = time_gauge(problem, &free);
         let mut sweeps = 0;
         let (termination, cost, covariance) = loop {
-            for (errors, free) in estimate.radar_errors.iter_mut().zip(&free) {
-                for term in free.complement().iter() {
-                    *errors.get_mut(term) = 0.0;
-                }
-            }
+            hold_at_zero(estimate, &free);
             let (termination, search_sweeps) = self.search(problem, estimate, config, &free, members.as_ref(), rng);
             sweeps += search_sweeps;
             self.normal.fixed = free.map(TermSet::complement);
@@ -137,11 +133,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
                 break (termination, cost, covariance);
             }
             free = hold_one_unobservable(&free, &covariance.observable);
-            if let Some(members) = members.as_mut() {
-                for (member, free) in members.iter_mut().zip(&free) {
-                    *member &= free.contains(Term::TimeBias);
-                }
-            }
+            drop_held_from_gauge(&mut members, &free);
         };
         finish(
             problem,

@@ -5,7 +5,7 @@ use super::normal::NormalEquations;
 use super::report::{
     finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
 };
-use super::Estimate;
+use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet};
 
@@ -107,11 +107,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
                 break (phase.termination, cost, covariance);
             }
             free = hold_one_unobservable(&free, &covariance.observable);
-            if let Some(members) = self.normal.time_gauge.as_mut() {
-                for (member, free) in members.iter_mut().zip(&free) {
-                    *member &= free.contains(Term::TimeBias);
-                }
-            }
+            drop_held_from_gauge(&mut self.normal.time_gauge, &free);
             rounds += 1;
         };
         finish(
@@ -224,15 +220,6 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
             Termination::Converged
         } else {
             Termination::Stalled
-        }
-    }
-}
-
-/// Holds every term outside `free` at zero.
-fn hold_at_zero<const R: usize, const T: usize, const V: usize>(estimate: &mut Estimate<R, T, V>, free: &[TermSet; R]) {
-    for (errors, free) in estimate.radar_errors.iter_mut().zip(free) {
-        for term in free.complement().iter() {
-            *errors.get_mut(term) = 0.0;
         }
     }
 }

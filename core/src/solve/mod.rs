@@ -14,7 +14,7 @@ use heapless::Vec;
 use nalgebra::Vector3;
 
 use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
-use crate::radar::RadarErrors;
+use crate::radar::{RadarErrors, TermSet};
 
 pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination, TimeBiasGauge};
 
@@ -84,6 +84,27 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
             weight,
             position: start * (1.0 - weight) + end * weight,
             velocity: (end - start) / (times[vertex + 1] - times[vertex]),
+        }
+    }
+}
+
+/// Holds every term outside `free` at zero.
+pub(crate) fn hold_at_zero<const R: usize, const T: usize, const V: usize>(
+    estimate: &mut Estimate<R, T, V>,
+    free: &[TermSet; R],
+) {
+    for (errors, free) in estimate.radar_errors.iter_mut().zip(free) {
+        for term in free.complement().iter() {
+            *errors.get_mut(term) = 0.0;
+        }
+    }
+}
+
+/// Takes the radars whose time bias is no longer free out of the time gauge's members.
+pub(crate) fn drop_held_from_gauge<const R: usize>(members: &mut Option<[bool; R]>, free: &[TermSet; R]) {
+    if let Some(members) = members.as_mut() {
+        for (member, free) in members.iter_mut().zip(free) {
+            *member &= free.contains(crate::radar::Term::TimeBias);
         }
     }
 }
