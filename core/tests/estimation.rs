@@ -36,8 +36,9 @@ fn solve_lm(problem: &TestProblem) -> (SolveReport<4>, Estimate<4, 8, 512>) {
 /// of the truth; the azimuth bias within 0.02 degrees.
 fn check_biases(report: &SolveReport<4>, truth: &[RadarErrors], label: &str) {
     assert!(report.termination.was_successful(), "{label}: {report:?}");
-    let truth = in_gauge(report, truth);
-    for (i, (radar, truth)) in report.radars.iter().zip(&truth).enumerate() {
+    // Only azimuth biases are estimated here, so no time gauge shifts the truth.
+    assert_eq!(report.time_bias_gauge, TimeBiasGauge::NotEstimated);
+    for (i, (radar, truth)) in report.radars.iter().zip(truth).enumerate() {
         assert_eq!(radar.status, BiasStatus::Ok, "{label} radar {i}");
         assert!(radar.azimuth_bias_rad().is_some(), "{label} radar {i}: {radar:?}");
         for term in Term::ALL {
@@ -59,21 +60,6 @@ fn check_biases(report: &SolveReport<4>, truth: &[RadarErrors], label: &str) {
             error.to_degrees()
         );
     }
-}
-
-/// The truth in the report's time gauge: with `mean_zero`, each time bias less the mean of those estimated.
-fn in_gauge(report: &SolveReport<4>, truth: &[RadarErrors]) -> Vec<RadarErrors> {
-    let mut truth = truth.to_vec();
-    if report.time_bias_gauge == TimeBiasGauge::MeanZero {
-        let members: Vec<usize> = (0..truth.len())
-            .filter(|i| report.radars[*i].estimated.contains(Term::TimeBias))
-            .collect();
-        let mean = members.iter().map(|i| truth[*i].time_bias_s).sum::<f64>() / members.len() as f64;
-        for i in members {
-            truth[i].time_bias_s -= mean;
-        }
-    }
-    truth
 }
 
 fn truth<const F: usize, const S: usize>(scenario: &Scenario<4, F, S>) -> Vec<RadarErrors> {
