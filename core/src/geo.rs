@@ -14,6 +14,9 @@ pub const SEMI_MAJOR_AXIS_M: f64 = 6_378_137.0;
 pub const FLATTENING: f64 = 1.0 / 298.257_223_563;
 /// First eccentricity squared, `f (2 - f)`.
 pub const ECCENTRICITY_SQUARED: f64 = FLATTENING * (2.0 - FLATTENING);
+/// Radius of the sphere used where a spherical earth is close enough (first guesses, local axes): the
+/// ellipsoid's mean of its equatorial and polar radii.
+pub const SPHERE_RADIUS_M: f64 = SEMI_MAJOR_AXIS_M * (1.0 - FLATTENING / 2.0);
 
 /// A position given by geodetic latitude, longitude and height above the WGS-84 ellipsoid.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,7 +15,6 @@ pub fn wrap_pi(angle_rad: f64) -> f64 {
 }
 
 /// The angle brought into [0, 2 pi), the range of an azimuth.
-#[cfg(feature = "sim")]
 pub fn wrap_two_pi(angle_rad: f64) -> f64 {
     let two_pi = 2.0 * core::f64::consts::PI;
     let wrapped = angle_rad - two_pi * libm::floor(angle_rad / two_pi);

@@ -1,5 +1,8 @@
 //! Plots: what one radar measured of one aircraft at one instant.
 
+use crate::geo::{Geodetic, LocalFrame};
+use crate::math::{atan2, sqrt, wrap_two_pi};
+
 /// Feet to metres (exact, international foot).
 pub use azbias_asterix::item::METRES_PER_FOOT;
 
@@ -17,6 +20,24 @@ pub struct Plot {
     /// Measured azimuth (rad), in [0, 2 pi).
     pub azimuth_rad: f64,
     pub altitude: Option<Altitude>,
+}
+
+impl Plot {
+    /// The plot of a position report (ADS-B) for a [`crate::radar::SensorKind::PositionReference`] with index
+    /// `radar` whose site's frame is `site`: the slant range and azimuth of `position` from the site, and its
+    /// height above the ellipsoid. The problem recovers the exact point from the three.
+    pub fn at_position(radar: u8, site: &LocalFrame, position: &Geodetic, time_s: f64) -> Plot {
+        let enu = site.enu_from_geodetic(position);
+        Plot {
+            radar,
+            time_s,
+            range_m: sqrt(enu.x * enu.x + enu.y * enu.y + enu.z * enu.z),
+            azimuth_rad: wrap_two_pi(atan2(enu.x, enu.y)),
+            altitude: Some(Altitude::Geometric {
+                metres: position.height_m,
+            }),
+        }
+    }
 }
 
 /// An altitude that came with a plot.

@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::geo::{Geodetic, LocalFrame};
 use crate::math::{cos, sin, sqrt};
 use crate::plot::{Altitude, Plot};
-use crate::radar::Radar;
+use crate::radar::{Radar, SensorKind};
 
 /// Vertex spacing used when the caller has no better idea (s). About two rotations of a slow radar: coarse enough
 /// that each segment holds plots of every radar that sees the aircraft, fine enough for a standard-rate turn.
@@ -149,6 +149,8 @@ pub enum ProblemError {
     /// A plot carries a NaN or infinite value, or a non-positive range.
     InvalidPlot,
     InvalidConfig,
+    /// A radar's noise sigmas, or a position reference's, are not positive and finite.
+    InvalidSensor,
 }
 
 impl core::fmt::Display for ProblemError {
@@ -161,6 +163,7 @@ impl core::fmt::Display for ProblemError {
             ProblemError::UnknownRadar => "plot from a radar the problem does not know",
             ProblemError::TrackTooShort => "track needs at least two segments of plots spanning some time",
             ProblemError::InvalidPlot => "plot with a non-finite value or non-positive range",
+            ProblemError::InvalidSensor => "a sensor's noise sigmas must be positive and finite",
             ProblemError::InvalidConfig => {
                 "vertex spacing, altitude sigma and robust thresholds must be positive and finite"
             }
@@ -200,7 +203,7 @@ impl RadarGeometry {
     /// Elevation (rad) at which a target at slant range `range_m` has height `height_m` above the ellipsoid, on a
     /// sphere of the earth's local radius; used to place plots before the solvers refine everything.
     pub fn elevation_for_height(&self, range_m: f64, height_m: f64) -> f64 {
-        let earth_radius = crate::geo::SEMI_MAJOR_AXIS_M * (1.0 - crate::geo::FLATTENING / 2.0);
+        let earth_radius = crate::geo::SPHERE_RADIUS_M;
         let site_radius = earth_radius + self.radar.site.height_m;
         let target_radius = earth_radius + height_m;
         let sin_elevation = (target_radius * target_radius - site_radius * site_radius - range_m * range_m)
@@ -267,6 +270,16 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             return Err(ProblemError::TooManyRadars);
         }
         let positive = |value: f64| value > 0.0 && value.is_finite();
+        let sensor_ok = |radar: &Radar| match radar.kind {
+            SensorKind::Radar => positive(radar.range_sigma_m) && positive(radar.azimuth_sigma_rad),
+            SensorKind::PositionReference {
+                horizontal_sigma_m,
+                vertical_sigma_m,
+            } => positive(horizontal_sigma_m) && positive(vertical_sigma_m),
+        };
+        if !radars.iter().all(sensor_ok) {
+            return Err(ProblemError::InvalidSensor);
+        }
         let threshold_ok =
             config.huber_threshold_sigma.is_none_or(positive) && config.outlier_threshold_sigma.is_none_or(positive);
         if !positive(config.vertex_spacing_s) || !positive(config.altitude_sigma_m) || !threshold_ok {
@@ -311,7 +324,11 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             if usize::from(plot.radar) >= self.radars.len() {
                 return Err(ProblemError::UnknownRadar);
             }
-            let altitude_ok = plot.altitude.is_none_or(|a| a.metres().is_finite());
+            let altitude_ok = match (self.radars[usize::from(plot.radar)].radar.kind, plot.altitude) {
+                (SensorKind::PositionReference { .. }, Some(Altitude::Geometric { metres })) => metres.is_finite(),
+                (SensorKind::PositionReference { .. }, _) => false,
+                (SensorKind::Radar, altitude) => altitude.is_none_or(|a| a.metres().is_finite()),
+            };
             let finite = plot.time_s.is_finite() && plot.azimuth_rad.is_finite() && plot.range_m.is_finite();
             if !finite || plot.range_m <= 0.0 || !altitude_ok {
                 return Err(ProblemError::InvalidPlot);
@@ -324,11 +341,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let first_plot = self.plots.len();
         let first_vertex = self.vertex_times.len();
         for plot in plots {
-            let elevation_rad = match plot.altitude {
-                Some(altitude) => {
-                    self.radars[usize::from(plot.radar)].elevation_for_height(plot.range_m, altitude.metres())
+            let radar = &self.radars[usize::from(plot.radar)];
+            let elevation_rad = match (radar.radar.kind, plot.altitude) {
+                (SensorKind::PositionReference { .. }, Some(altitude)) => {
+                    self.exact_elevation(radar, plot.range_m, plot.azimuth_rad, altitude.metres())
                 }
-                None => 0.0,
+                (_, Some(altitude)) => radar.elevation_for_height(plot.range_m, altitude.metres()),
+                (_, None) => 0.0,
             };
             // Cannot fail: capacity was checked above. Segment and weight are set once vertices are placed.
             let _ = self.plots.push(TrackedPlot {
@@ -460,6 +479,20 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             (Some(before), Some(after)) => norm(&(after - before)) / ACCELERATION_WINDOW_S,
             _ => 0.0,
         }
+    }
+
+    /// Elevation (rad) at which the point at `range_m`, `azimuth_rad` from `radar` has exactly `height_m` above
+    /// the ellipsoid. The sphere of [`RadarGeometry::elevation_for_height`] is off by up to tens of metres of
+    /// height at 300 km, more than a GNSS position's error, so a position reference's plots refine it: height
+    /// grows with elevation at about `range` metres per radian, and three Newton steps reach a millimetre.
+    fn exact_elevation(&self, radar: &RadarGeometry, range_m: f64, azimuth_rad: f64, height_m: f64) -> f64 {
+        let mut elevation = radar.elevation_for_height(range_m, height_m);
+        for _ in 0..3 {
+            let point = radar.system_from_polar(range_m, azimuth_rad, elevation);
+            let (height, _) = self.height_and_gradient(&point);
+            elevation -= (height - height_m) / (range_m * cos(elevation));
+        }
+        elevation
     }
 
     /// Where a plot puts its aircraft before any estimation: its altitude, or the assumed height, fixes the

@@ -121,7 +121,26 @@ impl Default for TermSet {
     }
 }
 
-/// One radar: its antenna position, its measurement noise, and which of its errors are to be estimated.
+/// What a sensor of the problem measures.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum SensorKind {
+    /// A rotating radar: slant range and azimuth, with the noise of [`Radar::range_sigma_m`] and
+    /// [`Radar::azimuth_sigma_rad`], and Mode C or a 3-D radar's height.
+    #[default]
+    Radar,
+    /// A position reference, such as an ADS-B ground station: each of its plots is a GNSS position of the aircraft
+    /// at its time of applicability, unbiased, with these 1-sigma errors per horizontal axis and in height above
+    /// the ellipsoid. Its plots are stored as range, azimuth and geometric height from its `site`
+    /// ([`crate::plot::Plot::at_position`]), a point the caller chooses; the residual is the 3-D distance.
+    PositionReference {
+        horizontal_sigma_m: f64,
+        vertical_sigma_m: f64,
+    },
+}
+
+/// One sensor of the problem, most often a radar: its antenna position, its measurement noise, and which of its
+/// errors are to be estimated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Radar {
@@ -131,6 +150,7 @@ pub struct Radar {
     pub azimuth_sigma_rad: f64,
     /// The terms the estimator determines; [`TermSet::NONE`] for a reference radar.
     pub terms: TermSet,
+    pub kind: SensorKind,
 }
 
 impl Radar {
@@ -140,6 +160,20 @@ impl Radar {
             range_sigma_m: DEFAULT_RANGE_SIGMA_M,
             azimuth_sigma_rad: DEFAULT_AZIMUTH_SIGMA_DEG.to_radians(),
             terms: TermSet::ALL,
+            kind: SensorKind::Radar,
+        }
+    }
+
+    /// A position reference whose plots are stored relative to `site`. It has no error terms, so it also sets
+    /// the clock: every radar's time bias becomes absolute.
+    pub fn position_reference(site: Geodetic, horizontal_sigma_m: f64, vertical_sigma_m: f64) -> Self {
+        Radar {
+            terms: TermSet::NONE,
+            kind: SensorKind::PositionReference {
+                horizontal_sigma_m,
+                vertical_sigma_m,
+            },
+            ..Radar::new(site)
         }
     }
 }

@@ -13,13 +13,17 @@
 //!   which also passes through azimuth `a + 180 deg`; here a point behind the radar (`l . d < 0`, `d` the circle's
 //!   horizontal direction) is measured to the nearest end of the half circle on the plot's side, the zenith or
 //!   nadir point at range `r`. With an altitude, the residual is the vector to the measured 3-D point.
+//!
+//! A position reference's plot (ADS-B, [`SensorKind::PositionReference`]) is a 3-D point without radar terms:
+//! its residual is the track point less the reported point, horizontally and in height, each over its sigma.
 
 use nalgebra::Vector3;
 
+use crate::geo::SPHERE_RADIUS_M;
 use crate::math::{atan2, cos, sin, sqrt, wrap_pi};
 use crate::plot::Altitude;
 use crate::problem::{norm, Problem, TrackedPlot, Weighting};
-use crate::radar::{RadarErrors, Term, TERMS};
+use crate::radar::{RadarErrors, SensorKind, Term, TERMS};
 
 /// Up to three residual components of one plot and their derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,10 +94,77 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         errors: &RadarErrors,
         offset_m: f64,
     ) -> PlotResidual {
-        match self.config().weighting {
-            Weighting::MaximumLikelihood => self.likelihood_residual(tracked, point, velocity, errors, offset_m),
-            Weighting::Geometric => self.geometric_residual(tracked, point, velocity, errors),
+        let kind = self.radars()[usize::from(tracked.plot.radar)].radar.kind;
+        match (kind, self.config().weighting) {
+            (SensorKind::PositionReference { .. }, weighting) => {
+                self.position_residual(tracked, point, velocity, kind, weighting)
+            }
+            (SensorKind::Radar, Weighting::MaximumLikelihood) => {
+                self.likelihood_residual(tracked, point, velocity, errors, offset_m)
+            }
+            (SensorKind::Radar, Weighting::Geometric) => self.geometric_residual(tracked, point, velocity, errors),
         }
+    }
+
+    /// The residual of a position reference's plot: the track point less the reported position, along two
+    /// horizontal axes and the height at the reported point, each over its sigma (in metres, unweighted, under
+    /// the geometric weighting). No radar term enters; the reference's own time bias is zero by construction.
+    fn position_residual(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        kind: SensorKind,
+        weighting: Weighting,
+    ) -> PlotResidual {
+        let plot = &tracked.plot;
+        let reference = &self.radars()[usize::from(plot.radar)];
+        let to_system = reference.rotation.transpose();
+        let (horizontal_sigma, vertical_sigma) = match (kind, weighting) {
+            (
+                SensorKind::PositionReference {
+                    horizontal_sigma_m,
+                    vertical_sigma_m,
+                },
+                Weighting::MaximumLikelihood,
+            ) => (horizontal_sigma_m, vertical_sigma_m),
+            _ => (1.0, 1.0),
+        };
+        let (sin_a, cos_a) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
+        let (sin_e, cos_e) = (sin(tracked.elevation_rad), cos(tracked.elevation_rad));
+        let ground = plot.range_m * cos_e;
+        let measured = Vector3::new(ground * sin_a, ground * cos_a, plot.range_m * sin_e);
+        let difference = reference.local(point) - measured;
+        // The horizontal plane at the reported point is the site's tilted by the central angle between them
+        // (on a sphere: a basis off the ellipsoid's by 1e-4 rad at most, which only mixes a sliver of the
+        // already small difference between axes); the height is exact.
+        let central = atan2(
+            ground,
+            SPHERE_RADIUS_M + reference.radar.site.height_m + plot.range_m * sin_e,
+        );
+        let (sin_c, cos_c) = (sin(central), cos(central));
+        let outward = Vector3::new(cos_c * sin_a, cos_c * cos_a, -sin_c);
+        let across = Vector3::new(cos_a, -sin_a, 0.0);
+        let mut residual = PlotResidual::new();
+        for axis in [outward, across] {
+            residual.push(
+                difference.dot(&axis) / horizontal_sigma,
+                to_system * (axis / horizontal_sigma),
+                [0.0; TERMS],
+                0.0,
+                velocity,
+            );
+        }
+        let reported_height = plot.altitude.map_or(0.0, |altitude| altitude.metres());
+        let (height, d_height) = self.height_and_gradient(point);
+        residual.push(
+            (height - reported_height) / vertical_sigma,
+            d_height / vertical_sigma,
+            [0.0; TERMS],
+            0.0,
+            velocity,
+        );
+        residual
     }
 
     fn likelihood_residual(

@@ -3,9 +3,11 @@
 use heapless::Vec;
 use rand_core::RngCore;
 
+use crate::geo::LocalFrame;
 use crate::plot::Plot;
 use crate::problem::{Problem, ProblemConfig, ProblemError};
 use crate::radar::{Radar, TermSet};
+use crate::sim::adsb::AdsbStation;
 use crate::sim::{Scenario, SimError};
 
 /// Why a scenario could not become a problem.
@@ -44,6 +46,7 @@ pub fn radars_estimating<const R: usize, const F: usize, const S: usize>(
             range_sigma_m: sim.sigma_range_m,
             azimuth_sigma_rad: sim.sigma_azimuth_rad,
             terms,
+            kind: crate::radar::SensorKind::Radar,
         })
         .collect()
 }
@@ -90,7 +93,69 @@ pub fn build_problem_estimating<
 where
     G: RngCore + Clone,
 {
-    let mut problem = Problem::new(&radars_estimating(scenario, terms), config).map_err(ScenarioError::Problem)?;
+    let radars = radars_estimating(scenario, terms);
+    build(scenario, &radars, rng, None, config)
+}
+
+/// [`build_problem_estimating`] with an ADS-B ground station as a position reference: the scenario's radars,
+/// then the station (its reports are stored relative to the first radar's site), whose reports join their
+/// aircraft's track. The station's noise is drawn from `station_rng`, independent of the radars'. The problem
+/// needs room for one sensor more than the scenario has radars (`R2 > R`).
+#[allow(clippy::too_many_arguments)]
+pub fn build_problem_referenced<
+    const R: usize,
+    const F: usize,
+    const S: usize,
+    const R2: usize,
+    const T: usize,
+    const V: usize,
+    const P: usize,
+    G,
+>(
+    scenario: &Scenario<R, F, S>,
+    rng: &G,
+    station: &AdsbStation,
+    station_rng: &G,
+    config: ProblemConfig,
+    terms: TermSet,
+) -> Result<Problem<R2, T, V, P>, ScenarioError>
+where
+    G: RngCore + Clone,
+{
+    let too_many = ScenarioError::Problem(ProblemError::TooManyRadars);
+    let mut radars: Vec<Radar, R2> = Vec::new();
+    for radar in radars_estimating(scenario, terms) {
+        radars.push(radar).map_err(|_| too_many)?;
+    }
+    let site = radars.first().map(|radar| radar.site).ok_or(too_many)?;
+    let reference = Radar::position_reference(site, station.horizontal_sigma_m, station.vertical_sigma_m);
+    radars.push(reference).map_err(|_| too_many)?;
+    build(scenario, &radars, rng, Some((station, station_rng)), config)
+}
+
+/// One track per aircraft, of its radar plots and (with a station) its ADS-B reports as plots of the last sensor.
+fn build<
+    const R: usize,
+    const F: usize,
+    const S: usize,
+    const R2: usize,
+    const T: usize,
+    const V: usize,
+    const P: usize,
+    G,
+>(
+    scenario: &Scenario<R, F, S>,
+    radars: &[Radar],
+    rng: &G,
+    station: Option<(&AdsbStation, &G)>,
+    config: ProblemConfig,
+) -> Result<Problem<R2, T, V, P>, ScenarioError>
+where
+    G: RngCore + Clone,
+{
+    let mut problem = Problem::new(radars, config).map_err(ScenarioError::Problem)?;
+    let site = radars.first().map(|radar| LocalFrame::at(radar.site));
+    let reference_index = (radars.len() - 1) as u8;
     let mut plots: Vec<Plot, P> = Vec::new();
     for aircraft in 0..scenario.flights().len() {
         plots.clear();
@@ -103,6 +168,16 @@ where
                 }
             })
             .map_err(ScenarioError::Sim)?;
+        if let (Some((station, station_rng)), Some(site)) = (station, &site) {
+            scenario
+                .run_adsb(station, &mut station_rng.clone(), |report| {
+                    let plot = Plot::at_position(reference_index, site, &report.position, report.time_s);
+                    if report.aircraft == aircraft && plots.push(plot).is_err() {
+                        overflow = true;
+                    }
+                })
+                .map_err(ScenarioError::Sim)?;
+        }
         if overflow {
             return Err(ScenarioError::Problem(ProblemError::TooManyPlots));
         }

@@ -24,6 +24,7 @@
 //! * Quantisation (on by default) to the ASTERIX LSBs of [`quantise`]: range 1/256 NM, azimuth 360/2^16 degrees,
 //!   altitude 25 ft, time of day 1/128 s.
 
+pub mod adsb;
 mod flight;
 mod presets;
 pub mod quantise;
@@ -72,6 +73,9 @@ pub enum SimError {
     /// A radar with a non-positive rotation period, a negative sigma, range or false plot rate, a detection
     /// probability outside [0, 1], or a non-finite value.
     InvalidRadar,
+    /// An ADS-B station with a non-positive period, a fraction outside [0, 1], a negative sigma or a non-finite
+    /// value.
+    InvalidStation,
 }
 
 impl fmt::Display for SimError {
@@ -82,6 +86,7 @@ impl fmt::Display for SimError {
             SimError::TooManySegments => "too many segments for the flight's capacity",
             SimError::InvalidSegment => "invalid flight segment",
             SimError::InvalidRadar => "invalid radar parameters",
+            SimError::InvalidStation => "invalid ADS-B station parameters",
         })
     }
 }

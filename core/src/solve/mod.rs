@@ -14,7 +14,7 @@ use heapless::Vec;
 use nalgebra::Vector3;
 
 use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
-use crate::radar::{RadarErrors, TermSet};
+use crate::radar::{RadarErrors, SensorKind, TermSet};
 
 pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination, TimeBiasGauge};
 
@@ -182,8 +182,14 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             Weighting::MaximumLikelihood => 1.0,
             Weighting::Geometric => {
                 let radar = &self.radars()[usize::from(tracked.plot.radar)].radar;
-                let cross_range = tracked.plot.range_m * radar.azimuth_sigma_rad;
-                radar.range_sigma_m.max(cross_range) / crate::radar::DEFAULT_RANGE_SIGMA_M
+                let sigma = match radar.kind {
+                    SensorKind::Radar => radar.range_sigma_m.max(tracked.plot.range_m * radar.azimuth_sigma_rad),
+                    SensorKind::PositionReference {
+                        horizontal_sigma_m,
+                        vertical_sigma_m,
+                    } => horizontal_sigma_m.max(vertical_sigma_m),
+                };
+                sigma / crate::radar::DEFAULT_RANGE_SIGMA_M
             }
         }
     }

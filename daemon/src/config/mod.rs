@@ -93,6 +93,7 @@ impl RadarConfig {
             range_sigma_m: self.range_sigma_m,
             azimuth_sigma_rad: self.azimuth_sigma_deg.to_radians(),
             terms: TermName::set(self.terms.as_deref().unwrap_or(default_terms)),
+            kind: azbias_core::radar::SensorKind::Radar,
         }
     }
 }
