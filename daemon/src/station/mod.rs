@@ -48,12 +48,15 @@ pub use self::state::StationState;
 
 /// Radar capacity of a station's problem.
 pub const MAX_RADARS: usize = 16;
-/// Aircraft (tracks) per solve.
-pub const MAX_AIRCRAFT: usize = 32;
-/// Track vertices per solve, over all tracks.
-pub const MAX_VERTICES: usize = 4096;
-/// Plots per solve, over all tracks; tracks with more are thinned evenly.
-pub const MAX_SOLVE_PLOTS: usize = 16384;
+/// Aircraft (tracks) per solve: four times the 60 aircraft of a busy sector's peak, so that a busy window is
+/// solved with every aircraft (the information of all plots, not the first 32's).
+pub const MAX_AIRCRAFT: usize = 256;
+/// Track vertices per solve, over all tracks: a busy sector's 60 aircraft at 20 s spacing for 1.5 hours. The LM
+/// normal equations hold `(150 + 144 R)` bytes a vertex (22 MB at 8 radars), allocated per solve.
+pub const MAX_VERTICES: usize = 16_384;
+/// Plots per solve, over all tracks (56 bytes each); tracks with more are thinned evenly. A busy sector's hour (8
+/// radars, 60 aircraft) has 70 000 to 150 000.
+pub const MAX_SOLVE_PLOTS: usize = 131_072;
 /// Recent plot keys remembered to recognise duplicates from redundant feeds (a few minutes of busy traffic).
 pub const DUPLICATE_MEMORY: usize = 1 << 16;
 /// Unknown SAC/SIC pairs listed by [`Station::unknown_sources`], and sources counted apart.
