@@ -138,7 +138,7 @@ fn bench_lm<const R: usize, const T: usize, const V: usize, const P: usize>(
     describe(name, problem);
     let initial = Box::new(Estimate::from_plots(problem));
     let mut estimate = initial.clone();
-    let mut solver = Box::new(LevenbergMarquardt::new());
+    let mut solver = Box::new(LevenbergMarquardt::<R, T, V>::new());
     let report = solver.solve(problem, &mut estimate, &LmConfig::default());
     eprintln!(
         "{name}: {:?} after {} iterations",
@@ -174,7 +174,7 @@ fn paper_full_lm(c: &mut Criterion) {
 fn paper_full_hooke_jeeves(c: &mut Criterion) {
     let problem = paper_full();
     let initial = Estimate::from_plots(&*problem);
-    let mut solver = Box::new(HookeJeeves::new());
+    let mut solver = Box::new(HookeJeeves::<4, 3, 256, 2048>::new());
     let solve = |solver: &mut HookeJeeves<4, 3, 256, 2048>| {
         let mut estimate = initial.clone();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);

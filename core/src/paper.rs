@@ -12,6 +12,11 @@ use crate::sim::PaperScenario;
 /// Capacities of the paper-size problem: 4 radars, 3 tracks, 256 vertices, 2048 plots.
 pub type PaperProblem = Problem<4, 3, 256, 2048>;
 
+/// The solvers' workspaces for it: the azimuth bias is the only term estimated, so they store that term's
+/// columns alone ([`crate::solve::stored_terms`]), a sixth of the whole model's per-vertex memory.
+pub type PaperLm = crate::solve::lm::LevenbergMarquardt<4, 3, 256, 1>;
+pub type PaperHookeJeeves = crate::solve::hooke_jeeves::HookeJeeves<4, 3, 256, 2048, 1>;
+
 /// Vertex spacing that gives the paper's ~600 unknowns on [`PaperScenario::paper_size`].
 pub const PAPER_VERTEX_SPACING_S: f64 = 12.5;
 
@@ -36,8 +41,8 @@ pub fn paper_problem(seed: u64) -> Result<PaperProblem, ScenarioError> {
 /// Cortex-M run and the host example print this same text, and CI compares the two.
 pub fn write_paper_results<W: core::fmt::Write>(out: &mut W, seed: u64) -> core::fmt::Result {
     use crate::radar::Term;
-    use crate::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
-    use crate::solve::lm::{LevenbergMarquardt, LmConfig};
+    use crate::solve::hooke_jeeves::HookeJeevesConfig;
+    use crate::solve::lm::LmConfig;
     use crate::solve::{Estimate, SolveReport};
 
     let problem = match paper_problem(seed) {
@@ -78,11 +83,11 @@ pub fn write_paper_results<W: core::fmt::Write>(out: &mut W, seed: u64) -> core:
     };
 
     let mut estimate = Estimate::from_plots(&problem);
-    let report = LevenbergMarquardt::new().solve(&problem, &mut estimate, &LmConfig::default());
+    let report = PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
     write_report(out, "lm", &report)?;
 
     let mut estimate = Estimate::from_plots(&problem);
     let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5eed);
-    let report = HookeJeeves::new().solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut search_rng);
+    let report = PaperHookeJeeves::new().solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut search_rng);
     write_report(out, "hj", &report)
 }

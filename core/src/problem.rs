@@ -244,8 +244,10 @@ pub struct TrackedPlot {
     pub plot: Plot,
     pub track: u16,
     pub vertex: u16,
-    /// Elevation of the measured 3-D point for the geometric residual (plots with an altitude only).
-    pub elevation_rad: f64,
+    /// Elevation of the measured 3-D point for the geometric residual and a position reference's plots (plots
+    /// with an altitude only). Single precision: 3 cm at 300 km, far below any plot's noise, and 8 bytes a plot
+    /// fewer, which keeps the paper-size problem and a solver's workspace within a radar-site processor's 256 KiB.
+    pub elevation_rad: f32,
 }
 
 /// Radars, tracks and plots, with capacities `R` radars, `T` tracks, `V` vertices and `P` plots.
@@ -354,7 +356,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 plot: *plot,
                 track: track_index as u16,
                 vertex: 0,
-                elevation_rad,
+                elevation_rad: elevation_rad as f32,
             });
         }
         self.plots[first_plot..].sort_unstable_by(|a, b| a.plot.time_s.total_cmp(&b.plot.time_s));

@@ -80,6 +80,15 @@ impl TermSet {
         TermSet(bits)
     }
 
+    /// The first `count` terms of [`Term::ALL`] (all of them from [`TERMS`] on).
+    pub const fn first(count: usize) -> TermSet {
+        if count >= TERMS {
+            TermSet::ALL
+        } else {
+            TermSet((1 << count) - 1)
+        }
+    }
+
     pub const fn contains(self, term: Term) -> bool {
         self.0 & (1 << term.index()) != 0
     }
@@ -99,6 +108,10 @@ impl TermSet {
 
     pub const fn union(self, other: TermSet) -> TermSet {
         TermSet(self.0 | other.0)
+    }
+
+    pub const fn intersection(self, other: TermSet) -> TermSet {
+        TermSet(self.0 & other.0)
     }
 
     /// The terms of `self` that are not in `other`.

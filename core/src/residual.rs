@@ -131,7 +131,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             _ => (1.0, 1.0),
         };
         let (sin_a, cos_a) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
-        let (sin_e, cos_e) = (sin(tracked.elevation_rad), cos(tracked.elevation_rad));
+        let (sin_e, cos_e) = {
+            let elevation = f64::from(tracked.elevation_rad);
+            (sin(elevation), cos(elevation))
+        };
         let ground = plot.range_m * cos_e;
         let measured = Vector3::new(ground * sin_a, ground * cos_a, plot.range_m * sin_e);
         let difference = reference.local(point) - measured;
@@ -266,7 +269,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let mut residual = PlotResidual::new();
 
         if plot.altitude.is_some() {
-            let (sin_e, cos_e) = (sin(tracked.elevation_rad), cos(tracked.elevation_rad));
+            let (sin_e, cos_e) = {
+                let elevation = f64::from(tracked.elevation_rad);
+                (sin(elevation), cos(elevation))
+            };
             let unit = direction * cos_e + Vector3::z() * sin_e;
             let difference = l - unit * range;
             // The measured point moves by range cos(e) normal per radian of azimuth (d(direction)/d(azimuth) =

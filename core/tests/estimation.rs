@@ -269,9 +269,8 @@ fn radars_without_overlap_are_unobservable_but_shared_ones_are_not() {
     assert_eq!(report.radars[1].status, BiasStatus::Ok);
     assert_eq!(report.radars[2].status, BiasStatus::Unobservable);
     let truth = truth(&scenario);
-    for i in 0..2 {
-        let radar = &report.radars[i];
-        let error = radar.azimuth_bias_rad().unwrap() - truth[i].azimuth_bias_rad;
+    for (i, (radar, truth)) in report.radars.iter().zip(&truth).take(2).enumerate() {
+        let error = radar.azimuth_bias_rad().unwrap() - truth.azimuth_bias_rad;
         assert!(
             error.abs() < 3.0 * radar.azimuth_bias_sigma_rad().unwrap(),
             "radar {i}: {radar:?}"

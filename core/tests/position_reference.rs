@@ -55,7 +55,8 @@ fn reference_problem(weighting: Weighting) -> (Problem<2, 1, 16, 32>, LocalFrame
     (problem, site, positions)
 }
 
-/// At the reported point the residual vanishes; moved along the ellipsoid's normal there, only the height
+/// At the reported point the residual vanishes (to a millimetre: the stored elevation is single precision, and
+/// CAT021's finest position LSB is 2 cm); moved along the ellipsoid's normal there, only the height
 /// component moves, by the distance over the vertical sigma; moved horizontally, the horizontal ones, by the
 /// distance over the horizontal sigma. The reported point and its normal come from the geodesy, not the residual.
 #[test]
@@ -70,7 +71,11 @@ fn reference_residual_measures_distance_from_the_reported_point() {
 
         let zero = residual(&at_report);
         assert_eq!(zero.len, 3);
-        assert!(zero.squared_norm().sqrt() < 1e-6, "{:?}", zero.values);
+        assert!(
+            zero.squared_norm().sqrt() * HORIZONTAL_SIGMA_M.min(VERTICAL_SIGMA_M) < 2e-3,
+            "{:?}",
+            zero.values
+        );
 
         let raised = residual(&(at_report + up * 30.0));
         assert!(
@@ -129,16 +134,20 @@ fn reference_residual_derivatives_match_finite_differences() {
 }
 
 /// The plot of a position and the problem's reading of it agree: the stored range, azimuth and height give back
-/// the reported point to a millimetre, 200 km from the reference's site.
+/// the reported point to a centimetre (the elevation is stored in single precision), 200 km from the site.
 #[test]
 fn reference_plot_round_trips_to_its_position() {
     let (problem, _, positions) = reference_problem(Weighting::MaximumLikelihood);
     let estimate = Estimate::from_plots(&problem);
     for (tracked, position) in problem.plots().iter().zip(&positions) {
         let reference = &problem.radars()[1];
-        let stored = reference.system_from_polar(tracked.plot.range_m, tracked.plot.azimuth_rad, tracked.elevation_rad);
+        let stored = reference.system_from_polar(
+            tracked.plot.range_m,
+            tracked.plot.azimuth_rad,
+            f64::from(tracked.elevation_rad),
+        );
         let truth = problem.frame().enu_from_geodetic(position);
-        assert!((stored - truth).norm() < 1e-3, "{} m off", (stored - truth).norm());
+        assert!((stored - truth).norm() < 1e-2, "{} m off", (stored - truth).norm());
     }
     assert_eq!(estimate.vertices.len(), problem.vertex_count());
 }

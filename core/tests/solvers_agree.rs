@@ -24,12 +24,12 @@ fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
         Box::new(build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(42), config).unwrap());
 
     let mut lm_estimate = Estimate::from_plots(&*problem);
-    let lm = LevenbergMarquardt::new().solve(&problem, &mut lm_estimate, &LmConfig::default());
+    let lm = LevenbergMarquardt::<4, 3, 256>::new().solve(&problem, &mut lm_estimate, &LmConfig::default());
     assert!(lm.termination.was_successful(), "{lm:?}");
 
     let mut hj_estimate = Estimate::from_plots(&*problem);
     let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(7);
-    let hj = HookeJeeves::new().solve(
+    let hj = HookeJeeves::<4, 3, 256, 2048>::new().solve(
         &problem,
         &mut hj_estimate,
         &HookeJeevesConfig::default(),

@@ -12,13 +12,13 @@
 use heapless::Vec;
 use rand_core::RngCore;
 
-use super::normal::NormalEquations;
+use super::normal::{stored_terms, NormalEquations};
 use super::report::{
     finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
 };
 use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::Problem;
-use crate::radar::{Term, TermSet};
+use crate::radar::{Term, TermSet, TERMS};
 
 /// Settings of a Hooke–Jeeves solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,7 +69,7 @@ enum Unknown {
 /// Workspace: per-plot and per-vertex cost caches, trial buffers and the normal equations used for the final
 /// uncertainty, all of fixed size.
 #[derive(Clone, Debug)]
-pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: usize> {
+pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize = TERMS> {
     plot_costs: Vec<f64, P>,
     trial_costs: Vec<f64, P>,
     prior_costs: Vec<f64, V>,
@@ -79,16 +79,18 @@ pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: 
     gauge_dependent: Option<usize>,
     base: Estimate<R, T, V>,
     trial: Estimate<R, T, V>,
-    normal: NormalEquations<R, T, V>,
+    normal: NormalEquations<R, T, V, M>,
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> Default for HookeJeeves<R, T, V, P> {
+impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> Default
+    for HookeJeeves<R, T, V, P, M>
+{
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves<R, T, V, P> {
+impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
     pub fn new() -> Self {
         let empty = Estimate {
             vertices: Vec::new(),
@@ -117,7 +119,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves
         config: &HookeJeevesConfig,
         rng: &mut G,
     ) -> SolveReport<R> {
-        let estimated = free_terms(problem);
+        let estimated = free_terms(problem, stored_terms::<M>());
         let mut free = estimated;
         let (gauge, mut members) = time_gauge(problem, &free);
         let mut sweeps = 0;
@@ -437,7 +439,7 @@ impl Steps {
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> HookeJeeves<R, T, V, P> {
+impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
     /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way).
     fn shift(&self, estimate: &mut Estimate<R, T, V>, unknown: Unknown, delta: f64) {
         match unknown {

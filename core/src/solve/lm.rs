@@ -1,13 +1,13 @@
 //! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
 //! O(plots + vertices), without allocation.
 
-use super::normal::NormalEquations;
+use super::normal::{stored_terms, NormalEquations};
 use super::report::{
     finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
 };
 use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::{Loss, Problem};
-use crate::radar::{Term, TermSet};
+use crate::radar::{Term, TermSet, TERMS};
 
 /// Settings of a Levenberg–Marquardt solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,23 +40,25 @@ const MAX_DAMPING: f64 = 1e14;
 const STALL_TOLERANCE: f64 = 1e-9;
 
 /// Rounds of re-solving after terms were found unobservable and held at zero (one term per radar a round).
-const MAX_OBSERVABILITY_ROUNDS: usize = crate::radar::TERMS;
+const MAX_OBSERVABILITY_ROUNDS: usize = TERMS;
 
-/// Workspace of the solver: normal equations, the step and the trial estimate, all of fixed size.
+/// Workspace of the solver: normal equations, the step and the trial estimate, all of fixed size, for the first
+/// `M` terms of the error model (all by default; 1 for the azimuth bias alone, see
+/// [`super::stored_terms`]).
 #[derive(Clone, Debug)]
-pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize> {
-    normal: NormalEquations<R, T, V>,
+pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, const M: usize = TERMS> {
+    normal: NormalEquations<R, T, V, M>,
     step: Estimate<R, T, V>,
     trial: Estimate<R, T, V>,
 }
 
-impl<const R: usize, const T: usize, const V: usize> Default for LevenbergMarquardt<R, T, V> {
+impl<const R: usize, const T: usize, const V: usize, const M: usize> Default for LevenbergMarquardt<R, T, V, M> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V> {
+impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMarquardt<R, T, V, M> {
     pub fn new() -> Self {
         let empty = Estimate {
             vertices: heapless::Vec::new(),
@@ -83,7 +85,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
         config: &LmConfig,
     ) -> SolveReport<R> {
         self.step.clone_from(estimate);
-        let estimated = free_terms(problem);
+        let estimated = free_terms(problem, stored_terms::<M>());
         let mut free = estimated;
         let (gauge, members) = time_gauge(problem, &free);
         self.normal.time_gauge = members;
@@ -203,7 +205,7 @@ impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V>
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize> LevenbergMarquardt<R, T, V> {
+impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMarquardt<R, T, V, M> {
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton
     /// step promises no decrease beyond rounding, stalled otherwise.
     fn runaway_verdict<const P: usize>(

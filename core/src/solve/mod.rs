@@ -16,6 +16,7 @@ use nalgebra::Vector3;
 use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
 use crate::radar::{RadarErrors, SensorKind, TermSet};
 
+pub use normal::stored_terms;
 pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination, TimeBiasGauge};
 
 /// Values of every unknown: track vertices (system frame), radar errors, and per-track altitude offsets.
@@ -39,7 +40,7 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
             let plot = &tracked.plot;
             let radar = &problem.radars()[usize::from(plot.radar)];
             let elevation = match plot.altitude {
-                Some(_) => tracked.elevation_rad,
+                Some(_) => f64::from(tracked.elevation_rad),
                 None => {
                     let track = &problem.tracks()[usize::from(tracked.track)];
                     radar.elevation_for_height(plot.range_m, track.prior_height_m)

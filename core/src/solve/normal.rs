@@ -9,7 +9,9 @@
 //! is solved by Cholesky, and the vertex steps come from one back substitution. A vertex couples only to the
 //! radars whose plots touch it and, through the sweep, to those of the track's earlier vertices; the products run
 //! over those radars only. The cost is O(plots + vertices (k TERMS)^2 + (R TERMS)^3), k the radars a track sees,
-//! with no allocation: every block lives in fixed arrays sized by the problem's capacities.
+//! with no allocation: every block lives in fixed arrays sized by the problem's capacities. The vertex blocks hold
+//! term columns for the first `M` terms only ([`stored_terms`]), so a workspace for the azimuth bias alone is a
+//! sixth of the whole model's size.
 
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
@@ -67,13 +69,13 @@ impl<const R: usize> TermMatrix<R> {
 }
 
 #[derive(Clone, Copy, Debug)]
-struct VertexBlock<const R: usize> {
+struct VertexBlock<const R: usize, const M: usize> {
     /// Diagonal block; after elimination, the inverse of the pivot block.
     diagonal: Matrix3<f64>,
     /// Coupling to the next vertex of the same track.
     upper: Matrix3<f64>,
-    /// Term columns (coupling to each radar's terms); after elimination, `L^-1` applied to them.
-    terms: TermValues<Vector3<f64>, R>,
+    /// Term columns (coupling to each radar's first `M` terms); after elimination, `L^-1` applied to them.
+    terms: [[Vector3<f64>; M]; R],
     /// Radars whose term columns are not zero here (after elimination: here or at an earlier vertex).
     radars: [bool; R],
     /// Altitude-offset column of the vertex's track, likewise.
@@ -84,11 +86,11 @@ struct VertexBlock<const R: usize> {
     gradient: Vector3<f64>,
 }
 
-impl<const R: usize> VertexBlock<R> {
+impl<const R: usize, const M: usize> VertexBlock<R, M> {
     const ZERO: Self = VertexBlock {
         diagonal: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
         upper: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        terms: [[Vector3::new(0.0, 0.0, 0.0); TERMS]; R],
+        terms: [[Vector3::new(0.0, 0.0, 0.0); M]; R],
         radars: [false; R],
         offset: Vector3::new(0.0, 0.0, 0.0),
         rhs: Vector3::new(0.0, 0.0, 0.0),
@@ -172,10 +174,11 @@ impl PlotBlocks {
     }
 }
 
-/// Normal-equation storage for a problem with capacities `R` radars, `T` tracks and `V` vertices.
+/// Normal-equation storage for a problem with capacities `R` radars, `T` tracks and `V` vertices, for the first
+/// `M` terms of the error model ([`Term::ALL`] order; see [`stored_terms`]).
 #[derive(Clone, Debug)]
-pub struct NormalEquations<const R: usize, const T: usize, const V: usize> {
-    vertices: [VertexBlock<R>; V],
+pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const M: usize = TERMS> {
+    vertices: [VertexBlock<R, M>; V],
     tracks: [TrackBlock<R>; T],
     terms: TermMatrix<R>,
     terms_rhs: TermValues<f64, R>,
@@ -192,13 +195,20 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize> {
 /// The step solved for, in the layout of an [`Estimate`].
 pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
 
-impl<const R: usize, const T: usize, const V: usize> Default for NormalEquations<R, T, V> {
+/// The terms a workspace of `M` stored terms can estimate: the first `M` of [`Term::ALL`] (all of them for
+/// [`TERMS`]; the azimuth bias alone for 1, the source's model, at a sixth of the per-vertex memory). A radar's
+/// other terms are held at zero and reported as not estimated.
+pub const fn stored_terms<const M: usize>() -> TermSet {
+    TermSet::first(M)
+}
+
+impl<const R: usize, const T: usize, const V: usize, const M: usize> Default for NormalEquations<R, T, V, M> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
+impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquations<R, T, V, M> {
     pub fn new() -> Self {
         NormalEquations {
             vertices: [VertexBlock::ZERO; V],
@@ -260,9 +270,11 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
             first.upper += plot.point * (before * after);
             first.rhs -= plot.point_rhs * before;
             second.rhs -= plot.point_rhs * after;
-            for i in 0..TERMS {
+            for i in 0..M {
                 first.terms[radar][i] += plot.point_terms[i] * before;
                 second.terms[radar][i] += plot.point_terms[i] * after;
+            }
+            for i in 0..TERMS {
                 self.terms_rhs[radar][i] -= plot.terms_rhs[i];
                 for j in 0..TERMS {
                     self.terms.add(radar * TERMS + i, radar * TERMS + j, plot.terms[i][j]);
@@ -359,7 +371,9 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
         let mut active = [0usize; R];
         // Held terms are replaced by identity rows before any solve, so their columns need no elimination: an
         // azimuth-only problem costs what it did before the other terms existed.
-        let free: [[bool; TERMS]; R] = core::array::from_fn(|r| Term::ALL.map(|term| !self.fixed[r].contains(term)));
+        // Terms beyond the first M are held (see `stored_terms`), so every free term has a stored column.
+        let free: [[bool; M]; R] =
+            core::array::from_fn(|r| core::array::from_fn(|i| !self.fixed[r].contains(Term::ALL[i])));
         for (t, track) in problem.tracks().iter().enumerate() {
             let mut offset_pivot = self.tracks[t].offset_diagonal * (1.0 + lambda);
             let mut offset_terms = self.tracks[t].offset_terms;
@@ -374,7 +388,7 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                     block.diagonal -= lower * previous.upper;
                     for r in (0..R).filter(|r| previous.radars[*r]) {
                         block.radars[r] = true;
-                        for i in (0..TERMS).filter(|i| free[r][*i]) {
+                        for i in (0..M).filter(|i| free[r][*i]) {
                             block.terms[r][i] -= lower * previous.terms[r][i];
                         }
                     }
@@ -399,12 +413,12 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 let size = TermMatrix::<R>::SIZE;
                 let flat = reduced.terms.flat_mut();
                 for (a, &r) in active.iter().enumerate() {
-                    for i in (0..TERMS).filter(|i| free[r][*i]) {
+                    for i in (0..M).filter(|i| free[r][*i]) {
                         let scaled = block.diagonal * block.terms[r][i];
                         let row = r * TERMS + i;
                         for &s in &active[a..] {
                             let first_j = if s == r { i } else { 0 };
-                            for j in (first_j..TERMS).filter(|j| free[s][*j]) {
+                            for j in (first_j..M).filter(|j| free[s][*j]) {
                                 let column = s * TERMS + j;
                                 let product = block.terms[s][j].dot(&scaled);
                                 flat[row * size + column] -= product;
@@ -480,8 +494,8 @@ impl<const R: usize, const T: usize, const V: usize> NormalEquations<R, T, V> {
                 let block = &self.vertices[k];
                 let mut z = block.rhs - block.offset * offset_step;
                 for r in (0..R).filter(|r| block.radars[*r]) {
-                    for i in 0..TERMS {
-                        z -= block.terms[r][i] * solution[r][i];
+                    for (column, value) in block.terms[r].iter().zip(&solution[r]) {
+                        z -= column * *value;
                     }
                 }
                 next = if k == last {
@@ -533,10 +547,8 @@ pub fn observable_covariance<const R: usize>(
     // too little of its own information, is unobservable. Then invert again over the observable terms only.
     let mut probe = *reduced;
     let mut rhs = [[0.0; TERMS]; R];
-    for r in 0..R {
-        for i in 0..TERMS {
-            probe.add(r * TERMS + i, r * TERMS + i, OBSERVABILITY_PROBE * raw[r][i]);
-        }
+    for (i, information) in raw.as_flattened().iter().enumerate() {
+        probe.add(i, i, OBSERVABILITY_PROBE * information);
     }
     let fixed: [TermSet; R] = core::array::from_fn(|r| free[r].complement());
     hold_fixed(&mut probe, &mut rhs, &fixed);
@@ -560,8 +572,8 @@ pub fn observable_covariance<const R: usize>(
     if !cholesky_invert(&mut covariance) {
         covariance = TermMatrix::zeros();
     }
-    for r in 0..R {
-        for term in unobservable[r].iter() {
+    for (r, held) in unobservable.iter().enumerate() {
+        for term in held.iter() {
             let i = global_index(r, term);
             covariance.flat_mut()[i * TermMatrix::<R>::SIZE + i] = 0.0;
         }

@@ -125,13 +125,15 @@ pub struct SolveReport<const R: usize> {
     pub radars: Vec<RadarEstimate, R>,
 }
 
-/// The terms each radar is to have estimated: its configured terms if it has plots, none otherwise.
+/// The terms each radar is to have estimated: its configured terms among `stored` (those the workspace holds
+/// columns for) if it has plots, none otherwise.
 pub(crate) fn free_terms<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
+    stored: TermSet,
 ) -> [TermSet; R] {
     let plots = problem.plots_per_radar();
     core::array::from_fn(|r| match problem.radars().get(r) {
-        Some(radar) if plots[r] > 0 => radar.radar.terms,
+        Some(radar) if plots[r] > 0 => radar.radar.terms.intersection(stored),
         _ => TermSet::NONE,
     })
 }
@@ -184,9 +186,9 @@ pub(crate) fn time_gauge<const R: usize, const T: usize, const V: usize, const P
 
 /// The covariance of the free terms at the system `normal` holds (assembled at the solution), and which of them
 /// the data determine.
-pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, const P: usize>(
+pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize>(
     problem: &Problem<R, T, V, P>,
-    normal: &mut NormalEquations<R, T, V>,
+    normal: &mut NormalEquations<R, T, V, M>,
     free: &[TermSet; R],
 ) -> TermCovariance<R> {
     let raw = normal.raw_term_diagonal();

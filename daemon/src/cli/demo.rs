@@ -105,11 +105,16 @@ pub fn run(args: &DemoArgs) -> ExitCode {
     let started = Instant::now();
     let mut estimate = Estimate::from_plots(&*problem);
     let report: SolveReport<3> = match args.solver {
-        SolverChoice::Lm => LevenbergMarquardt::new().solve(&problem, &mut estimate, &LmConfig::default()),
+        SolverChoice::Lm => LevenbergMarquardt::<3, 1, 256>::new().solve(&problem, &mut estimate, &LmConfig::default()),
         SolverChoice::HookeJeeves => {
             // The search's random perturbations draw from their own stream, seeded from the demo's seed.
             let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(args.seed ^ 0x5eed);
-            HookeJeeves::new().solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut search_rng)
+            HookeJeeves::<3, 1, 256, 2048>::new().solve(
+                &problem,
+                &mut estimate,
+                &HookeJeevesConfig::default(),
+                &mut search_rng,
+            )
         }
     };
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;

@@ -5,9 +5,7 @@
 
 use core::fmt::Write;
 
-use azbias_core::paper::{write_paper_results, PaperProblem};
-use azbias_core::solve::hooke_jeeves::HookeJeeves;
-use azbias_core::solve::lm::LevenbergMarquardt;
+use azbias_core::paper::{write_paper_results, PaperHookeJeeves, PaperLm, PaperProblem};
 use azbias_core::solve::Estimate;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
@@ -25,8 +23,8 @@ fn main() -> ! {
         out,
         "memory problem {} lm {} hj {} estimate {} bytes",
         core::mem::size_of::<PaperProblem>(),
-        core::mem::size_of::<LevenbergMarquardt<4, 3, 256>>(),
-        core::mem::size_of::<HookeJeeves<4, 3, 256, 2048>>(),
+        core::mem::size_of::<PaperLm>(),
+        core::mem::size_of::<PaperHookeJeeves>(),
         core::mem::size_of::<Estimate<4, 3, 256>>(),
     );
     let ok = write_paper_results(&mut out, SEED).is_ok();
