@@ -1,6 +1,8 @@
 //! The solve: a window's selected tracks as a core problem, warm-started, solved by LM or Hooke–Jeeves on a
 //! thread with a large stack; and what the station keeps of it ([`Solution`]).
 
+use std::collections::HashMap;
+
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError};
 use azbias_core::radar::Radar;
@@ -137,44 +139,57 @@ fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, Problem
     })
 }
 
-/// The last solution itself when it solved the same tracks with the same vertices (the same window again);
-/// otherwise the estimate from the plots, with the current bias estimates (the window has slid, so the old
-/// vertices stand at other times).
+/// The start of a solve: the estimate from the plots, then what the last solution knew. The window has usually
+/// slid by a period since, so each continuing track's new vertices take the old polyline's position at their
+/// times (wherever the old track spanned them; its new end starts from the plots), its altitude offset carries
+/// over, and every radar starts from its last error estimate. LM then needs only a few iterations. Without a
+/// last solution, the radars start from the configured initial azimuth biases.
 fn warm_start<const R: usize>(
     problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
     keys: &[TrackKey],
     input: &SolveInput<'_>,
 ) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
     let mut estimate = Estimate::from_plots(problem);
-    if let Some(warm) = input.warm {
-        let same = warm.tracks.len() == keys.len()
-            && warm
-                .tracks
-                .iter()
-                .zip(keys)
-                .zip(problem.tracks())
-                .all(|((old, key), track)| {
-                    old.key == *key && old.vertex_times_s.as_slice() == &problem.vertex_times()[track.vertices()]
-                });
-        if same {
-            for (old, track) in warm.tracks.iter().zip(problem.tracks()) {
-                for (k, vertex) in track.vertices().zip(&old.vertices) {
-                    estimate.vertices[k] = nalgebra::Vector3::from(*vertex);
-                }
-            }
-            for (t, old) in warm.tracks.iter().enumerate() {
-                estimate.altitude_offsets_m[t] = old.altitude_offset_m;
-            }
-            for (i, errors) in warm.errors.iter().enumerate().take(R) {
-                estimate.radar_errors[i] = *errors;
-            }
-            return estimate;
+    let Some(warm) = input.warm.filter(|warm| warm.errors.len() == problem.radars().len()) else {
+        for (i, bias) in input.initial_biases_rad.iter().enumerate().take(R) {
+            estimate.radar_errors[i].azimuth_bias_rad = *bias;
         }
+        return estimate;
+    };
+    let old_tracks: HashMap<TrackKey, &SolvedTrack> = warm.tracks.iter().map(|track| (track.key, track)).collect();
+    for (t, (track, key)) in problem.tracks().iter().zip(keys).enumerate() {
+        let Some(old) = old_tracks.get(key) else {
+            continue;
+        };
+        for k in track.vertices() {
+            if let Some(position) = old.position_at(problem.vertex_times()[k]) {
+                estimate.vertices[k] = position;
+            }
+        }
+        estimate.altitude_offsets_m[t] = old.altitude_offset_m;
     }
-    for (i, bias) in input.initial_biases_rad.iter().enumerate().take(R) {
-        estimate.radar_errors[i].azimuth_bias_rad = *bias;
+    for (errors, old) in estimate.radar_errors.iter_mut().zip(&warm.errors) {
+        *errors = *old;
     }
     estimate
+}
+
+impl SolvedTrack {
+    /// The polyline's position at `time_s` (system frame), if the track spans that time.
+    fn position_at(&self, time_s: f64) -> Option<nalgebra::Vector3<f64>> {
+        let times = &self.vertex_times_s;
+        let after = times.partition_point(|t| *t < time_s);
+        if after == times.len() || (after == 0 && times.first() != Some(&time_s)) {
+            return None;
+        }
+        let end = nalgebra::Vector3::from(self.vertices[after]);
+        if after == 0 || times[after] == time_s {
+            return Some(end);
+        }
+        let start = nalgebra::Vector3::from(self.vertices[after - 1]);
+        let weight = (time_s - times[after - 1]) / (times[after] - times[after - 1]);
+        Some(start + (end - start) * weight)
+    }
 }
 
 fn solution_of<const R: usize>(
@@ -228,5 +243,33 @@ fn solution_of<const R: usize>(
             .iter()
             .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())
             .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn track() -> SolvedTrack {
+        SolvedTrack {
+            key: TrackKey::ModeS(0x155A01),
+            vertex_times_s: vec![100.0, 110.0, 130.0],
+            vertices: vec![[0.0, 0.0, 9000.0], [1000.0, 0.0, 9000.0], [1000.0, 4000.0, 9100.0]],
+            altitude_offset_m: 0.0,
+            plots: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn old_polyline_is_interpolated_inside_its_span_only() {
+        let track = track();
+        let at = |time_s: f64| track.position_at(time_s).map(|p| [p.x, p.y, p.z]);
+        assert_eq!(at(100.0), Some([0.0, 0.0, 9000.0]));
+        assert_eq!(at(105.0), Some([500.0, 0.0, 9000.0]));
+        assert_eq!(at(110.0), Some([1000.0, 0.0, 9000.0]));
+        assert_eq!(at(125.0), Some([1000.0, 3000.0, 9075.0]));
+        assert_eq!(at(130.0), Some([1000.0, 4000.0, 9100.0]));
+        assert_eq!(at(99.9), None);
+        assert_eq!(at(130.1), None);
     }
 }
