@@ -260,3 +260,49 @@ fn turn_plots_fit_as_well_as_straight_ones() {
         "turn {turn_rms} vs straight {straight_rms}"
     );
 }
+
+/// The absolute stopping rule (a step gaining less than 1e-4 of chi-square) stops where the estimate no longer
+/// moves what a report shows: every term within 0.05 of its sigma of the solve run to the relative tolerance
+/// alone, in no more iterations.
+#[test]
+fn absolute_stopping_rule_stops_at_the_same_estimate() {
+    let scenario = scenario(&TestOptions::default());
+    let problem: Box<BusyProblem> = Box::new(
+        build_problem(
+            &scenario,
+            &Xoshiro256PlusPlus::seed_from_u64(32),
+            ProblemConfig::default(),
+        )
+        .unwrap(),
+    );
+    let mut solver = Box::new(Solver::new());
+    let tight = LmConfig {
+        absolute_cost_tolerance: 0.0,
+        ..LmConfig::default()
+    };
+    let mut estimate = Estimate::from_plots(&*problem);
+    let exact = solver.solve(&problem, &mut estimate, &tight);
+    let mut estimate = Estimate::from_plots(&*problem);
+    let stopped = solver.solve(&problem, &mut estimate, &LmConfig::default());
+    assert!(exact.termination.was_successful() && stopped.termination.was_successful());
+    assert!(
+        stopped.iterations <= exact.iterations,
+        "{} > {}",
+        stopped.iterations,
+        exact.iterations
+    );
+    eprintln!(
+        "iterations: {} to the relative tolerance, {} with the absolute rule",
+        exact.iterations, stopped.iterations
+    );
+    for (i, (a, b)) in exact.radars.iter().zip(&stopped.radars).enumerate() {
+        for term in Term::ALL {
+            if let (Some(x), Some(y), Some(sigma)) = (a.term(term), b.term(term), a.sigma(term)) {
+                assert!(
+                    (x - y).abs() < 0.05 * sigma,
+                    "radar {i} {term:?}: {x} vs {y}, sigma {sigma}"
+                );
+            }
+        }
+    }
+}

@@ -13,8 +13,13 @@ use crate::radar::{Term, TermSet, TERMS};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LmConfig {
     pub max_iterations: usize,
-    /// Converged when an accepted step lowers the cost by less than this fraction of it.
+    /// Converged when an accepted step lowers the cost by less than this fraction of it...
     pub relative_cost_tolerance: f64,
+    /// ... or by less than this many units of chi-square (squared plot sigmas; under the geometric weighting,
+    /// of the 50 m unit's square). Near the minimum the cost is quadratic, so a step that gains `d` leaves the
+    /// estimate within about `sqrt(2 d)` sigmas of it along any direction: 1e-4 is 1.4 % of a sigma, where
+    /// further iterations change nothing a report shows.
+    pub absolute_cost_tolerance: f64,
     /// Initial Marquardt damping (relative to the normal matrix's diagonal).
     pub initial_damping: f64,
 }
@@ -24,6 +29,7 @@ impl Default for LmConfig {
         LmConfig {
             max_iterations: 500,
             relative_cost_tolerance: 1e-10,
+            absolute_cost_tolerance: 1e-4,
             initial_damping: 1e-4,
         }
     }
@@ -183,7 +189,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 core::mem::swap(estimate, &mut self.trial);
                 cost = trial_cost;
                 damping = (damping / 3.0).max(1e-15);
-                if decrease <= config.relative_cost_tolerance * cost {
+                let unit = problem.sigma_unit();
+                if decrease <= config.relative_cost_tolerance * cost
+                    || decrease <= config.absolute_cost_tolerance * unit * unit
+                {
                     termination = Termination::Converged;
                 }
             } else {
