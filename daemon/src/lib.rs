@@ -8,6 +8,7 @@ pub mod cli;
 pub mod config;
 pub mod decode;
 pub mod feed;
+pub mod metrics;
 pub mod recording;
 pub mod report;
 pub mod station;

@@ -34,23 +34,15 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
     let scenario = ["--scenario", "paper", "--seed", "11"];
 
     // The truth and a config whose feed is the daemon's socket; nothing is sent yet.
-    let mut first = scenario.to_vec();
-    first.extend([
-        "--truth",
-        truth.to_str().unwrap(),
-        "--config",
-        config.to_str().unwrap(),
-        "--config-feed-address",
-        daemon_text.as_str(),
-        "--config-report",
-        report_path.to_str().unwrap(),
-        "--config-period-s",
+    simulate_udp_config(
+        &scenario,
+        &truth,
+        &config,
+        &daemon_text,
+        &report_path,
         "120",
-        "--config-checkpoint",
-        checkpoint.to_str().unwrap(),
-        "--fast",
-    ]);
-    simulate(&first);
+        &["--config-checkpoint", checkpoint.to_str().unwrap()],
+    );
 
     let mut daemon = Daemon::start(&config, &scratch.join("azbias.log"));
     daemon.wait_for_log("feed started", 1, Duration::from_secs(20));

@@ -13,6 +13,9 @@
 //!   ingested, a final report is made over the current window, the final checkpoint is written, and the feeds'
 //!   counters are logged. The exit status is 0.
 //!
+//! With `[metrics] address`, the last report, the buffered plots and the checkpoint's age are also served as
+//! OpenMetrics text at `/metrics` ([`crate::metrics`]), from a thread of its own.
+//!
 //! Logs go to stderr through `tracing` (level from `RUST_LOG`, default `info`); under systemd the journal keeps
 //! them (docs/deployment.md).
 
@@ -27,6 +30,7 @@ use std::time::{Duration, Instant, SystemTime};
 
 use crate::config::{Config, FeedConfig, SerialFraming};
 use crate::feed::{self, FeedSpec, Feeds, Framing, Payload};
+use crate::metrics::Metrics;
 use crate::report::Report;
 use crate::station::{Now, Source, Station};
 
@@ -85,16 +89,44 @@ fn feed_spec(feed: &FeedConfig) -> FeedSpec {
     }
 }
 
+/// Where reports go: the report file, and the metrics endpoint if there is one.
+struct ReportOut {
+    out: ReportFile,
+    metrics: Option<Metrics>,
+}
+
+impl ReportOut {
+    /// Writes one report line (a failure, such as a full disk, is logged and the daemon goes on), then shows the
+    /// report on the metrics endpoint with the station's `buffered_plots`.
+    fn write(&mut self, report: &Report, buffered_plots: usize) {
+        self.out.write(report);
+        if let Some(metrics) = &self.metrics {
+            metrics.update(|snapshot| {
+                snapshot.report = Some(report.clone());
+                snapshot.reported_at = Some(SystemTime::now());
+                snapshot.reports += 1;
+                snapshot.buffered_plots = buffered_plots;
+            });
+        }
+    }
+
+    fn checkpoint_written(&self) {
+        if let Some(metrics) = &self.metrics {
+            metrics.update(|snapshot| snapshot.checkpoint_written = Some(SystemTime::now()));
+        }
+    }
+}
+
 /// Where report lines go.
-enum ReportOut {
+enum ReportFile {
     Stdout(io::Stdout),
     File(PathBuf, std::fs::File),
 }
 
-impl ReportOut {
-    fn open(path: &str) -> Result<ReportOut, String> {
+impl ReportFile {
+    fn open(path: &str) -> Result<ReportFile, String> {
         if path == "-" {
-            return Ok(ReportOut::Stdout(io::stdout()));
+            return Ok(ReportFile::Stdout(io::stdout()));
         }
         let path = PathBuf::from(path);
         let file = OpenOptions::new()
@@ -102,23 +134,22 @@ impl ReportOut {
             .append(true)
             .open(&path)
             .map_err(|e| format!("report file {}: {e}", path.display()))?;
-        Ok(ReportOut::File(path, file))
+        Ok(ReportFile::File(path, file))
     }
 
-    /// Writes one report line; a failure (disk full) is logged and the daemon goes on.
     fn write(&mut self, report: &Report) {
         let line = report.to_json_line() + "\n";
         let written = match self {
-            ReportOut::Stdout(stdout) => {
+            ReportFile::Stdout(stdout) => {
                 let mut lock = stdout.lock();
                 lock.write_all(line.as_bytes()).and_then(|()| lock.flush())
             }
-            ReportOut::File(_, file) => file.write_all(line.as_bytes()),
+            ReportFile::File(_, file) => file.write_all(line.as_bytes()),
         };
         if let Err(e) = written {
             let target = match self {
-                ReportOut::Stdout(_) => "stdout".to_owned(),
-                ReportOut::File(path, _) => path.display().to_string(),
+                ReportFile::Stdout(_) => "stdout".to_owned(),
+                ReportFile::File(path, _) => path.display().to_string(),
             };
             tracing::error!("cannot write the report to {target}: {e}");
         }
@@ -141,10 +172,23 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
 
     let mut station = Station::new(config.clone());
     let checkpoint = config.checkpoint.clone();
-    if let Some(checkpoint) = &checkpoint {
-        restore_checkpoint(&mut station, checkpoint);
+    let restored_age = checkpoint
+        .as_ref()
+        .and_then(|checkpoint| restore_checkpoint(&mut station, checkpoint));
+    let mut reports = ReportOut {
+        out: ReportFile::open(&config.report.path)?,
+        metrics: match config.metrics {
+            Some(metrics) => {
+                let metrics = Metrics::serve(metrics.address)?;
+                tracing::info!(address = %metrics.address(), "metrics endpoint at /metrics");
+                Some(metrics)
+            }
+            None => None,
+        },
+    };
+    if let (Some(metrics), Some(age)) = (&reports.metrics, restored_age) {
+        metrics.update(|snapshot| snapshot.checkpoint_written = SystemTime::now().checked_sub(age));
     }
-    let mut reports = ReportOut::open(&config.report.path)?;
 
     let specs: Vec<FeedSpec> = config.feeds.iter().map(feed_spec).collect();
     let (mut feeds, queue) = Feeds::start(&specs, feed::QUEUE_CAPACITY).map_err(|e| e.to_string())?;
@@ -175,7 +219,9 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
         }
         if let Some(checkpoint) = &checkpoint {
             if last_checkpoint.elapsed().as_secs_f64() >= checkpoint.interval_s {
-                let _ = save_checkpoint(&station, checkpoint);
+                if save_checkpoint(&station, checkpoint) {
+                    reports.checkpoint_written();
+                }
                 last_checkpoint = Instant::now();
             }
         }
@@ -185,10 +231,11 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
     feeds.stop();
     drain(&mut station, &queue);
     let report = with_feed_stats(station.solve_now(Now::system()), &feeds);
-    reports.write(&report);
+    reports.write(&report, station.buffered_plots());
     log_report(&report);
     if let Some(checkpoint) = &checkpoint {
         if save_checkpoint(&station, checkpoint) {
+            reports.checkpoint_written();
             tracing::info!(path = %checkpoint.path.display(), "final checkpoint written");
         }
     }
@@ -224,7 +271,7 @@ fn drain(station: &mut Station, queue: &Receiver<Payload>) {
 fn poll(station: &mut Station, reports: &mut ReportOut, feeds: &Feeds, last_stats: &mut Instant) {
     if let Some(report) = station.poll(Now::system()) {
         let report = with_feed_stats(report, feeds);
-        reports.write(&report);
+        reports.write(&report, station.buffered_plots());
         log_report(&report);
         log_feed_stats(feeds);
         *last_stats = Instant::now();
@@ -282,17 +329,21 @@ fn log_feed_stats(feeds: &Feeds) {
     }
 }
 
-fn restore_checkpoint(station: &mut Station, checkpoint: &crate::config::CheckpointConfig) {
+/// Restores the checkpoint if there is a good one, and returns its age.
+fn restore_checkpoint(station: &mut Station, checkpoint: &crate::config::CheckpointConfig) -> Option<Duration> {
     use crate::checkpoint::Restored;
     match crate::checkpoint::restore(station, &checkpoint.path, SystemTime::now()) {
         Restored::Missing => {
             tracing::info!(path = %checkpoint.path.display(), "no checkpoint yet: starting empty");
+            None
         }
         Restored::Restored { plots, age } => {
             tracing::info!(path = %checkpoint.path.display(), plots, age_s = age.as_secs(), "checkpoint restored");
+            Some(age)
         }
         Restored::Ignored(e) => {
             tracing::warn!(path = %checkpoint.path.display(), "checkpoint ignored, starting empty: {e}");
+            None
         }
     }
 }

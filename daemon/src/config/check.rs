@@ -178,6 +178,21 @@ impl Checker<'_> {
             }
             checkpoint
         });
+        let metrics = file.metrics.and_then(|spanned| {
+            let span = spanned.span();
+            let address = spanned.into_inner().address;
+            match address.parse() {
+                Ok(address) => Some(MetricsConfig { address }),
+                Err(error) => {
+                    self.at(
+                        &span,
+                        Some("address"),
+                        format!("[metrics]: {address:?} is not an IP address and port ({error})"),
+                    );
+                    None
+                }
+            }
+        });
         Config {
             path: path.to_owned(),
             radars,
@@ -186,6 +201,7 @@ impl Checker<'_> {
             association,
             report,
             checkpoint,
+            metrics,
         }
     }
 

@@ -19,6 +19,14 @@ pub(super) struct File {
     pub(super) association: Option<Spanned<AssociationConfig>>,
     pub(super) report: Option<Spanned<ReportConfig>>,
     pub(super) checkpoint: Option<Spanned<CheckpointConfig>>,
+    pub(super) metrics: Option<Spanned<MetricsFile>>,
+}
+
+/// `[metrics]` as written: the address is parsed in the checks, so a bad one is reported with its line.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MetricsFile {
+    pub(super) address: String,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]

@@ -14,6 +14,7 @@
 //! - `[association]`: `gate_m`, `max_gap_s`, `max_speed_mps`.
 //! - `[report]`: `path` (`"-"` for stdout).
 //! - `[checkpoint]`: `path`, `interval_s`.
+//! - `[metrics]` (optional; absent: no endpoint): `address`, where `azbias run` serves OpenMetrics at `/metrics`.
 //!
 //! The file as written is [`file`], its checks [`check`], the messages [`diagnostic`]. The file types are private; what the rest of the daemon sees are the checked [`Config`] values, whose feeds are
 //! already typed ([`FeedConfig::Udp`] with a parsed socket address, ...).
@@ -63,6 +64,14 @@ pub struct Config {
     pub association: AssociationConfig,
     pub report: ReportConfig,
     pub checkpoint: Option<CheckpointConfig>,
+    pub metrics: Option<MetricsConfig>,
+}
+
+/// `[metrics]`: the OpenMetrics endpoint of `azbias run` (docs/metrics.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MetricsConfig {
+    /// Address to bind the HTTP endpoint to (`127.0.0.1:9975` keeps it on the host).
+    pub address: SocketAddr,
 }
 
 /// One `[[radar]]`.
@@ -470,6 +479,26 @@ path = "biases.jsonl"
             assert!(keys.iter().any(|k| k == key), "{key} missing from {keys:?}:\n{error}");
         }
         assert!(error.problems().iter().all(|p| p.line.is_some()), "{error}");
+    }
+
+    #[test]
+    fn metrics_section_is_optional_and_checked() {
+        assert_eq!(parse(GOOD).unwrap().metrics, None);
+        let text = format!("{GOOD}\n[metrics]\naddress = \"127.0.0.1:9975\"\n");
+        let address = parse(&text).unwrap().metrics.map(|metrics| metrics.address);
+        assert_eq!(address, Some(SocketAddr::from(([127, 0, 0, 1], 9975))));
+
+        let metrics_line = GOOD.lines().count() + 2;
+        let text = format!("{GOOD}\n[metrics]\naddress = \"127.0.0.1:9975\"\nport = 9975\n");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("port"), "{error}");
+        assert_eq!(error.problems()[0].line, Some(metrics_line + 2), "{error}");
+
+        let text = format!("{GOOD}\n[metrics]\naddress = \"localhost\"\n");
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("address"), "{error}");
+        assert_eq!(error.problems()[0].line, Some(metrics_line), "{error}");
+        assert!(error.to_string().contains("localhost"), "{error}");
     }
 
     #[test]

@@ -56,6 +56,35 @@ pub fn simulate(args: &[&str]) {
     );
 }
 
+/// `azbias simulate` of `scenario` (as fast as it goes, nothing sent) writing its `truth` and a `config` whose
+/// UDP feed binds `feed` and whose reports go to `report` every `period_s` of plot time; `extra` arguments after.
+pub fn simulate_udp_config(
+    scenario: &[&str],
+    truth: &Path,
+    config: &Path,
+    feed: &str,
+    report: &Path,
+    period_s: &str,
+    extra: &[&str],
+) {
+    let mut args = scenario.to_vec();
+    args.extend([
+        "--truth",
+        truth.to_str().expect("truth path"),
+        "--config",
+        config.to_str().expect("config path"),
+        "--config-feed-address",
+        feed,
+        "--config-report",
+        report.to_str().expect("report path"),
+        "--config-period-s",
+        period_s,
+        "--fast",
+    ]);
+    args.extend(extra);
+    simulate(&args);
+}
+
 /// Starts `azbias simulate` in the background.
 pub fn spawn_simulate(args: &[&str]) -> Child {
     Command::new(AZBIAS)
