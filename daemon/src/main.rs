@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use azbias::cli::{decode, demo, estimate, generate, run, simulate, validate};
+use azbias::cli::{decode, demo, estimate, generate, plot, run, simulate, validate};
 use clap::{CommandFactory, Parser, Subcommand};
 
 /// `azbias --version`: the crate's version and the commit it was built from (`unknown` outside a git tree).
@@ -33,6 +33,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Estimate the biases from recordings with the station's pipeline; prints the report (JSON) to stdout.
     Estimate(estimate::EstimateArgs),
+    /// Draw a daemon's report history (JSON lines): every term of every radar over time, with its 1-sigma band.
+    Plot(plot::PlotArgs),
     /// Write the man pages or a shell's completions (a packaging step).
     #[command(hide = true)]
     Generate(generate::GenerateArgs),
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Estimate(args) => estimate::run(&args),
+        Command::Plot(args) => plot::run(&args),
         Command::Generate(args) => generate::run(&args, Cli::command()),
     }
 }

@@ -26,7 +26,7 @@ use prometheus_client::metrics::gauge::Gauge;
 use prometheus_client::metrics::info::Info;
 use prometheus_client::registry::{Registry, Unit};
 
-use crate::report::{Report, Status};
+use crate::report::{Report, Status, REPORTED_TERMS, WINDOW_AZIMUTH_BIAS};
 
 /// The content type of OpenMetrics text (what Prometheus asks for first).
 pub const CONTENT_TYPE: &str = "application/openmetrics-text; version=1.0.0; charset=utf-8";
@@ -286,89 +286,14 @@ fn degrees() -> Option<Unit> {
     Some(Unit::Other("degrees".to_owned()))
 }
 
-/// A radar's term or its sigma as the report carries it: `None` when absent or `null`.
-type TermValue = fn(&crate::report::RadarReport) -> Option<f64>;
-
-/// A term of a radar line: its metric name (its sigma's is `NAME_sigma`), help, unit, value and sigma.
-struct TermMetric {
-    name: &'static str,
-    help: &'static str,
-    unit: TermUnit,
-    value: TermValue,
-    sigma: TermValue,
-}
-
-/// Every term of a radar line.
-const TERMS: [TermMetric; 7] = [
-    TermMetric {
-        name: "radar_azimuth_bias",
-        help: "Azimuth bias, measured - true, combined over windows",
-        unit: TermUnit::Degrees,
-        value: |r| r.azimuth_bias_deg,
-        sigma: |r| r.azimuth_bias_sigma_deg,
-    },
-    TermMetric {
-        name: "radar_window_azimuth_bias",
-        help: "The last window's own azimuth bias",
-        unit: TermUnit::Degrees,
-        value: |r| r.window_azimuth_bias_deg,
-        sigma: |r| r.window_azimuth_bias_sigma_deg,
-    },
-    TermMetric {
-        name: "radar_ecc_sin",
-        help: "Eccentricity, sine part",
-        unit: TermUnit::Degrees,
-        value: |r| r.ecc_sin_deg.flatten(),
-        sigma: |r| r.ecc_sin_sigma_deg.flatten(),
-    },
-    TermMetric {
-        name: "radar_ecc_cos",
-        help: "Eccentricity, cosine part",
-        unit: TermUnit::Degrees,
-        value: |r| r.ecc_cos_deg.flatten(),
-        sigma: |r| r.ecc_cos_sigma_deg.flatten(),
-    },
-    TermMetric {
-        name: "radar_range_bias",
-        help: "Range bias",
-        unit: TermUnit::Meters,
-        value: |r| r.range_bias_m.flatten(),
-        sigma: |r| r.range_bias_sigma_m.flatten(),
-    },
-    TermMetric {
-        name: "radar_range_gain",
-        help: "Range gain (1e-4 is 0.1 m per km)",
-        unit: TermUnit::Ratio,
-        value: |r| r.range_gain.flatten(),
-        sigma: |r| r.range_gain_sigma.flatten(),
-    },
-    TermMetric {
-        name: "radar_time_bias",
-        help: "Time-stamp bias, in the report's time_bias_gauge",
-        unit: TermUnit::Seconds,
-        value: |r| r.time_bias_s.flatten(),
-        sigma: |r| r.time_bias_sigma_s.flatten(),
-    },
-];
-
-/// A unit as a constant (`Unit::Other` holds a `String`).
-#[derive(Clone, Copy)]
-enum TermUnit {
-    Degrees,
-    Meters,
-    Ratio,
-    Seconds,
-}
-
-impl TermUnit {
-    fn unit(self) -> Option<Unit> {
-        match self {
-            TermUnit::Degrees => degrees(),
-            TermUnit::Meters => Some(Unit::Meters),
-            // Prometheus names ratios `_ratio` (prometheus-client's `Unit::Ratios` would say `_ratios`).
-            TermUnit::Ratio => Some(Unit::Other("ratio".to_owned())),
-            TermUnit::Seconds => Some(Unit::Seconds),
-        }
+/// The metric unit of a reported term's unit.
+fn term_unit(unit: &str) -> Unit {
+    match unit {
+        "deg" => Unit::Other("degrees".to_owned()),
+        "m" => Unit::Meters,
+        "s" => Unit::Seconds,
+        // Prometheus names ratios `_ratio` (prometheus-client's `Unit::Ratios` would say `_ratios`).
+        _ => Unit::Other("ratio".to_owned()),
     }
 }
 
@@ -496,14 +421,13 @@ fn radar_metrics(scrape: &mut Scrape, report: &Report) {
             ("sic", radar.sic.to_string()),
         ])
     };
-    for term in &TERMS {
-        let sigma_help = format!("1-sigma of azbias_{}", term.name);
-        let sigma_name = format!("{}_sigma", term.name);
-        for (name, help, value) in [
-            (term.name, term.help, term.value),
-            (&sigma_name, &sigma_help, term.sigma),
-        ] {
-            let family = scrape.gauges(name, help, term.unit.unit());
+    for term in REPORTED_TERMS.iter().chain([&WINDOW_AZIMUTH_BIAS]) {
+        let name = format!("radar_{}", term.name);
+        let help = format!("The radar's {}, measured - true", term.title);
+        let sigma_name = format!("{name}_sigma");
+        let sigma_help = format!("1-sigma of the radar's {}", term.title);
+        for (name, help, value) in [(&name, &help, term.value), (&sigma_name, &sigma_help, term.sigma)] {
+            let family = scrape.gauges(name, help, Some(term_unit(term.unit)));
             for radar in &report.radars {
                 if let Some(value) = value(radar) {
                     family.get_or_create(&radar_labels(radar)).set(value);

@@ -152,6 +152,75 @@ pub fn term_name(term: Term) -> &'static str {
     }
 }
 
+/// How a term of the error model is read from a radar line, for what shows every term (metrics, pictures).
+#[derive(Debug)]
+pub struct ReportedTerm {
+    /// The term's name (as in `unobservable_terms`).
+    pub name: &'static str,
+    /// In words.
+    pub title: &'static str,
+    /// The unit of its value and sigma: `deg`, `m`, `s`, or `""` (dimensionless).
+    pub unit: &'static str,
+    /// Its value and sigma; `None` when the line leaves them out or has `null`.
+    pub value: fn(&RadarReport) -> Option<f64>,
+    pub sigma: fn(&RadarReport) -> Option<f64>,
+}
+
+/// Every term of the error model as a radar line reports it (the azimuth bias combined over windows).
+pub const REPORTED_TERMS: [ReportedTerm; 6] = [
+    ReportedTerm {
+        name: "azimuth_bias",
+        title: "azimuth bias",
+        unit: "deg",
+        value: |r| r.azimuth_bias_deg,
+        sigma: |r| r.azimuth_bias_sigma_deg,
+    },
+    ReportedTerm {
+        name: "ecc_sin",
+        title: "eccentricity, sine part",
+        unit: "deg",
+        value: |r| r.ecc_sin_deg.flatten(),
+        sigma: |r| r.ecc_sin_sigma_deg.flatten(),
+    },
+    ReportedTerm {
+        name: "ecc_cos",
+        title: "eccentricity, cosine part",
+        unit: "deg",
+        value: |r| r.ecc_cos_deg.flatten(),
+        sigma: |r| r.ecc_cos_sigma_deg.flatten(),
+    },
+    ReportedTerm {
+        name: "range_bias",
+        title: "range bias",
+        unit: "m",
+        value: |r| r.range_bias_m.flatten(),
+        sigma: |r| r.range_bias_sigma_m.flatten(),
+    },
+    ReportedTerm {
+        name: "range_gain",
+        title: "range gain",
+        unit: "",
+        value: |r| r.range_gain.flatten(),
+        sigma: |r| r.range_gain_sigma.flatten(),
+    },
+    ReportedTerm {
+        name: "time_bias",
+        title: "time bias",
+        unit: "s",
+        value: |r| r.time_bias_s.flatten(),
+        sigma: |r| r.time_bias_sigma_s.flatten(),
+    },
+];
+
+/// The window's own azimuth bias, before combining, read like [`REPORTED_TERMS`].
+pub const WINDOW_AZIMUTH_BIAS: ReportedTerm = ReportedTerm {
+    name: "window_azimuth_bias",
+    title: "the window's own azimuth bias",
+    unit: "deg",
+    value: |r| r.window_azimuth_bias_deg,
+    sigma: |r| r.window_azimuth_bias_sigma_deg,
+};
+
 /// A term's value and sigma in report units (angles in degrees): absent (`None`) when the radar does not
 /// estimate it, `Some(None)` when it is estimated but this window does not determine it.
 fn reported(estimate: &RadarEstimate, configured: TermSet, term: Term) -> (Option<Option<f64>>, Option<Option<f64>>) {

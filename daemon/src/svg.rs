@@ -1,247 +1,597 @@
-//! `estimate --svg`: the picture of a solve, as hand-written SVG text.
+//! The diagnostic pictures, drawn with `plotters` into SVG: [`draw`] for `estimate --svg` (one solve) and
+//! [`history`] for `azbias plot` (a daemon's report history).
 //!
-//! A map of the system frame (east right, north up, equal scale) with the radar sites, each radar's plots of each
-//! aircraft where the radar measured them (hollow rings) and where they lie after bias correction (dots), the
-//! reconstructed tracks (dark polylines), a scale bar, and a legend with each radar's estimated bias.
+//! `estimate --svg` shows what an alignment engineer checks, from the window's own plots: the map (sites, each
+//! radar's plots as measured and after correction, the solved tracks), then one row per radar with the azimuth
+//! residual against azimuth (a constant offset is the azimuth bias, a once-per-revolution sine the eccentricity),
+//! the range residual against range (a slope is the range gain, an offset the range bias), and the corrected
+//! residuals against time in sigmas (drifts and jumps). Residuals are against the solved tracks, before and after
+//! correcting the plots for the radar's estimated errors. Every series is thinned to at most a few hundred points
+//! evenly spread over the data (`thin`): the file stays small, and the fit is untouched (it used every plot).
+//! Axes span the central 99 % of the points, so a few reflections do not squash the picture.
 
-use std::fmt::Write as _;
+use std::ops::Range;
+use std::time::SystemTime;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
 
 use crate::config::Config;
-use crate::report::{Report, Status};
-use crate::station::Solution;
+use crate::report::{RadarReport, Report, ReportedTerm, Status, REPORTED_TERMS};
+use crate::station::{Solution, SolvedPlot};
 
-const MAP_PX: f64 = 900.0;
-const MARGIN_PX: f64 = 40.0;
-const LEGEND_PX: f64 = 340.0;
-/// One colour per radar (cycled past 16).
-const COLOURS: [&str; 16] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f",
-    "#393b79", "#637939", "#8c6d31", "#843c39", "#7b4173", "#3182bd",
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// Width of both pictures (px).
+const WIDTH_PX: u32 = 1500;
+/// Height of the title line, of the map and of one radar's row of `estimate --svg` (px).
+const TITLE_PX: u32 = 40;
+const MAP_PX: u32 = 640;
+const ROW_PX: u32 = 270;
+/// Height of one term's panel of `azbias plot` (px).
+const TERM_PX: u32 = 300;
+/// Points drawn in all of `estimate --svg` (about 90 bytes each), shared evenly by its series: each radar has two
+/// on the map and two in each of its three panels.
+const POINTS_DRAWN: usize = 2400;
+const SERIES_PER_RADAR: usize = 8;
+/// Fewest and most points drawn per series, whatever the number of radars.
+const SERIES_POINTS: Range<usize> = 40..150;
+/// Most reports drawn per radar and term of `azbias plot`.
+const MAX_REPORTS: usize = 600;
+const FONT: &str = "sans-serif";
+
+/// One colour per radar (cycled past 10).
+const COLOURS: [RGBColor; 10] = [
+    RGBColor(0x1f, 0x77, 0xb4),
+    RGBColor(0xd6, 0x27, 0x28),
+    RGBColor(0x2c, 0xa0, 0x2c),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0xe3, 0x77, 0xc2),
+    RGBColor(0x17, 0xbe, 0xcf),
+    RGBColor(0xbc, 0xbd, 0x22),
+    RGBColor(0x7f, 0x7f, 0x7f),
 ];
+/// Plots before correction.
+const BEFORE: RGBColor = RGBColor(0x99, 0x99, 0x99);
 
-fn colour(radar: usize) -> &'static str {
+fn colour(radar: usize) -> RGBColor {
     COLOURS[radar % COLOURS.len()]
 }
 
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+fn failed<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> String {
+    format!("drawing the SVG: {error}")
 }
 
-/// Maps system-frame metres to picture pixels.
-struct Projection {
-    min_x: f64,
-    max_y: f64,
-    scale: f64,
-}
-
-impl Projection {
-    fn of(points: impl Iterator<Item = [f64; 2]>) -> Projection {
-        let (mut min_x, mut max_x, mut min_y, mut max_y) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for [x, y] in points {
-            min_x = min_x.min(x);
-            max_x = max_x.max(x);
-            min_y = min_y.min(y);
-            max_y = max_y.max(y);
-        }
-        if min_x > max_x {
-            (min_x, max_x, min_y, max_y) = (-1000.0, 1000.0, -1000.0, 1000.0);
-        }
-        let span = (max_x - min_x).max(max_y - min_y).max(1000.0) * 1.08;
-        let centre = [(min_x + max_x) / 2.0, (min_y + max_y) / 2.0];
-        Projection {
-            min_x: centre[0] - span / 2.0,
-            max_y: centre[1] + span / 2.0,
-            scale: MAP_PX / span,
-        }
+/// At most `max` of `items`, evenly spread, the first and the last among them.
+fn thin<T: Copy>(items: &[T], max: usize) -> Vec<T> {
+    if items.len() <= max || max < 2 {
+        return items.to_vec();
     }
-
-    fn px(&self, point: &[f64; 3]) -> (f64, f64) {
-        (
-            MARGIN_PX + (point[0] - self.min_x) * self.scale,
-            MARGIN_PX + (self.max_y - point[1]) * self.scale,
-        )
-    }
+    (0..max).map(|i| items[i * (items.len() - 1) / (max - 1)]).collect()
 }
 
-/// The SVG document for a solve.
-pub fn draw(solution: &Solution, config: &Config, report: &Report) -> String {
-    let points = solution
+/// An axis range over the central 99 % of `values`, padded; `fallback` when there are none.
+fn axis(values: impl Iterator<Item = f64>, fallback: Range<f64>) -> Range<f64> {
+    let mut values: Vec<f64> = values.filter(|value| value.is_finite()).collect();
+    if values.is_empty() {
+        return fallback;
+    }
+    values.sort_by(f64::total_cmp);
+    let last = values.len() - 1;
+    let (low, high) = (values[last * 5 / 1000], values[last - last * 5 / 1000]);
+    let pad = ((high - low) * 0.08).max(low.abs().max(high.abs()) * 1e-3).max(1e-12);
+    (low - pad)..(high + pad)
+}
+
+/// One series of a scatter panel.
+struct Scatter {
+    label: String,
+    style: ShapeStyle,
+    points: Vec<(f64, f64)>,
+}
+
+/// A scatter panel: `series` over `x` (the y axis from the points), each thinned to `max_points` of the points
+/// inside the axes.
+fn scatter(
+    area: &Area,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    x: Range<f64>,
+    series: &[Scatter],
+    max_points: usize,
+) -> Result<(), String> {
+    let y = axis(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), -1.0..1.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 15))
+        .margin(8)
+        .x_label_area_size(34)
+        .y_label_area_size(62)
+        .build_cartesian_2d(x.clone(), y.clone())
+        .map_err(failed)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_labels(8)
+        .y_labels(6)
+        .max_light_lines(0)
+        .label_style((FONT, 11))
+        .draw()
+        .map_err(failed)?;
+    for series in series {
+        let inside: Vec<(f64, f64)> = series
+            .points
+            .iter()
+            .copied()
+            .filter(|(px, py)| x.contains(px) && y.contains(py))
+            .collect();
+        let style = series.style;
+        chart
+            .draw_series(
+                thin(&inside, max_points)
+                    .into_iter()
+                    .map(|point| Circle::new(point, 2, style)),
+            )
+            .map_err(failed)?
+            .label(series.label.as_str())
+            .legend(move |(lx, ly)| Circle::new((lx + 8, ly), 3, style));
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+/// An SVG picture `height` pixels high: `title` along the top, the rest drawn by `body`.
+fn picture(height: u32, title: &str, body: impl FnOnce(&Area) -> Result<(), String>) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(failed)?;
+        let (top, rest) = root.split_vertically(TITLE_PX);
+        top.draw(&Text::new(title, (12, 12), (FONT, 17))).map_err(failed)?;
+        body(&rest)?;
+        root.present().map_err(failed)?;
+    }
+    Ok(svg)
+}
+
+/// A chart's legend of its labelled series, in the corner `position`.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .label_font((FONT, 11))
+        .draw()
+        .map_err(failed)
+}
+
+/// The `estimate --svg` picture of a solve.
+pub fn draw(solution: &Solution, config: &Config, report: &Report) -> Result<String, String> {
+    let radars = config.radars.len().max(solution.sites.len());
+    let height = TITLE_PX + MAP_PX + ROW_PX * radars as u32;
+    let title = format!(
+        "azbias estimate: {} aircraft, {} plots, window {:.0} to {:.0} s of day, solver {} ({}, {} iterations)",
+        report.aircraft,
+        report.plots,
+        report.window.start_tod_s,
+        report.window.end_tod_s,
+        report.solver,
+        report.termination,
+        report.iterations
+    );
+    picture(height, &title, |rest| {
+        let (map_row, rows) = rest.split_vertically(MAP_PX);
+        let (map, legend) = map_row.split_horizontally(MAP_PX);
+        let per_series =
+            (POINTS_DRAWN / (radars.max(1) * SERIES_PER_RADAR)).clamp(SERIES_POINTS.start, SERIES_POINTS.end);
+        draw_map(&map, solution, config, per_series)?;
+        draw_terms(&legend, report)?;
+        for (index, row) in rows.split_evenly((radars, 1)).iter().enumerate() {
+            draw_radar_row(row, solution, config, index, per_series)?;
+        }
+        Ok(())
+    })
+}
+
+/// The plots of radar `radar` in a solve, track after track.
+fn plots_of(solution: &Solution, radar: usize) -> Vec<SolvedPlot> {
+    solution
+        .tracks
+        .iter()
+        .flat_map(|track| &track.plots)
+        .filter(|plot| usize::from(plot.radar) == radar)
+        .copied()
+        .collect()
+}
+
+fn radar_name(config: &Config, index: usize) -> String {
+    config
+        .radars
+        .get(index)
+        .map_or_else(|| format!("radar {index}"), |radar| radar.name.clone())
+}
+
+/// The map (km east and north of the system origin, one scale on both axes): plots as measured (rings) and after
+/// correction (dots) per radar, the solved tracks, the sites.
+fn draw_map(area: &Area, solution: &Solution, config: &Config, per_series: usize) -> Result<(), String> {
+    let km = |p: &[f64; 3]| (p[0] / 1000.0, p[1] / 1000.0);
+    let points: Vec<(f64, f64)> = solution
         .sites
         .iter()
-        .copied()
+        .map(km)
         .chain(
             solution
                 .tracks
                 .iter()
-                .flat_map(|track| track.plots.iter().map(|plot| plot.measured)),
+                .flat_map(|t| t.plots.iter().map(|p| km(&p.measured))),
         )
-        .map(|p| [p[0], p[1]]);
-    let projection = Projection::of(points);
-    let width = MAP_PX + 2.0 * MARGIN_PX + LEGEND_PX;
-    let height = MAP_PX + 2.0 * MARGIN_PX;
-    let mut svg = String::new();
-    let _ = writeln!(
-        svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="13">"#
+        .collect();
+    let (x, y) = (
+        axis(points.iter().map(|p| p.0), -1.0..1.0),
+        axis(points.iter().map(|p| p.1), -1.0..1.0),
     );
-    let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        svg,
-        r##"<rect x="{MARGIN_PX}" y="{MARGIN_PX}" width="{MAP_PX}" height="{MAP_PX}" fill="#fafafa" stroke="#ccc"/>"##
-    );
-    let _ = writeln!(
-        svg,
-        r#"<text x="{MARGIN_PX}" y="25" font-size="16">azbias estimate: {} aircraft, {} plots, window {:.0}–{:.0} s of day</text>"#,
-        report.aircraft, report.plots, report.window.start_tod_s, report.window.end_tod_s
-    );
-
-    let _ = writeln!(
-        svg,
-        r#"<g id="measured" fill="none" stroke-width="0.8" opacity="0.55">"#
-    );
-    for track in &solution.tracks {
-        for plot in &track.plots {
-            let (x, y) = projection.px(&plot.measured);
-            let _ = writeln!(
-                svg,
-                r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.2" stroke="{}"/>"#,
-                colour(usize::from(plot.radar))
-            );
+    // One scale on both axes: the longer span for both, centred.
+    let half = (x.end - x.start).max(y.end - y.start) / 2.0;
+    let (cx, cy) = ((x.start + x.end) / 2.0, (y.start + y.end) / 2.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption("Map: plots as measured and after correction, solved tracks", (FONT, 15))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(50)
+        .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
+        .map_err(failed)?;
+    chart
+        .configure_mesh()
+        .x_desc("east (km)")
+        .y_desc("north (km)")
+        .max_light_lines(0)
+        .label_style((FONT, 11))
+        .draw()
+        .map_err(failed)?;
+    let radars = solution.sites.len();
+    for radar in 0..radars {
+        let plots = thin(&plots_of(solution, radar), per_series);
+        let name = radar_name(config, radar);
+        let ring = colour(radar).mix(0.6).stroke_width(1);
+        chart
+            .draw_series(plots.iter().map(|p| Circle::new(km(&p.measured), 3, ring)))
+            .map_err(failed)?
+            .label(format!("{name} as measured"))
+            .legend(move |(lx, ly)| Circle::new((lx + 8, ly), 3, ring));
+        let dot = colour(radar).filled();
+        chart
+            .draw_series(plots.iter().map(|p| Circle::new(km(&p.corrected), 1, dot)))
+            .map_err(failed)?
+            .label(format!("{name} corrected"))
+            .legend(move |(lx, ly)| Circle::new((lx + 8, ly), 2, dot));
+    }
+    for (index, track) in solution.tracks.iter().enumerate() {
+        let series = chart
+            .draw_series(LineSeries::new(track.vertices.iter().map(km), BLACK.stroke_width(1)))
+            .map_err(failed)?;
+        if index == 0 {
+            series
+                .label("solved tracks")
+                .legend(|(lx, ly)| PathElement::new(vec![(lx, ly), (lx + 16, ly)], BLACK));
         }
     }
-    let _ = writeln!(svg, "</g>");
-    let _ = writeln!(svg, r#"<g id="corrected">"#);
-    for track in &solution.tracks {
-        for plot in &track.plots {
-            let (x, y) = projection.px(&plot.corrected);
-            let _ = writeln!(
-                svg,
-                r#"<circle cx="{x:.1}" cy="{y:.1}" r="1.2" fill="{}"/>"#,
-                colour(usize::from(plot.radar))
-            );
-        }
-    }
-    let _ = writeln!(svg, "</g>");
-    let _ = writeln!(svg, r##"<g id="tracks" fill="none" stroke="#222" stroke-width="1.2">"##);
-    for track in &solution.tracks {
-        let mut points = String::new();
-        for vertex in &track.vertices {
-            let (x, y) = projection.px(vertex);
-            let _ = write!(points, "{x:.1},{y:.1} ");
-        }
-        let _ = writeln!(svg, r#"<polyline points="{}"/>"#, points.trim_end());
-    }
-    let _ = writeln!(svg, "</g>");
-    let _ = writeln!(svg, r#"<g id="sites">"#);
     for (index, site) in solution.sites.iter().enumerate() {
-        let (x, y) = projection.px(site);
-        let name = config
-            .radars
-            .get(index)
-            .map_or_else(|| format!("radar {index}"), |radar| radar.name.clone());
-        let _ = writeln!(
-            svg,
-            r#"<path d="M {x:.1} {:.1} L {:.1} {:.1} L {:.1} {:.1} Z" fill="{}" stroke="black"/><text x="{:.1}" y="{:.1}">{}</text>"#,
-            y - 8.0,
-            x - 7.0,
-            y + 5.0,
-            x + 7.0,
-            y + 5.0,
-            colour(index),
-            x + 10.0,
-            y + 4.0,
-            escape(&name)
-        );
+        let style = colour(index).filled();
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(km(site), 7, style)))
+            .map_err(failed)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                radar_name(config, index),
+                km(site),
+                (FONT, 13),
+            )))
+            .map_err(failed)?;
     }
-    let _ = writeln!(svg, "</g>");
+    legend(&mut chart, SeriesLabelPosition::LowerRight)
+}
 
-    // Scale bar: a round number of km near a fifth of the map.
-    let target_m = MAP_PX / projection.scale / 5.0;
-    let magnitude = 10f64.powf(target_m.log10().floor());
-    let bar_m = [1.0, 2.0, 5.0, 10.0]
+/// Each radar's estimated terms as text beside the map.
+fn draw_terms(area: &Area, report: &Report) -> Result<(), String> {
+    const LINE_PX: i32 = 17;
+    const COLUMN_PX: i32 = 420;
+    area.draw(&Text::new(
+        "Estimated errors (measured - true), 1 sigma",
+        (20, 14),
+        (FONT, 15),
+    ))
+    .map_err(failed)?;
+    let bottom = area.dim_in_pixel().1 as i32 - LINE_PX;
+    let (mut x, mut y) = (20, 14 + 2 * LINE_PX);
+    for radar in &report.radars {
+        let mut block = vec![format!(
+            "{} (SAC/SIC {}/{}): {}, {} plots, {} outliers",
+            radar.name,
+            radar.sac,
+            radar.sic,
+            status_text(radar.status),
+            radar.plots,
+            radar.outliers
+        )];
+        for (term, value, sigma, unit) in terms_of(radar) {
+            block.push(format!("    {term}: {value:+.5} ± {sigma:.5} {unit}"));
+        }
+        if let (Some(azimuth), Some(range)) = (radar.azimuth_residual_rms_deg, radar.range_residual_rms_m) {
+            block.push(format!(
+                "    RMS residual after correction: {azimuth:.4} deg, {range:.1} m"
+            ));
+        }
+        // A radar's lines stay together: the next column when they do not fit below.
+        if y + LINE_PX * block.len() as i32 > bottom && y > 14 + 2 * LINE_PX {
+            (x, y) = (x + COLUMN_PX, 14 + 2 * LINE_PX);
+        }
+        for line in &block {
+            area.draw(&Text::new(line.as_str(), (x, y), (FONT, 13)))
+                .map_err(failed)?;
+            y += LINE_PX;
+        }
+        y += LINE_PX;
+    }
+    Ok(())
+}
+
+fn status_text(status: Status) -> &'static str {
+    match status {
+        Status::Ok => "ok",
+        Status::Unobservable => "unobservable",
+        Status::Reference => "reference",
+        Status::NoData => "no data",
+    }
+}
+
+/// The estimated terms of a radar line: name, value, sigma, unit.
+fn terms_of(radar: &RadarReport) -> Vec<(&'static str, f64, f64, &'static str)> {
+    REPORTED_TERMS
         .iter()
-        .map(|f| f * magnitude)
-        .rfind(|m| *m <= target_m)
-        .unwrap_or(magnitude);
-    let bar_px = bar_m * projection.scale;
-    let (bx, by) = (MARGIN_PX + 15.0, MARGIN_PX + MAP_PX - 15.0);
-    let _ = writeln!(
-        svg,
-        r#"<g id="scale"><line x1="{bx}" y1="{by}" x2="{:.1}" y2="{by}" stroke="black" stroke-width="2"/><text x="{bx}" y="{:.1}">{} km</text><text x="{:.1}" y="{:.1}">N ↑</text></g>"#,
-        bx + bar_px,
-        by - 6.0,
-        bar_m / 1000.0,
-        MARGIN_PX + MAP_PX - 40.0,
-        MARGIN_PX + 20.0
-    );
+        .filter_map(|term| Some((term.title, (term.value)(radar)?, (term.sigma)(radar)?, term.unit)))
+        .collect()
+}
 
-    // Legend.
-    let lx = MARGIN_PX * 2.0 + MAP_PX;
-    let mut ly = MARGIN_PX + 10.0;
-    let _ = writeln!(
-        svg,
-        r#"<g id="legend"><text x="{lx}" y="{ly}" font-weight="bold">Radars (azimuth bias)</text>"#
-    );
-    for (index, radar) in report.radars.iter().enumerate() {
-        ly += 22.0;
-        let bias = match (radar.status, radar.azimuth_bias_deg, radar.azimuth_bias_sigma_deg) {
-            (Status::Ok, Some(bias), Some(sigma)) => format!("{bias:+.3}° ± {sigma:.3}°"),
-            (Status::Unobservable, ..) => "unobservable".to_owned(),
-            _ => "no data".to_owned(),
-        };
-        let _ = writeln!(
-            svg,
-            r#"<rect x="{lx}" y="{:.1}" width="12" height="12" fill="{}"/><text x="{:.1}" y="{ly:.1}">{} — {bias} ({} plots)</text>"#,
-            ly - 11.0,
-            colour(index),
-            lx + 18.0,
-            escape(&radar.name),
-            radar.plots
-        );
+/// One radar's row: azimuth residual against azimuth, range residual against range, corrected residuals in
+/// sigmas against time.
+fn draw_radar_row(
+    area: &Area,
+    solution: &Solution,
+    config: &Config,
+    radar: usize,
+    per_series: usize,
+) -> Result<(), String> {
+    let name = radar_name(config, radar);
+    let plots = plots_of(solution, radar);
+    let panels = area.split_evenly((1, 3));
+    let before = BEFORE.stroke_width(1);
+    let after = colour(radar).filled();
+    let pairs =
+        |x: fn(&SolvedPlot) -> f64, y: fn(&SolvedPlot) -> f64| plots.iter().map(|p| (x(p), y(p))).collect::<Vec<_>>();
+    scatter(
+        &panels[0],
+        &format!("{name}: azimuth residual against azimuth"),
+        ("azimuth (deg)", "residual (deg)"),
+        0.0..360.0,
+        &[
+            Scatter {
+                label: "before correction".to_owned(),
+                style: before,
+                points: pairs(
+                    |p| p.azimuth_rad.to_degrees().rem_euclid(360.0),
+                    |p| p.before.azimuth_rad.to_degrees(),
+                ),
+            },
+            Scatter {
+                label: "after correction".to_owned(),
+                style: after,
+                points: pairs(
+                    |p| p.azimuth_rad.to_degrees().rem_euclid(360.0),
+                    |p| p.after.azimuth_rad.to_degrees(),
+                ),
+            },
+        ],
+        per_series,
+    )?;
+    scatter(
+        &panels[1],
+        &format!("{name}: range residual against range"),
+        ("range (km)", "residual (m)"),
+        axis(plots.iter().map(|p| p.range_m / 1000.0), 0.0..1.0),
+        &[
+            Scatter {
+                label: "before correction".to_owned(),
+                style: before,
+                points: pairs(|p| p.range_m / 1000.0, |p| p.before.range_m),
+            },
+            Scatter {
+                label: "after correction".to_owned(),
+                style: after,
+                points: pairs(|p| p.range_m / 1000.0, |p| p.after.range_m),
+            },
+        ],
+        per_series,
+    )?;
+    let (azimuth_sigma_rad, range_sigma_m) = config.radars.get(radar).map_or((1.0, 1.0), |radar| {
+        (radar.azimuth_sigma_deg.to_radians(), radar.range_sigma_m)
+    });
+    let start_s = plots.iter().map(|p| p.time_s).fold(f64::INFINITY, f64::min);
+    let minutes = |p: &SolvedPlot| (p.time_s - start_s) / 60.0;
+    scatter(
+        &panels[2],
+        &format!("{name}: residuals after correction against time"),
+        ("minutes into the window", "residual (sigmas)"),
+        axis(plots.iter().map(minutes), 0.0..1.0),
+        &[
+            Scatter {
+                label: "azimuth".to_owned(),
+                style: after,
+                points: plots
+                    .iter()
+                    .map(|p| (minutes(p), p.after.azimuth_rad / azimuth_sigma_rad))
+                    .collect(),
+            },
+            Scatter {
+                label: "range".to_owned(),
+                style: BLACK.mix(0.5).stroke_width(1),
+                points: plots
+                    .iter()
+                    .map(|p| (minutes(p), p.after.range_m / range_sigma_m))
+                    .collect(),
+            },
+        ],
+        per_series,
+    )
+}
+
+/// The `azbias plot` picture: one panel per term that any report estimates, one line per radar with its 1-sigma
+/// band, against hours since the first report. `times` are the reports' `time_utc`, parsed.
+pub fn history(reports: &[Report], times: &[SystemTime]) -> Result<String, String> {
+    let (Some(first), Some(first_time)) = (reports.first(), times.first()) else {
+        return Err("no reports to draw".to_owned());
+    };
+    let hours: Vec<f64> = reports
+        .iter()
+        .zip(times)
+        .map(|(report, time)| plot_time_s(first, *first_time, report, *time) / 3600.0)
+        .collect();
+    let names: Vec<&str> = reports
+        .iter()
+        .flat_map(|report| report.radars.iter().map(|radar| radar.name.as_str()))
+        .fold(Vec::new(), |mut names, name| {
+            if !names.contains(&name) {
+                names.push(name);
+            }
+            names
+        });
+    let terms: Vec<&ReportedTerm> = REPORTED_TERMS
+        .iter()
+        .filter(|term| {
+            reports
+                .iter()
+                .flat_map(|r| &r.radars)
+                .any(|radar| (term.value)(radar).is_some())
+        })
+        .collect();
+    if terms.is_empty() {
+        return Err("no report estimates any term (every radar without data?)".to_owned());
     }
-    ly += 36.0;
-    let _ = writeln!(svg, r#"<text x="{lx}" y="{ly}" font-weight="bold">Symbols</text>"#);
-    let symbols = [
-        (
-            r##"<circle cx="{x}" cy="{y}" r="3" fill="none" stroke="#555"/>"##,
-            "plot as measured",
-        ),
-        (
-            r##"<circle cx="{x}" cy="{y}" r="2" fill="#555"/>"##,
-            "plot after bias correction",
-        ),
-        (
-            r##"<line x1="{x0}" y1="{y}" x2="{x1}" y2="{y}" stroke="#222" stroke-width="1.5"/>"##,
-            "reconstructed track",
-        ),
-        (
-            r##"<path d="M {x} {ya} L {x0} {yb} L {x1} {yb} Z" fill="#999" stroke="black"/>"##,
-            "radar site",
-        ),
-    ];
-    for (shape, label) in symbols {
-        ly += 22.0;
-        let (x, y) = (lx + 6.0, ly - 4.0);
-        let shape = shape
-            .replace("{x0}", &format!("{:.1}", x - 6.0))
-            .replace("{x1}", &format!("{:.1}", x + 6.0))
-            .replace("{ya}", &format!("{:.1}", y - 7.0))
-            .replace("{yb}", &format!("{:.1}", y + 4.0))
-            .replace("{x}", &format!("{x:.1}"))
-            .replace("{y}", &format!("{y:.1}"));
-        let _ = writeln!(svg, r#"{shape}<text x="{:.1}" y="{ly:.1}">{label}</text>"#, lx + 18.0);
-    }
-    ly += 36.0;
-    let _ = writeln!(
-        svg,
-        r#"<text x="{lx}" y="{ly}">solver {}, {}, {:.1} ms</text></g>"#,
-        escape(&report.solver),
-        escape(&report.termination),
-        report.solve_ms
+    let height = TITLE_PX + TERM_PX * terms.len() as u32;
+    let span_h = hours.iter().copied().fold(1.0 / 60.0, f64::max);
+    let last_time = times.last().copied().unwrap_or(*first_time);
+    let start = first.window.end_tod_s.rem_euclid(86_400.0) as u64;
+    let title = format!(
+        "azbias reports: {} written from {} to {}; each term with its 1-sigma band against plot time",
+        reports.len(),
+        crate::report::format_utc(*first_time),
+        crate::report::format_utc(last_time)
     );
-    let _ = writeln!(svg, "</svg>");
-    svg
+    picture(height, &title, |rest| {
+        for (term, area) in terms.iter().zip(rest.split_evenly((terms.len(), 1)).iter()) {
+            // Per radar, the reports where this term has a value and a sigma: (hours, value, sigma).
+            let series: Vec<Vec<Option<(f64, f64, f64)>>> = names
+                .iter()
+                .map(|name| {
+                    let samples: Vec<Option<(f64, f64, f64)>> = reports
+                        .iter()
+                        .zip(&hours)
+                        .map(|(report, hours)| {
+                            let radar = report.radars.iter().find(|radar| radar.name == *name)?;
+                            Some((*hours, (term.value)(radar)?, (term.sigma)(radar).unwrap_or(0.0)))
+                        })
+                        .collect();
+                    thin(&samples, MAX_REPORTS)
+                })
+                .collect();
+            let y = axis(
+                series.iter().flatten().flatten().flat_map(|(_, v, s)| [v - s, v + s]),
+                -1.0..1.0,
+            );
+            let caption = match term.unit {
+                "" => term.title.to_owned(),
+                unit => format!("{} ({unit})", term.title),
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(&caption, (FONT, 15))
+                .margin(8)
+                .x_label_area_size(34)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..span_h, y)
+                .map_err(failed)?;
+            let x_desc = format!(
+                "hours of plot time since the first report's window end, {:02}:{:02}:{:02} UTC",
+                start / 3600,
+                start / 60 % 60,
+                start % 60
+            );
+            chart
+                .configure_mesh()
+                .x_desc(x_desc.as_str())
+                .y_desc(caption.as_str())
+                .max_light_lines(0)
+                .label_style((FONT, 11))
+                .draw()
+                .map_err(failed)?;
+            for (radar, samples) in series.iter().enumerate() {
+                draw_history_series(&mut chart, samples, colour(radar), names[radar])?;
+            }
+            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        }
+        Ok(())
+    })
+}
+
+/// When `report`'s window ended, in seconds of plot time after `first`'s: its time of day, on the day its
+/// wall-clock `time` says (relative to `first_time`), so that midnight and days without reports count.
+fn plot_time_s(first: &Report, first_time: SystemTime, report: &Report, time: SystemTime) -> f64 {
+    const DAY_S: f64 = 86_400.0;
+    let wall_s = match time.duration_since(first_time) {
+        Ok(after) => after.as_secs_f64(),
+        Err(before) => -before.duration().as_secs_f64(),
+    };
+    let (first_end, end) = (first.window.end_tod_s, report.window.end_tod_s);
+    let days = ((wall_s + first_end - end) / DAY_S).round();
+    end + days * DAY_S - first_end
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One radar's line and band in a term's panel, broken where the term had no value.
+fn draw_history_series(
+    chart: &mut Chart<'_, '_>,
+    samples: &[Option<(f64, f64, f64)>],
+    colour: RGBColor,
+    name: &str,
+) -> Result<(), String> {
+    let mut labelled = false;
+    for run in samples.split(Option::is_none).filter(|run| !run.is_empty()) {
+        let run: Vec<(f64, f64, f64)> = run.iter().flatten().copied().collect();
+        let band: Vec<(f64, f64)> = run
+            .iter()
+            .map(|(t, v, s)| (*t, v + s))
+            .chain(run.iter().rev().map(|(t, v, s)| (*t, v - s)))
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(band, colour.mix(0.18).filled())))
+            .map_err(failed)?;
+        // A lone report has no line to draw: a dot says where it is.
+        let line = chart
+            .draw_series(
+                LineSeries::new(run.iter().map(|(t, v, _)| (*t, *v)), colour.stroke_width(2))
+                    .point_size(if run.len() == 1 { 3 } else { 0 }),
+            )
+            .map_err(failed)?;
+        if !labelled {
+            line.label(name)
+                .legend(move |(lx, ly)| PathElement::new(vec![(lx, ly), (lx + 16, ly)], colour.stroke_width(2)));
+            labelled = true;
+        }
+    }
+    Ok(())
 }

@@ -184,9 +184,8 @@ fn recording_gives_the_simulated_biases() {
     );
     assert_eq!(report["aircraft"].as_u64(), Some(7), "{report}");
     let picture = std::fs::read_to_string(&svg).expect("svg written");
-    assert!(
-        picture.starts_with("<svg") && picture.contains("id=\"legend\"") && picture.contains("reconstructed track")
-    );
+    // The picture's panels are checked in diagnostic_svg.rs; here only that it was written.
+    assert!(picture.starts_with("<svg") && picture.contains("solved tracks"));
 }
 
 /// Radars with the whole error model, estimated whole (the default `terms`): every term the report gives is within

@@ -34,7 +34,8 @@ pub struct EstimateArgs {
     /// the whole recording.
     #[arg(long)]
     pub window_s: Option<f64>,
-    /// Draw the (last) solve: each radar's plots before and after correction, the tracks, the sites.
+    /// Draw the (last) solve into this SVG file: the map, and per radar its residuals against azimuth, range and
+    /// time, before and after correction.
     #[arg(long)]
     pub svg: Option<PathBuf>,
     /// How the recordings store ASTERIX; detected from their first bytes when not given.
@@ -167,8 +168,9 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
     if let Some(path) = &args.svg {
         match station.last_solution() {
             Some(solution) => {
-                let svg = crate::svg::draw(solution, station.config(), &report);
-                if let Err(error) = std::fs::write(path, svg) {
+                let written = crate::svg::draw(solution, station.config(), &report)
+                    .and_then(|svg| std::fs::write(path, svg).map_err(|error| error.to_string()));
+                if let Err(error) = written {
                     eprintln!("{}: {error}", path.display());
                 }
             }

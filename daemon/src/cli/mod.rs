@@ -4,6 +4,7 @@ pub mod decode;
 pub mod demo;
 pub mod estimate;
 pub mod generate;
+pub mod plot;
 mod progress;
 pub mod run;
 pub mod simulate;

@@ -43,7 +43,7 @@ use crate::report::{AssociationSummary, Counters, RadarReport, Report, ReportPar
 pub use self::filter::{BiasFilter, MAX_FILTER_HISTORY};
 use self::ingest::PlotKey;
 use self::solve::SolveInput;
-pub use self::solve::{Solution, SolvedPlot, SolvedTrack};
+pub use self::solve::{PlotResiduals, Solution, SolvedPlot, SolvedTrack};
 pub use self::state::StationState;
 
 /// Radar capacity of a station's problem.

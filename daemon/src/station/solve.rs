@@ -46,13 +46,46 @@ pub struct SolvedTrack {
 }
 
 /// One plot of a solve, placed where its radar measured it and where it lies after bias correction (both at the
-/// elevation of the reconstructed track).
+/// elevation of the reconstructed track), with its residuals against the solved track.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolvedPlot {
     pub radar: u8,
     pub time_s: f64,
     pub measured: [f64; 3],
     pub corrected: [f64; 3],
+    /// The plot's own slant range (m) and azimuth (rad, clockwise from north), as measured.
+    pub range_m: f64,
+    pub azimuth_rad: f64,
+    /// Measured minus the solved track's point as the radar sees it: the radar's whole error plus noise.
+    pub before: PlotResiduals,
+    /// The same after correcting the measurement for the radar's estimated errors: noise, and what the model
+    /// misses.
+    pub after: PlotResiduals,
+}
+
+/// A plot's residuals in the radar's own terms.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlotResiduals {
+    /// Azimuth (rad, wrapped to (-pi, pi]).
+    pub azimuth_rad: f64,
+    /// Slant range (m).
+    pub range_m: f64,
+}
+
+impl PlotResiduals {
+    /// The residuals of a measured `range_m`, `azimuth_rad` against the point `local` (the radar's ENU frame).
+    fn of(range_m: f64, azimuth_rad: f64, local: &nalgebra::Vector3<f64>) -> PlotResiduals {
+        let predicted_azimuth = local.x.atan2(local.y);
+        let turn = std::f64::consts::TAU;
+        let mut azimuth = (azimuth_rad - predicted_azimuth).rem_euclid(turn);
+        if azimuth > std::f64::consts::PI {
+            azimuth -= turn;
+        }
+        PlotResiduals {
+            azimuth_rad: azimuth,
+            range_m: range_m - local.norm(),
+        }
+    }
 }
 
 pub(super) struct SolveInput<'a> {
@@ -217,6 +250,10 @@ fn solution_of<const R: usize>(
                     let local = radar.local(&estimate.track_point(problem, tracked).position);
                     let elevation = local.z.atan2(local.x.hypot(local.y));
                     let errors = &estimate.radar_errors[usize::from(plot.radar)];
+                    let (corrected_range_m, corrected_azimuth_rad) = (
+                        errors.corrected_range_m(plot.range_m),
+                        errors.corrected_azimuth_rad(plot.azimuth_rad),
+                    );
                     SolvedPlot {
                         radar: plot.radar,
                         time_s: plot.time_s,
@@ -224,12 +261,12 @@ fn solution_of<const R: usize>(
                             .system_from_polar(plot.range_m, plot.azimuth_rad, elevation)
                             .into(),
                         corrected: radar
-                            .system_from_polar(
-                                errors.corrected_range_m(plot.range_m),
-                                errors.corrected_azimuth_rad(plot.azimuth_rad),
-                                elevation,
-                            )
+                            .system_from_polar(corrected_range_m, corrected_azimuth_rad, elevation)
                             .into(),
+                        range_m: plot.range_m,
+                        azimuth_rad: plot.azimuth_rad,
+                        before: PlotResiduals::of(plot.range_m, plot.azimuth_rad, &local),
+                        after: PlotResiduals::of(corrected_range_m, corrected_azimuth_rad, &local),
                     }
                 })
                 .collect(),

@@ -56,6 +56,8 @@ pub fn simulate(args: &[&str]) {
     );
 }
 
+// Used by the UDP tests; the serial test includes this module too.
+#[allow(dead_code)]
 /// `azbias simulate` of `scenario` (as fast as it goes, nothing sent) writing its `truth` and a `config` whose
 /// UDP feed binds `feed` and whose reports go to `report` every `period_s` of plot time; `extra` arguments after.
 pub fn simulate_udp_config(
