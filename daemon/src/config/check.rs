@@ -9,6 +9,14 @@ use super::diagnostic::line_column;
 use super::file::{FeedFile, FeedKind, File};
 use super::*;
 
+/// What identifies a `[[radar]]` or `[[reference]]`.
+struct Identity<'a> {
+    table: &'static str,
+    index: usize,
+    name: &'a str,
+    source: (u8, u8),
+}
+
 pub(super) struct Checker<'a> {
     pub(super) text: &'a str,
     pub(super) problems: Vec<Problem>,
@@ -32,15 +40,24 @@ impl Checker<'_> {
                 line: None,
                 column: None,
                 key: Some("radar".to_owned()),
-                message: "no [[radar]]: at least two radars that see the same aircraft are needed".to_owned(),
+                message: "no [[radar]]: at least two radars that see the same aircraft, or one and a [[reference]], \
+                          are needed"
+                    .to_owned(),
             });
         }
-        if file.radar.len() > MAX_RADARS {
-            let span = file.radar[MAX_RADARS].span();
+        if file.radar.len() + file.reference.len() > MAX_RADARS {
+            let span = match file.radar.get(MAX_RADARS) {
+                Some(radar) => radar.span(),
+                None => file.reference[MAX_RADARS - file.radar.len()].span(),
+            };
             self.at(
                 &span,
                 None,
-                format!("{} radars; a station estimates at most {MAX_RADARS}", file.radar.len()),
+                format!(
+                    "{} radars and {} references; a station estimates at most {MAX_RADARS} in all",
+                    file.radar.len(),
+                    file.reference.len()
+                ),
             );
         }
         let mut names: HashMap<String, usize> = HashMap::new();
@@ -48,27 +65,14 @@ impl Checker<'_> {
         for (index, spanned) in file.radar.into_iter().enumerate() {
             let span = spanned.span();
             let radar = spanned.into_inner();
-            let (line, _) = line_column(self.text, span.start);
             let which = format!("[[radar]] {index} (`{}`)", radar.name);
-            if radar.name.trim().is_empty() {
-                self.at(&span, Some("name"), format!("[[radar]] {index}: name is empty"));
-            } else if let Some(first) = names.insert(radar.name.clone(), line) {
-                self.at(
-                    &span,
-                    Some("name"),
-                    format!("{which}: name already used by the radar at line {first}"),
-                );
-            }
-            if let Some(first) = sources.insert((radar.sac, radar.sic), line) {
-                self.at(
-                    &span,
-                    Some("sic"),
-                    format!(
-                        "{which}: SAC/SIC {}/{} already used by the radar at line {first}",
-                        radar.sac, radar.sic
-                    ),
-                );
-            }
+            let identity = Identity {
+                table: "[[radar]]",
+                index,
+                name: &radar.name,
+                source: (radar.sac, radar.sic),
+            };
+            self.check_identity(&span, &identity, &mut names, &mut sources);
             if !(-90.0..=90.0).contains(&radar.latitude_deg) {
                 self.at(
                     &span,
@@ -111,6 +115,43 @@ impl Checker<'_> {
                 );
             }
             radars.push(radar);
+        }
+
+        let mut references = Vec::new();
+        for (index, spanned) in file.reference.into_iter().enumerate() {
+            let span = spanned.span();
+            let reference = spanned.into_inner();
+            let which = format!("[[reference]] {index} (`{}`)", reference.name);
+            let identity = Identity {
+                table: "[[reference]]",
+                index,
+                name: &reference.name,
+                source: (reference.sac, reference.sic),
+            };
+            self.check_identity(&span, &identity, &mut names, &mut sources);
+            let sigmas = [
+                ("horizontal_sigma_m", reference.horizontal_sigma_m),
+                ("vertical_sigma_m", reference.vertical_sigma_m),
+            ];
+            for (key, sigma) in sigmas {
+                if !(sigma > 0.0 && sigma < 10_000.0) {
+                    self.at(
+                        &span,
+                        Some(key),
+                        format!("{which}: {sigma} must be positive and below 10 000 m"),
+                    );
+                }
+            }
+            for (key, floor) in [("min_nic", reference.min_nic), ("min_nacp", reference.min_nacp)] {
+                if floor > MAX_QUALITY_CATEGORY {
+                    self.at(
+                        &span,
+                        Some(key),
+                        format!("{which}: {floor} is not a category (0 to {MAX_QUALITY_CATEGORY})"),
+                    );
+                }
+            }
+            references.push(reference);
         }
 
         let mut feeds = Vec::new();
@@ -181,11 +222,47 @@ impl Checker<'_> {
         Config {
             path: path.to_owned(),
             radars,
+            references,
             feeds,
             estimator,
             association,
             report,
             checkpoint,
+        }
+    }
+
+    /// A radar's or reference's name and SAC/SIC: present, and unique among all radars and references (`names`
+    /// and `sources` hold the line of each one seen so far).
+    fn check_identity(
+        &mut self,
+        span: &Range<usize>,
+        identity: &Identity<'_>,
+        names: &mut HashMap<String, usize>,
+        sources: &mut HashMap<(u8, u8), usize>,
+    ) {
+        let Identity {
+            table,
+            index,
+            name,
+            source: (sac, sic),
+        } = *identity;
+        let (line, _) = line_column(self.text, span.start);
+        let which = format!("{table} {index} (`{name}`)");
+        if name.trim().is_empty() {
+            self.at(span, Some("name"), format!("{table} {index}: name is empty"));
+        } else if let Some(first) = names.insert(name.to_owned(), line) {
+            self.at(
+                span,
+                Some("name"),
+                format!("{which}: name already used by the radar or reference at line {first}"),
+            );
+        }
+        if let Some(first) = sources.insert((sac, sic), line) {
+            self.at(
+                span,
+                Some("sic"),
+                format!("{which}: SAC/SIC {sac}/{sic} already used by the radar or reference at line {first}"),
+            );
         }
     }
 

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{AssociationConfig, CheckpointConfig, EstimatorConfig, RadarConfig, ReportConfig, SerialFraming};
+use super::{
+    AssociationConfig, CheckpointConfig, EstimatorConfig, RadarConfig, ReferenceConfig, ReportConfig, SerialFraming,
+};
 
 /// The file as written.
 #[derive(Debug, Deserialize)]
@@ -13,6 +15,8 @@ use super::{AssociationConfig, CheckpointConfig, EstimatorConfig, RadarConfig, R
 pub(super) struct File {
     #[serde(default)]
     pub(super) radar: Vec<Spanned<RadarConfig>>,
+    #[serde(default)]
+    pub(super) reference: Vec<Spanned<ReferenceConfig>>,
     #[serde(default)]
     pub(super) feed: Vec<Spanned<FeedFile>>,
     pub(super) estimator: Option<Spanned<EstimatorConfig>>,

@@ -6,6 +6,10 @@
 //! - `[[radar]]` (one or more): `name`, `sac`, `sic`, `latitude_deg`, `longitude_deg`, `height_m` (antenna, above
 //!   the WGS-84 ellipsoid), optional `range_sigma_m`, `azimuth_sigma_deg`, and `terms` (the error terms to
 //!   estimate for this radar, overriding `[estimator] terms`; `[]` for a reference radar held at zero error).
+//! - `[[reference]]` (any number): a position reference, `kind = "adsb"` (CAT021 ADS-B reports), with `name`,
+//!   `sac`, `sic`, optional `horizontal_sigma_m`, `vertical_sigma_m` (1-sigma of its positions, per horizontal
+//!   axis and of the geometric height), and the screening floors `min_nic`, `min_nacp` (reports below either are
+//!   dropped and counted). See [`ReferenceConfig`].
 //! - `[[feed]]` (any number): `kind = "udp"` with `address` (bind address), optional `group` (multicast group to
 //!   join) and `interface`; or `kind = "serial"` with `path`, optional `baud` and `framing` (`"hdlc"` or `"raw"`).
 //!   Optional `name` for logs.
@@ -58,6 +62,8 @@ pub struct Config {
     /// The file it was read from (for messages; empty when parsed from a string without one).
     pub path: PathBuf,
     pub radars: Vec<RadarConfig>,
+    /// Position references (ADS-B), in file order: in the problem they follow the radars.
+    pub references: Vec<ReferenceConfig>,
     pub feeds: Vec<FeedConfig>,
     pub estimator: EstimatorConfig,
     pub association: AssociationConfig,
@@ -96,6 +102,56 @@ impl RadarConfig {
             kind: azbias_core::radar::SensorKind::Radar,
         }
     }
+}
+
+/// 1-sigma per horizontal axis of an ADS-B position when the file does not say (m): NACp 9 bounds the 95 %
+/// horizontal error by 30 m, that is about 12 m per axis; GNSS receivers of the fleet do better than their bound.
+pub const DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M: f64 = 10.0;
+/// 1-sigma of an ADS-B geometric height when the file does not say (m): GNSS heights are about 1.5 times worse
+/// than horizontal positions, and I021/140 is quantised to 6.25 ft (1.9 m).
+pub const DEFAULT_REFERENCE_VERTICAL_SIGMA_M: f64 = 15.0;
+/// Lowest NIC (I021/090) of a report used when the file does not say: 7, a containment radius below 0.2 NM, the
+/// floor 14 CFR 91.227 sets for ADS-B Out. Below it the position source itself doubts the fix.
+pub const DEFAULT_MIN_NIC: u8 = 7;
+/// Lowest NACp (I021/090) of a report used when the file does not say: 9, a 95 % accuracy bound of 30 m, the
+/// accuracy [`DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M`] assumes. Lower it only with a larger `horizontal_sigma_m`
+/// (NACp 8: 93 m, about 40 m per axis).
+pub const DEFAULT_MIN_NACP: u8 = 9;
+/// Largest NIC and NACp (DO-260B): both are 4-bit categories 0 to 11.
+pub const MAX_QUALITY_CATEGORY: u8 = 11;
+
+/// What kind of position reference a `[[reference]]` is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReferenceKind {
+    /// ADS-B reports (CAT021) from a ground station or a network's ADS-B server: GNSS positions broadcast by the
+    /// aircraft, matched to radar plots through the 24-bit address.
+    Adsb,
+}
+
+/// One `[[reference]]`: a source of unbiased 3-D aircraft positions. With one, a single radar's terms become
+/// observable and the time-stamp biases absolute (gauge `reference`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceConfig {
+    pub name: String,
+    pub kind: ReferenceKind,
+    /// The data source of its reports (I021/010).
+    pub sac: u8,
+    pub sic: u8,
+    /// 1-sigma per horizontal axis (east, north) of its positions (m).
+    #[serde(default = "default_reference_horizontal_sigma_m")]
+    pub horizontal_sigma_m: f64,
+    /// 1-sigma of its geometric heights (I021/140, above the WGS-84 ellipsoid) (m).
+    #[serde(default = "default_reference_vertical_sigma_m")]
+    pub vertical_sigma_m: f64,
+    /// Reports whose NIC is below this are dropped (and counted).
+    #[serde(default = "default_min_nic")]
+    pub min_nic: u8,
+    /// Reports whose NACp is below this, or that carry none, are dropped (and counted); 0 takes reports without
+    /// NACp too.
+    #[serde(default = "default_min_nacp")]
+    pub min_nacp: u8,
 }
 
 /// An error term as the configuration names it. `eccentricity` is the once-per-revolution azimuth error, two
@@ -265,6 +321,22 @@ fn default_azimuth_sigma_deg() -> f64 {
     DEFAULT_AZIMUTH_SIGMA_DEG
 }
 
+fn default_reference_horizontal_sigma_m() -> f64 {
+    DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M
+}
+
+fn default_reference_vertical_sigma_m() -> f64 {
+    DEFAULT_REFERENCE_VERTICAL_SIGMA_M
+}
+
+fn default_min_nic() -> u8 {
+    DEFAULT_MIN_NIC
+}
+
+fn default_min_nacp() -> u8 {
+    DEFAULT_MIN_NACP
+}
+
 fn default_checkpoint_interval_s() -> f64 {
     DEFAULT_CHECKPOINT_INTERVAL_S
 }
@@ -306,6 +378,20 @@ impl Config {
         self.radars
             .iter()
             .position(|radar| radar.sac == sac && radar.sic == sic)
+    }
+
+    /// The reference with this SAC/SIC and its index in [`Config::references`].
+    pub fn reference_index(&self, sac: u8, sic: u8) -> Option<usize> {
+        self.references
+            .iter()
+            .position(|reference| reference.sac == sac && reference.sic == sic)
+    }
+
+    /// The index in the problem's sensor list (radars, then references) of the radar or reference with this
+    /// SAC/SIC.
+    pub fn sensor_index(&self, sac: u8, sic: u8) -> Option<usize> {
+        self.radar_index(sac, sic)
+            .or_else(|| self.reference_index(sac, sic).map(|index| self.radars.len() + index))
     }
 }
 
@@ -470,6 +556,171 @@ path = "biases.jsonl"
             assert!(keys.iter().any(|k| k == key), "{key} missing from {keys:?}:\n{error}");
         }
         assert!(error.problems().iter().all(|p| p.line.is_some()), "{error}");
+    }
+
+    const REFERENCE: &str = r#"
+[[reference]]
+name = "ADS-B Barcelona"
+kind = "adsb"
+sac = 0
+sic = 200
+horizontal_sigma_m = 10.0
+vertical_sigma_m = 15.0
+"#;
+
+    /// `GOOD` with `reference` after its radars (before the feeds), and the 1-based line of `key` in it.
+    fn with_reference(reference: &str) -> String {
+        GOOD.replacen("\n[[feed]]", &format!("{reference}\n[[feed]]"), 1)
+    }
+
+    fn line_of(text: &str, key: &str) -> usize {
+        text.lines().position(|line| line.starts_with(key)).unwrap() + 1
+    }
+
+    /// The one problem of `text`, which must be at `key` on the line of `[[reference]]` number `table`.
+    fn reference_problem(text: &str, key: &str, table: usize) -> Problem {
+        let error = parse(text).unwrap_err();
+        assert_eq!(error.problems().len(), 1, "{error}");
+        let problem = error.problems()[0].clone();
+        assert_eq!(problem.key.as_deref(), Some(key), "{error}");
+        let line = text
+            .lines()
+            .enumerate()
+            .filter(|(_, line)| *line == "[[reference]]")
+            .nth(table)
+            .unwrap()
+            .0
+            + 1;
+        assert_eq!(problem.line, Some(line), "{error}");
+        problem
+    }
+
+    #[test]
+    fn reference_keys_are_accepted_with_documented_defaults() {
+        let config = parse(&with_reference(REFERENCE)).unwrap();
+        assert_eq!(config.references.len(), 1);
+        let reference = &config.references[0];
+        assert_eq!(reference.kind, ReferenceKind::Adsb);
+        assert_eq!((reference.sac, reference.sic), (0, 200));
+        assert_eq!(reference.horizontal_sigma_m, 10.0);
+        assert_eq!(reference.min_nic, DEFAULT_MIN_NIC);
+        assert_eq!(reference.min_nacp, DEFAULT_MIN_NACP);
+        assert_eq!(config.sensor_index(0, 200), Some(2));
+        assert_eq!(config.sensor_index(0, 2), Some(1));
+        assert_eq!(config.reference_index(0, 1), None);
+        let text = with_reference(
+            &REFERENCE
+                .replace("horizontal_sigma_m = 10.0\n", "min_nic = 5\nmin_nacp = 0\n")
+                .replace("vertical_sigma_m = 15.0\n", ""),
+        );
+        let config = parse(&text).unwrap();
+        let reference = &config.references[0];
+        assert_eq!(reference.horizontal_sigma_m, DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M);
+        assert_eq!(reference.vertical_sigma_m, DEFAULT_REFERENCE_VERTICAL_SIGMA_M);
+        assert_eq!((reference.min_nic, reference.min_nacp), (5, 0));
+        // Without the table the same file is radar-only.
+        assert!(parse(GOOD).unwrap().references.is_empty());
+    }
+
+    #[test]
+    fn reference_unknown_key_and_kind_name_their_line() {
+        let text = with_reference(&REFERENCE.replace("sic = 200", "sic = 200\nnacp_floor = 8"));
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("nacp_floor"), "{error}");
+        assert_eq!(error.problems()[0].line, Some(line_of(&text, "nacp_floor")), "{error}");
+        let text = with_reference(&REFERENCE.replace("\"adsb\"", "\"mlat\""));
+        let error = parse(&text).unwrap_err();
+        assert!(error.to_string().contains("mlat"), "{error}");
+        assert_eq!(
+            error.problems()[0].line,
+            Some(line_of(&text, "kind = \"mlat\"")),
+            "{error}"
+        );
+        let text = with_reference(&REFERENCE.replace("kind = \"adsb\"\n", ""));
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("kind"), "{error}");
+    }
+
+    #[test]
+    fn reference_source_may_not_clash_with_a_radar_or_another_reference() {
+        let text = with_reference(&REFERENCE.replace("sic = 200", "sic = 2"));
+        let problem = reference_problem(&text, "sic", 0);
+        assert!(problem.message.contains("0/2"), "{problem:?}");
+        assert!(
+            problem
+                .message
+                .contains(&format!("line {}", line_of(&text, "sic = 2") - 3)),
+            "{problem:?}"
+        );
+        let second = REFERENCE.replace("ADS-B Barcelona", "ADS-B Girona");
+        let text = with_reference(&format!("{REFERENCE}{second}"));
+        reference_problem(&text, "sic", 1);
+        let text = with_reference(&format!("{REFERENCE}{}", REFERENCE.replace("sic = 200", "sic = 201")));
+        reference_problem(&text, "name", 1);
+        let text = with_reference(&REFERENCE.replace("ADS-B Barcelona", "R2"));
+        reference_problem(&text, "name", 0);
+        let text = with_reference(&REFERENCE.replace("ADS-B Barcelona", " "));
+        reference_problem(&text, "name", 0);
+    }
+
+    #[test]
+    fn reference_bad_values_name_their_key() {
+        for (from, to, key) in [
+            (
+                "horizontal_sigma_m = 10.0",
+                "horizontal_sigma_m = 0.0",
+                "horizontal_sigma_m",
+            ),
+            (
+                "horizontal_sigma_m = 10.0",
+                "horizontal_sigma_m = nan",
+                "horizontal_sigma_m",
+            ),
+            ("vertical_sigma_m = 15.0", "vertical_sigma_m = -1.0", "vertical_sigma_m"),
+            (
+                "vertical_sigma_m = 15.0",
+                "vertical_sigma_m = 15.0\nmin_nic = 12",
+                "min_nic",
+            ),
+            (
+                "vertical_sigma_m = 15.0",
+                "vertical_sigma_m = 15.0\nmin_nacp = 200",
+                "min_nacp",
+            ),
+        ] {
+            let text = with_reference(&REFERENCE.replace(from, to));
+            reference_problem(&text, key, 0);
+        }
+        // A floor that is not a byte is a type error at its own line.
+        let text = with_reference(&REFERENCE.replace("sic = 200", "sic = 200\nmin_nacp = -1"));
+        let error = parse(&text).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("min_nacp"), "{error}");
+        assert_eq!(error.problems()[0].line, Some(line_of(&text, "min_nacp")), "{error}");
+    }
+
+    #[test]
+    fn one_radar_with_a_reference_is_enough_and_the_capacity_counts_both() {
+        let one_radar =
+            "[[radar]]\nname = \"R1\"\nsac = 0\nsic = 1\nlatitude_deg = 56\nlongitude_deg = 60\nheight_m = 0\n";
+        let config = parse(&format!("{one_radar}{REFERENCE}")).unwrap();
+        assert_eq!((config.radars.len(), config.references.len()), (1, 1));
+        let error = parse(REFERENCE).unwrap_err();
+        assert_eq!(error.problems()[0].key.as_deref(), Some("radar"), "{error}");
+        let mut text = String::new();
+        for sic in 0..MAX_RADARS {
+            text.push_str(&format!(
+                "[[radar]]\nname = \"R{sic}\"\nsac = 1\nsic = {sic}\nlatitude_deg = 56\nlongitude_deg = 60\nheight_m = 0\n"
+            ));
+        }
+        let config = parse(&text).unwrap();
+        assert_eq!(config.radars.len(), MAX_RADARS);
+        let error = parse(&format!("{text}{REFERENCE}")).unwrap_err();
+        let problem = &error.problems()[0];
+        assert!(problem.message.contains("1 references"), "{error}");
+        assert_eq!(
+            problem.line,
+            Some(line_of(&format!("{text}{REFERENCE}"), "[[reference]]"))
+        );
     }
 
     #[test]
