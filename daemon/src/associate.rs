@@ -16,6 +16,10 @@
 //!   are joined afterwards: a track that ends where and when another (of another code) begins, within the gate,
 //!   with no other candidate, is the same aircraft.
 //! - A plot with neither is left out. So is every plot of a track only one radar saw: it cannot tie a bias.
+//! - A report of a position reference (ADS-B) starts no track and moves none: after the radars' plots are
+//!   associated, it joins the track whose radar plots carry its 24-bit address and span its time. A report whose
+//!   address no radar track has then is not used (counted). A reference counts as one more radar, so a track one
+//!   radar and a reference saw ties that radar's terms.
 //!   Nothing is forced: a plot outside every gate starts a track of its own, which stays out unless another radar
 //!   joins it.
 //!
@@ -28,7 +32,7 @@ use std::collections::HashMap;
 use azbias_core::geo::LocalFrame;
 use azbias_core::plot::Altitude;
 use azbias_core::problem::{RadarGeometry, ASSUMED_HEIGHT_M};
-use azbias_core::radar::Radar;
+use azbias_core::radar::{Radar, SensorKind};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -134,6 +138,8 @@ pub struct Association {
     pub unidentified: usize,
     /// Plots of tracks one radar saw.
     pub single_radar: usize,
+    /// Reference reports whose address no radar track of the window has at their time.
+    pub reference_unmatched: usize,
 }
 
 /// Places plots in the system frame and associates them.
@@ -239,7 +245,8 @@ impl Building {
 }
 
 impl Associator {
-    /// An associator for these radars (configuration order), in the same system frame as the core's problem.
+    /// An associator for these sensors (configuration order: radars, then position references), in the same
+    /// system frame as the core's problem.
     pub fn new(radars: &[Radar], config: AssociationConfig) -> Self {
         let frame = azbias_core::problem::system_frame(radars);
         let radars = radars
@@ -259,6 +266,12 @@ impl Associator {
     /// The radars, placed in the system frame.
     pub fn radars(&self) -> &[RadarGeometry] {
         &self.radars
+    }
+
+    fn is_reference(&self, sensor: usize) -> bool {
+        self.radars
+            .get(sensor)
+            .is_some_and(|geometry| matches!(geometry.radar.kind, SensorKind::PositionReference { .. }))
     }
 
     /// A plot's position in the system frame, with `bias_rad` taken off its azimuth.
@@ -288,9 +301,14 @@ impl Associator {
         // Live tracks by code (indices into `tracks`), pruned of stale ones as time goes on.
         let mut by_code: HashMap<u16, Vec<usize>> = HashMap::new();
         let mut unidentified = 0;
+        let mut references = Vec::new();
         for &index in &order {
             let plot = &plots[index];
             let position = positions[index];
+            if self.is_reference(usize::from(plot.radar)) {
+                references.push(index);
+                continue;
+            }
             if plot.mode_s.is_none() && plot.mode3a.is_none() {
                 unidentified += 1;
                 continue;
@@ -345,9 +363,11 @@ impl Associator {
         }
 
         self.join_code_changes(&mut tracks);
+        let reference_unmatched = attach_references(&mut tracks, plots, &references);
 
         let mut association = Association {
             unidentified,
+            reference_unmatched,
             ..Association::default()
         };
         for track in tracks.into_iter().filter(|track| !track.merged) {
@@ -363,7 +383,12 @@ impl Associator {
                 plots: sorted,
                 plots_per_radar,
             };
-            if built.radar_count() >= 2 {
+            let seen_by_a_radar = built
+                .plots_per_radar
+                .iter()
+                .enumerate()
+                .any(|(sensor, &n)| n >= MIN_PLOTS_PER_RADAR && !self.is_reference(sensor));
+            if built.radar_count() >= 2 && seen_by_a_radar {
                 association.shared.push(built);
             } else {
                 association.single_radar += built.plots.len();
@@ -433,6 +458,34 @@ impl Associator {
             tracks[a].last_time_s = tracks[a].last_time_s.max(last);
         }
     }
+}
+
+/// Attaches each reference report (`references`: indices into `plots`) to the track of its address whose radar
+/// plots span its time; returns how many found none. Tracks are looked up by address once (a split address has a
+/// few tracks, each spanning its own time).
+fn attach_references(tracks: &mut [Building], plots: &[PlotInput], references: &[usize]) -> usize {
+    let mut by_address: HashMap<u32, Vec<usize>> = HashMap::new();
+    for (t, track) in tracks.iter().enumerate().filter(|(_, track)| !track.merged) {
+        if let Some(address) = track.mode_s {
+            by_address.entry(address).or_default().push(t);
+        }
+    }
+    let mut unmatched = 0;
+    for &index in references {
+        let plot = &plots[index];
+        let track = plot.mode_s.and_then(|address| {
+            by_address.get(&address)?.iter().copied().find(|&t| {
+                let track = &tracks[t];
+                (track.first_time_s..=track.last_time_s).contains(&plot.time_s)
+            })
+        });
+        match track {
+            // Appended, not pushed: a reference report does not move the track's prediction.
+            Some(t) => tracks[t].plots.push(index),
+            None => unmatched += 1,
+        }
+    }
+    unmatched
 }
 
 #[cfg(test)]
@@ -511,6 +564,39 @@ mod tests {
         let association = associator.associate(&plots, &[]);
         assert_eq!(association.shared.len(), 1, "{association:?}");
         assert_eq!(association.shared[0].plots.len(), 120);
+    }
+
+    #[test]
+    fn reference_reports_join_the_radar_track_of_their_address_at_their_time() {
+        let mut sensors = radars();
+        sensors.truncate(1);
+        sensors.push(Radar::position_reference(sensors[0].site, 10.0, 15.0));
+        let associator = Associator::new(&sensors, AssociationConfig::default());
+        // Radar 0 plots at t, the reference reports at t + 1 s: its last report comes after the track's last plot.
+        let mut plots = flight(&associator, 0.0, Some(0xABCDEF), Some(0o1234), 100.0, 40);
+        let mut stray = flight(&associator, 30_000.0, Some(0x123456), None, 100.0, 10);
+        stray.retain(|plot| plot.radar == 1);
+        plots.extend(stray);
+        let mut early = flight(&associator, 0.0, Some(0xABCDEF), None, 50.0, 1);
+        early.retain(|plot| plot.radar == 1);
+        plots.extend(early);
+        // A Mode-3/A-only aircraft the radar alone sees.
+        let mut lonely = flight(&associator, 60_000.0, None, Some(0o5555), 100.0, 10);
+        lonely.retain(|plot| plot.radar == 0);
+        plots.extend(lonely);
+        let association = associator.associate(&plots, &[]);
+        assert_eq!(association.shared.len(), 1, "{association:?}");
+        let track = &association.shared[0];
+        assert_eq!(track.key, TrackKey::ModeS(0xABCDEF));
+        assert_eq!(track.plots_per_radar, vec![40, 39]);
+        assert!(track.plots.windows(2).all(|w| plots[w[0]].time_s <= plots[w[1]].time_s));
+        assert_eq!(association.reference_unmatched, 1 + 10 + 1);
+        assert_eq!(association.single_radar, 10);
+        // The same radar plots without their reference reports: one radar, nothing shared.
+        let radar_only: Vec<PlotInput> = plots.iter().filter(|plot| plot.radar == 0).copied().collect();
+        let association = associator.associate(&radar_only, &[]);
+        assert!(association.shared.is_empty(), "{association:?}");
+        assert_eq!(association.single_radar, 50);
     }
 
     #[test]

@@ -26,7 +26,8 @@ enum Command {
     /// Print the records of ASTERIX recordings (raw, pcap, pcapng, FINAL, GPS, ORADIS) as JSON lines.
     Decode(decode::DecodeArgs),
     /// Simulate a scenario as a radar feed: to a recording, UDP or a serial port, with its truth and a config.
-    Simulate(simulate::SimulateArgs),
+    // Boxed: its arguments (the ADS-B station's too) outweigh every other command's.
+    Simulate(Box<simulate::SimulateArgs>),
     /// The station daemon: live feeds, periodic solves, bias reports (stops cleanly on SIGINT/SIGTERM).
     Run(run::RunArgs),
     /// Check a configuration file and explain each problem.

@@ -13,7 +13,7 @@ use azbias_core::radar::{Term, TermSet};
 use azbias_core::solve::{BiasStatus, RadarEstimate, Termination, TimeBiasGauge};
 use serde::{Deserialize, Serialize};
 
-use crate::config::RadarConfig;
+use crate::config::{RadarConfig, ReferenceConfig, ReferenceKind};
 use crate::station::BiasFilter;
 
 /// One solve's report.
@@ -24,6 +24,9 @@ pub struct Report {
     pub window: Window,
     /// Every configured radar, in configuration order.
     pub radars: Vec<RadarReport>,
+    /// Every configured position reference (`[[reference]]`), in configuration order; empty without one.
+    #[serde(default)]
+    pub references: Vec<ReferenceReport>,
     /// Aircraft (tracks) in the solve.
     pub aircraft: usize,
     /// Plots in the solve.
@@ -40,7 +43,8 @@ pub struct Report {
     /// Cost per degree of freedom; about 1 when the configured sigmas are right.
     pub residual_variance: Option<f64>,
     /// Which convention fixes the time-stamp biases: `mean_zero` (the estimated time biases sum to zero: only
-    /// their differences are observable), `reference` (a radar holding its time bias at zero sets the clock),
+    /// their differences are observable), `reference` (a position reference, or a radar holding its time bias at
+    /// zero, sets the clock: the time biases are absolute),
     /// `not_estimated`; `null` without a solve.
     pub time_bias_gauge: Option<String>,
     /// How the window's plots were used.
@@ -84,6 +88,7 @@ pub struct ReportParts<'a> {
     pub now: SystemTime,
     pub window: Window,
     pub radars: Vec<RadarReport>,
+    pub references: Vec<ReferenceReport>,
     pub solver: &'a str,
     /// `None` when nothing was solved (no aircraft, or the solve failed).
     pub solved: Option<SolveSummary>,
@@ -103,6 +108,7 @@ impl Report {
             time_utc: format_utc(parts.now),
             window: parts.window,
             radars: parts.radars,
+            references: parts.references,
             aircraft: parts.solved.map_or(0, |s| s.aircraft),
             plots: parts.solved.map_or(0, |s| s.plots),
             solver: parts.solver.to_owned(),
@@ -286,6 +292,35 @@ pub struct RadarReport {
     pub outliers: usize,
 }
 
+/// One position reference's line: how many of its reports the solve used and how many it found to be outliers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceReport {
+    pub name: String,
+    /// `"adsb"`.
+    pub kind: ReferenceKind,
+    pub sac: u8,
+    pub sic: u8,
+    /// Its reports in the solve (matched to a radar track, after thinning).
+    pub reports: usize,
+    /// Reports beyond the outlier threshold at the solution (a bad transponder's position jumps): they do not
+    /// pull the tracks.
+    pub outliers: usize,
+}
+
+impl ReferenceReport {
+    /// A reference's line for one window, from its entry of the solve (`None` without a solve).
+    pub fn of_window(reference: &ReferenceConfig, estimate: Option<&RadarEstimate>) -> ReferenceReport {
+        ReferenceReport {
+            name: reference.name.clone(),
+            kind: reference.kind,
+            sac: reference.sac,
+            sic: reference.sic,
+            reports: estimate.map_or(0, |estimate| estimate.plots),
+            outliers: estimate.map_or(0, |estimate| estimate.outliers),
+        }
+    }
+}
+
 /// Whether a radar's bias could be estimated in this window.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -313,6 +348,9 @@ pub struct AssociationSummary {
     pub single_radar: usize,
     /// Plots of shared tracks left out because the problem was full (aircraft, plot or vertex capacity).
     pub over_capacity: usize,
+    /// Reference reports whose address no radar track of the window has at their time: not used.
+    #[serde(default)]
+    pub reference_unmatched: usize,
 }
 
 /// What the station took in and dropped, since it started.
@@ -337,6 +375,18 @@ pub struct Counters {
     pub dropped_late: u64,
     /// CAT034/CAT002 service messages and CAT048/CAT001 records that are not target reports.
     pub service_messages: u64,
+    /// ADS-B reports of configured references that became plots in the buffer (counted in `plots` too).
+    #[serde(default)]
+    pub reference_reports: u64,
+    /// ADS-B reports dropped for a NIC or NACp below their reference's `min_nic`/`min_nacp` (or none sent).
+    #[serde(default)]
+    pub reference_screened: u64,
+    /// ADS-B reports dropped for want of a geometric height (I021/140).
+    #[serde(default)]
+    pub reference_no_height: u64,
+    /// ADS-B reports dropped for want of a 24-bit address (I021/080): nothing to match them to.
+    #[serde(default)]
+    pub reference_no_address: u64,
     /// Decode errors by kind (`truncated_block`, `unknown_category`, ...), each ending the rest of its block or
     /// payload.
     pub decode_errors: BTreeMap<String, u64>,
@@ -416,6 +466,7 @@ mod tests {
                 range_residual_rms_m: None,
                 outliers: 0,
             }],
+            references: Vec::new(),
             aircraft: 0,
             plots: 0,
             solver: "lm".into(),

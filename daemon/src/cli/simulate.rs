@@ -8,6 +8,11 @@
 //! pcap), a UDP destination (unicast or multicast), a serial port (HDLC or raw framing). Output is paced by the
 //! plots' time of day divided by `--speed`, or as fast as possible with `--fast`.
 //!
+//! With `--adsb`, an ADS-B ground station (SAC/SIC `--sac`/`--adsb-sic`) hears the aircraft that have a Mode S
+//! address (`--adsb-equipped-fraction` of them) every `--adsb-period-s`, with the given noise and a fraction of
+//! bad reports; its CAT021 reports (I021/010, 040, 161, 071, 131, 080, 140, 090, 210) go out in the same payloads
+//! as the radars' plots, and the configuration gets its `[[reference]]`.
+//!
 //! Beside the feed it writes the truth (each radar's site and errors under the report's keys, as JSON) and a configuration for
 //! `azbias run`/`estimate` that names the same radars and a feed matching the output, so a scenario can be run
 //! end to end with nothing else to set up.
@@ -21,6 +26,7 @@ use std::time::{Duration, Instant};
 
 use azbias_core::asterix::DataSource;
 use azbias_core::framing::hdlc;
+use azbias_core::sim::adsb::AdsbStation;
 use azbias_core::sim::{BusyScenario, Scenario, SimError, TestOptions};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -29,6 +35,9 @@ use serde::Serialize;
 use crate::feed::Framing;
 use crate::recording::multiplex::{Packer, Packet};
 use crate::recording::write::{RecordingWriter, WriteFormat};
+
+/// Mixed into the seed of the ADS-B station's noise, so that adding a station leaves the radars' plots as they were.
+const ADSB_SEED: u64 = 0xad5b_0021;
 
 /// The ready-made scenarios.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -105,6 +114,70 @@ pub struct SimulateArgs {
     /// The configuration's `[estimator]` period (s).
     #[arg(long, default_value_t = 60.0)]
     config_period_s: f64,
+    #[command(flatten)]
+    adsb: AdsbArgs,
+}
+
+/// The ADS-B ground station of `azbias simulate --adsb`.
+#[derive(Debug, clap::Args)]
+struct AdsbArgs {
+    /// Add an ADS-B ground station: CAT021 reports of the equipped aircraft, and a `[[reference]]` for it.
+    #[arg(long)]
+    adsb: bool,
+    /// SIC of the ADS-B station (its SAC is `--sac`).
+    #[arg(long, default_value_t = 200)]
+    adsb_sic: u8,
+    /// Fraction of the aircraft with a Mode S address that broadcast ADS-B (chosen by address).
+    #[arg(long, default_value_t = 1.0)]
+    adsb_equipped_fraction: f64,
+    /// Interval between two reports of one aircraft (s).
+    #[arg(long, default_value_t = 1.0)]
+    adsb_period_s: f64,
+    /// Position noise, 1-sigma per horizontal axis (m).
+    #[arg(long, default_value_t = 10.0)]
+    adsb_horizontal_sigma_m: f64,
+    /// Geometric height noise, 1-sigma (m).
+    #[arg(long, default_value_t = 15.0)]
+    adsb_vertical_sigma_m: f64,
+    /// Fraction of reports with a wrong position (a faulty position source), moved by `--adsb-bad-offset-m`.
+    #[arg(long, default_value_t = 0.0)]
+    adsb_bad_fraction: f64,
+    /// How far a bad report is from the truth, horizontally (m).
+    #[arg(long, default_value_t = 2000.0)]
+    adsb_bad_offset_m: f64,
+}
+
+impl AdsbArgs {
+    /// The station, if `--adsb` was given.
+    fn station(&self) -> Option<AdsbStation> {
+        self.adsb.then(|| AdsbStation {
+            period_s: self.adsb_period_s,
+            equipped_fraction: self.adsb_equipped_fraction,
+            horizontal_sigma_m: self.adsb_horizontal_sigma_m,
+            vertical_sigma_m: self.adsb_vertical_sigma_m,
+            bad_fraction: self.adsb_bad_fraction,
+            bad_offset_m: self.adsb_bad_offset_m,
+            ..AdsbStation::default()
+        })
+    }
+}
+
+/// The ADS-B station of the truth file.
+#[derive(Debug, Serialize)]
+struct TruthAdsb {
+    sac: u8,
+    sic: u8,
+    period_s: f64,
+    equipped_fraction: f64,
+    horizontal_sigma_m: f64,
+    vertical_sigma_m: f64,
+    nic: u8,
+    nacp: u8,
+    /// Reports emitted, and those made bad.
+    reports: usize,
+    bad_reports: usize,
+    /// Aircraft that broadcast.
+    equipped_aircraft: usize,
 }
 
 /// One radar of the truth file.
@@ -140,6 +213,8 @@ struct Truth {
     start_tod_s: Option<f64>,
     end_tod_s: Option<f64>,
     radars: Vec<TruthRadar>,
+    /// The ADS-B station (`--adsb`), or `null`.
+    adsb: Option<TruthAdsb>,
 }
 
 pub fn run(args: &SimulateArgs) -> ExitCode {
@@ -154,6 +229,12 @@ pub fn run(args: &SimulateArgs) -> ExitCode {
                 truth.radars.len(),
                 truth.north_markers
             );
+            if let Some(adsb) = &truth.adsb {
+                eprintln!(
+                    "azbias simulate: ADS-B SAC/SIC {}/{}: {} reports ({} bad) of {} equipped aircraft",
+                    adsb.sac, adsb.sic, adsb.reports, adsb.bad_reports, adsb.equipped_aircraft
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {
@@ -215,7 +296,28 @@ fn emit<const R: usize, const F: usize, const S: usize>(
         write_text(path, &config_text(args, &scenario, &sources))?;
     }
 
-    let mut packer = Packer::new(&scenario, &sources, !args.no_north_markers);
+    let adsb_source = DataSource {
+        sac: args.sac,
+        sic: args.adsb.adsb_sic,
+    };
+    let station = args.adsb.station();
+    if station.is_some() && sources.contains(&adsb_source) {
+        return Err(format!(
+            "--adsb-sic {} is the SIC of a radar; radars are SIC 1 to {radar_count}",
+            adsb_source.sic
+        ));
+    }
+    // The station's reports, in time order, to be interleaved with the radars' plots as they come.
+    let mut adsb_reports = Vec::new();
+    if let Some(station) = &station {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed ^ ADSB_SEED);
+        scenario
+            .run_adsb(station, &mut rng, |report| adsb_reports.push(report))
+            .map_err(|e| format!("ADS-B: {e}"))?;
+    }
+
+    let mut packer =
+        Packer::new(&scenario, &sources, !args.no_north_markers).with_adsb(adsb_source, adsb_reports.iter().copied());
     let mut pacer = Pacer::new(if args.fast { None } else { Some(args.speed) });
     let mut failure: Option<String> = None;
     let mut per_radar = vec![0usize; radar_count];
@@ -242,7 +344,7 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     if let Some(e) = failure {
         return Err(e);
     }
-    packer.flush(&mut |packet| outputs.write(&packet))?;
+    packer.finish(&mut |packet| outputs.write(&packet))?;
     outputs.finish()?;
 
     let played = Played {
@@ -253,7 +355,24 @@ fn emit<const R: usize, const F: usize, const S: usize>(
         start_tod_s: first_time,
         end_tod_s: last_time,
     };
-    let truth = truth(args, &scenario, &sources, &played);
+    let mut truth = truth(args, &scenario, &sources, &played);
+    truth.adsb = station.map(|station| TruthAdsb {
+        sac: adsb_source.sac,
+        sic: adsb_source.sic,
+        period_s: station.period_s,
+        equipped_fraction: station.equipped_fraction,
+        horizontal_sigma_m: station.horizontal_sigma_m,
+        vertical_sigma_m: station.vertical_sigma_m,
+        nic: station.nic,
+        nacp: station.nacp,
+        reports: adsb_reports.len(),
+        bad_reports: adsb_reports.iter().filter(|report| report.bad).count(),
+        equipped_aircraft: scenario
+            .flights()
+            .iter()
+            .filter(|flight| flight.mode_s_address.is_some_and(|address| station.equips(address)))
+            .count(),
+    });
     if let Some(path) = &args.truth {
         let text = serde_json::to_string_pretty(&truth).map_err(|e| format!("truth: {e}"))?;
         write_text(path, &(text + "\n"))?;
@@ -314,6 +433,7 @@ fn truth<const R: usize, const F: usize, const S: usize>(
                 plots,
             })
             .collect(),
+        adsb: None,
     }
 }
 
@@ -347,6 +467,18 @@ fn config_text<const R: usize, const F: usize, const S: usize>(
             radar.sigma_range_m.max(1.0),
             // A noiseless scenario still needs a positive sigma to weigh plots by.
             radar.sigma_azimuth_rad.to_degrees().max(0.001),
+        );
+    }
+    if let Some(station) = args.adsb.station() {
+        // The configured sigmas may not be zero; a noiseless station is still weighed as a precise one.
+        let _ = write!(
+            text,
+            "\n[[reference]]\nname = \"ADS-B\"\nkind = \"adsb\"\nsac = {}\nsic = {}\nhorizontal_sigma_m = {:?}\n\
+             vertical_sigma_m = {:?}\n",
+            args.sac,
+            args.adsb.adsb_sic,
+            station.horizontal_sigma_m.max(1.0),
+            station.vertical_sigma_m.max(1.0),
         );
     }
     if let Some(address) = args.config_feed_address.or(args.udp) {

@@ -1,13 +1,17 @@
 //! Records into data blocks and blocks into payloads, as a radar multiplexer packs them: every [`FLUSH_S`] of plot
 //! time, or when a radar's block is full, the blocks of all radars with pending records go out together as one
 //! payload (one datagram, one HDLC frame, one pcap packet), with one CAT034 north marker per antenna revolution
-//! of each radar ahead of them.
+//! of each radar ahead of them. An ADS-B ground station's CAT021 reports, when there are any, go out in the same
+//! payloads, as a block of their own (one LAN carrying radars and ADS-B).
+
+use std::collections::VecDeque;
 
 use azbias_core::asterix::item::{RotationPeriod, TIME_TICKS_PER_SECOND};
-use azbias_core::asterix::{cat034, cat048, BlockWriter, DataSource};
+use azbias_core::asterix::{cat021, cat034, cat048, BlockWriter, DataSource};
+use azbias_core::sim::adsb::AdsbReport;
 use azbias_core::sim::{Scenario, SimPlot, SimRadar};
 
-use super::write::{target_report, time_of_day};
+use super::write::{adsb_report, target_report, time_of_day};
 
 /// Plot time gathered into one payload before it goes out (s).
 pub const FLUSH_S: f64 = 0.5;
@@ -29,6 +33,11 @@ pub struct Packer<'s> {
     radars: Vec<SimRadar>,
     /// Pending CAT048 records per radar.
     pending: Vec<Vec<cat048::Repr<'static>>>,
+    /// The ADS-B ground station's SAC/SIC and its reports not yet packed, in time order ([`Packer::with_adsb`]).
+    adsb_source: DataSource,
+    adsb_queue: VecDeque<AdsbReport>,
+    /// Pending CAT021 records.
+    pending_adsb: Vec<cat021::Repr<'static>>,
     /// Pending CAT034 north markers (radar, time).
     markers: Vec<(usize, f64)>,
     /// The next north crossing of each radar's antenna, when markers are on.
@@ -53,6 +62,9 @@ impl<'s> Packer<'s> {
             sources,
             radars: scenario.radars().to_vec(),
             pending: vec![Vec::new(); count],
+            adsb_source: DataSource { sac: 0, sic: 0 },
+            adsb_queue: VecDeque::new(),
+            pending_adsb: Vec::new(),
             markers: Vec::new(),
             next_north: vec![None; count],
             opened_s: None,
@@ -61,6 +73,14 @@ impl<'s> Packer<'s> {
             markers_on: north_markers,
             north_markers: 0,
         }
+    }
+
+    /// Adds an ADS-B ground station `source` whose `reports` (in time order) go out with the plots, each in the
+    /// payload of the plots of its time.
+    pub fn with_adsb(mut self, source: DataSource, reports: impl IntoIterator<Item = AdsbReport>) -> Self {
+        self.adsb_source = source;
+        self.adsb_queue = reports.into_iter().collect();
+        self
     }
 
     /// North markers packed so far.
@@ -81,9 +101,16 @@ impl<'s> Packer<'s> {
         write: &mut dyn FnMut(Packet<'_>) -> Result<(), String>,
     ) -> Result<(), String> {
         let time_s = simulated.plot.time_s;
-        if self.opened_s.is_some_and(|opened| time_s - opened >= FLUSH_S) {
-            self.flush(write)?;
+        while let Some(report) = self
+            .adsb_queue
+            .front()
+            .copied()
+            .filter(|report| report.time_s <= time_s)
+        {
+            self.adsb_queue.pop_front();
+            self.adsb(&report, write)?;
         }
+        self.advance(time_s, write)?;
         if self.markers_on {
             for (r, radar) in self.radars.iter().enumerate() {
                 let next = self.next_north[r].get_or_insert_with(|| Self::north_after(radar, time_s));
@@ -95,12 +122,49 @@ impl<'s> Packer<'s> {
         }
         let r = usize::from(simulated.plot.radar);
         self.pending[r].push(target_report(self.sources[r], simulated).map_err(|e| e.to_string())?);
-        self.opened_s.get_or_insert(time_s);
-        self.latest_s = self.latest_s.max(time_s);
+        self.opened(time_s);
         if self.pending[r].len() >= MAX_RECORDS_PER_BLOCK {
             self.flush(write)?;
         }
         Ok(())
+    }
+
+    /// Packs one ADS-B report of the station.
+    fn adsb(
+        &mut self,
+        report: &AdsbReport,
+        write: &mut dyn FnMut(Packet<'_>) -> Result<(), String>,
+    ) -> Result<(), String> {
+        self.advance(report.time_s, write)?;
+        self.pending_adsb
+            .push(adsb_report(self.adsb_source, report).map_err(|e| e.to_string())?);
+        self.opened(report.time_s);
+        if self.pending_adsb.len() >= MAX_RECORDS_PER_BLOCK {
+            self.flush(write)?;
+        }
+        Ok(())
+    }
+
+    /// Sends the open packet if a record at `time_s` is [`FLUSH_S`] or more after its first.
+    fn advance(&mut self, time_s: f64, write: &mut dyn FnMut(Packet<'_>) -> Result<(), String>) -> Result<(), String> {
+        if self.opened_s.is_some_and(|opened| time_s - opened >= FLUSH_S) {
+            self.flush(write)?;
+        }
+        Ok(())
+    }
+
+    /// A record at `time_s` is pending.
+    fn opened(&mut self, time_s: f64) {
+        self.opened_s.get_or_insert(time_s);
+        self.latest_s = self.latest_s.max(time_s);
+    }
+
+    /// Packs the ADS-B reports after the last plot and sends what is pending: the end of the scenario.
+    pub fn finish(&mut self, write: &mut dyn FnMut(Packet<'_>) -> Result<(), String>) -> Result<(), String> {
+        while let Some(report) = self.adsb_queue.pop_front() {
+            self.adsb(&report, write)?;
+        }
+        self.flush(write)
     }
 
     /// Sends what is pending as one packet.
@@ -128,6 +192,13 @@ impl<'s> Packer<'s> {
             }
             let mut block = BlockWriter::new(&mut buffer, cat048::CATEGORY).map_err(encode)?;
             for record in records.drain(..) {
+                block.push(&record).map_err(encode)?;
+            }
+            self.bytes.extend_from_slice(block.finish());
+        }
+        if !self.pending_adsb.is_empty() {
+            let mut block = BlockWriter::new(&mut buffer, cat021::CATEGORY).map_err(encode)?;
+            for record in self.pending_adsb.drain(..) {
                 block.push(&record).map_err(encode)?;
             }
             self.bytes.extend_from_slice(block.finish());

@@ -1,4 +1,5 @@
-//! Writing what the readers read: simulated plots as CAT048 target reports, and recordings of data blocks (raw,
+//! Writing what the readers read: simulated plots as CAT048 target reports, simulated ADS-B positions as CAT021
+//! reports, and recordings of data blocks (raw,
 //! or a classic pcap of Ethernet/IPv4/UDP datagrams). `azbias simulate`, the benchmarks and the tests all write
 //! through here, so a recording made by any of them is made the same way.
 
@@ -8,12 +9,14 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use azbias_core::asterix::cat021;
 use azbias_core::asterix::cat048::{self, TargetDescriptor, TrackNumber};
 use azbias_core::asterix::item::{Extended, METRES_PER_NAUTICAL_MILE, SECONDS_PER_DAY};
 use azbias_core::asterix::{
     self, AircraftAddress, Callsign, DataSource, FlightLevel, OctalCode, PolarPosition, TimeOfDay,
 };
 use azbias_core::plot::{Altitude, METRES_PER_FOOT};
+use azbias_core::sim::adsb::AdsbReport;
 use azbias_core::sim::SimPlot;
 
 /// 2024-01-01T00:00:00Z: the day capture time stamps are put on (the plots carry only a time of day).
@@ -89,6 +92,49 @@ pub fn target_report(source: DataSource, simulated: &SimPlot) -> Result<cat048::
         ..Default::default()
     })
 }
+
+/// The CAT021 report of one simulated ADS-B position from ground station `source`: I021/010 SAC/SIC, 040
+/// descriptor (24-bit ICAO address), 161 track number (by aircraft), 071 time of applicability for position, 131
+/// high-resolution position, 080 target address, 140 geometric height, 090 quality indicators (NIC, NACp), 210
+/// MOPS version 2 (DO-260B, whose NIC and NACp these are).
+pub fn adsb_report(source: DataSource, report: &AdsbReport) -> Result<cat021::Repr<'static>, EncodeError> {
+    let bad = |what: &'static str| {
+        move |error| EncodeError::Item {
+            time_s: report.time_s,
+            what,
+            error,
+        }
+    };
+    let category = |value: u8| (value & 0x0f) << 1;
+    Ok(cat021::Repr {
+        data_source: Some(source),
+        target_descriptor: Some(cat021::TargetDescriptor(
+            Extended::new(&[0x00]).map_err(bad("descriptor"))?,
+        )),
+        track_number: Some(TrackNumber((report.aircraft as u16 + 1) & TrackNumber::MASK)),
+        time_of_applicability_position: Some(time_of_day(report.time_s)?),
+        high_resolution_position: Some(
+            cat021::HighResolutionPosition::from_degrees(
+                report.position.latitude_deg(),
+                report.position.longitude_deg(),
+            )
+            .map_err(bad("position"))?,
+        ),
+        target_address: Some(AircraftAddress(report.address)),
+        geometric_height: Some(
+            cat021::GeometricHeight::from_feet(report.position.height_m / METRES_PER_FOOT)
+                .map_err(bad("geometric height"))?,
+        ),
+        quality_indicators: Some(cat021::QualityIndicators(
+            Extended::new(&[category(report.nic), category(report.nacp)]).map_err(bad("quality indicators"))?,
+        )),
+        mops_version: Some(cat021::MopsVersion(MOPS_VERSION_2)),
+        ..Default::default()
+    })
+}
+
+/// I021/210 of a DO-260B transponder: VN 2 (bits 6-4), LTT 2 (1090 ES, bits 3-1).
+const MOPS_VERSION_2: u8 = (2 << 3) | 2;
 
 /// The capture time stamp of a time of day: on [`CAPTURE_DAY_UNIX_S`].
 pub fn capture_timestamp(time_of_day_s: f64) -> Duration {

@@ -1,8 +1,19 @@
 //! Ingest: payloads -> checked records (the shared [`crate::decode::PayloadWalk`]) -> plots of configured
-//! radars, made continuous across midnight, de-duplicated and buffered within bounds.
+//! radars and reports of configured references, made continuous across midnight, de-duplicated and buffered
+//! within bounds.
+//!
+//! A CAT021 ADS-B report of a `[[reference]]` becomes a plot of that reference (a sensor after the radars; see
+//! [`Plot::at_position`]): its time of applicability for position (I021/071, else the time of reception,
+//! I021/073), its position (I021/131, else I021/130) and its geometric height (I021/140, above the WGS-84
+//! ellipsoid), with its 24-bit address (I021/080) to match it to radar plots. Reports below the reference's NIC
+//! or NACp floor (I021/090), or without a height, an address, a time or a position are dropped and counted: a
+//! report without geometric height would need its pressure altitude and the weather offset, which is what the
+//! estimator measures.
 
 use azbias_core::asterix::item::{METRES_PER_NAUTICAL_MILE, SECONDS_PER_DAY};
-use azbias_core::asterix::{DataSource, Record, TargetReport, TimeOfDay};
+use azbias_core::asterix::{cat021, DataSource, Record, TargetReport, TimeOfDay};
+use azbias_core::geo::Geodetic;
+use azbias_core::plot::Plot;
 
 use super::{Ingested, Source, Station, DUPLICATE_MEMORY, MAX_SOURCES};
 use crate::associate::PlotInput;
@@ -67,6 +78,7 @@ impl Station {
     /// service message. A CAT001 time resolves against `cat002_time`, else against the latest plot's time.
     fn record(&mut self, record: &Record<'_>, cat002_time: Option<TimeOfDay>) -> Option<bool> {
         let report = match record {
+            Record::Cat021(record) => return Some(self.reference_report(record)),
             Record::Cat048(record) => TargetReport::from_cat048(record),
             Record::Cat001(record) => {
                 let reference = cat002_time.or_else(|| {
@@ -95,14 +107,91 @@ impl Station {
         self.config.radar_index(source.sac, source.sic).map(|index| index as u8)
     }
 
+    /// Counts a report from a SAC/SIC the configuration does not name.
+    fn unknown_source(&mut self, source: DataSource) {
+        self.counters.unknown_radar += 1;
+        let key = (source.sac, source.sic);
+        if self.unknown_sources.len() < MAX_SOURCES || self.unknown_sources.contains_key(&key) {
+            *self.unknown_sources.entry(key).or_default() += 1;
+        }
+    }
+
+    /// Buffers an ADS-B report of a configured reference as its plot; false if it was dropped (and counted).
+    fn reference_report(&mut self, record: &cat021::Record<'_>) -> bool {
+        let Some(source) = record.data_source() else {
+            self.counters.invalid += 1;
+            return false;
+        };
+        let Some(index) = self.config.reference_index(source.sac, source.sic) else {
+            self.unknown_source(source);
+            return false;
+        };
+        let reference = &self.config.references[index];
+        let quality = record.quality_indicators();
+        let nic = quality.map_or(0, |quality| quality.nic());
+        let nacp = quality.and_then(|quality| quality.nacp()).unwrap_or(0);
+        if nic < reference.min_nic || nacp < reference.min_nacp {
+            self.counters.reference_screened += 1;
+            return false;
+        }
+        let Some(tod) = record
+            .time_of_applicability_position()
+            .or(record.time_of_reception_position())
+            .map(|time| time.seconds())
+        else {
+            self.counters.no_time += 1;
+            return false;
+        };
+        let position = match (record.high_resolution_position(), record.position()) {
+            (Some(position), _) => Some((position.latitude_deg(), position.longitude_deg())),
+            (None, Some(position)) => Some((position.latitude_deg(), position.longitude_deg())),
+            (None, None) => None,
+        };
+        // 0x7fff is "above 203 937.5 ft", not a height.
+        let height_m = record
+            .geometric_height()
+            .filter(|height| height.0 != i16::MAX)
+            .map(|height| height.metres());
+        let Some(height_m) = height_m else {
+            self.counters.reference_no_height += 1;
+            return false;
+        };
+        let Some(address) = record.target_address() else {
+            self.counters.reference_no_address += 1;
+            return false;
+        };
+        let Some((latitude_deg, longitude_deg)) = position.filter(|(latitude, longitude)| {
+            (-90.0..=90.0).contains(latitude) && longitude.is_finite() && tod.is_finite() && height_m.is_finite()
+        }) else {
+            self.counters.invalid += 1;
+            return false;
+        };
+        let sensor = (self.config.radars.len() + index) as u8;
+        let plot = Plot::at_position(
+            sensor,
+            &self.reference_frame,
+            &Geodetic::from_degrees(latitude_deg, longitude_deg, height_m),
+            self.continuous_time(tod),
+        );
+        let buffered = self.buffer(PlotInput {
+            radar: plot.radar,
+            time_s: plot.time_s,
+            range_m: plot.range_m,
+            azimuth_rad: plot.azimuth_rad,
+            altitude: plot.altitude,
+            mode_s: Some(address.0),
+            mode3a: record.mode3a().map(|code| code.code),
+        });
+        if buffered {
+            self.counters.reference_reports += 1;
+        }
+        buffered
+    }
+
     /// Buffers a target report as a plot; false if it was dropped (and counted).
     fn target_report(&mut self, report: &TargetReport) -> bool {
         let Some(radar) = self.radar_index(report.source) else {
-            self.counters.unknown_radar += 1;
-            let key = (report.source.sac, report.source.sic);
-            if self.unknown_sources.len() < MAX_SOURCES || self.unknown_sources.contains_key(&key) {
-                *self.unknown_sources.entry(key).or_default() += 1;
-            }
+            self.unknown_source(report.source);
             return false;
         };
         let Some(tod) = report.time_of_day_s else {

@@ -4,7 +4,8 @@
 //!
 //! - [`Station::ingest`] takes one payload (a UDP datagram, a deframed serial frame, a recording chunk: one or
 //!   more ASTERIX data blocks), decodes it with the core codec, turns CAT048/CAT001 target reports of configured
-//!   radars into plots and buffers them. Plots from unknown SAC/SIC, duplicates (redundant feeds), plots without a
+//!   radars into plots, and CAT021 ADS-B reports of configured references into the references' plots
+//!   ([`ingest`]), and buffers them. Plots from unknown SAC/SIC, duplicates (redundant feeds), plots without a
 //!   time, and decode errors (by kind) are counted in [`Counters`]; nothing in a payload can make it panic.
 //! - [`Station::poll`] says when a solve is due and does it. The schedule runs on the plots' own time of day
 //!   (made continuous across midnight), so a recording replayed faster than real time gives the reports it gave
@@ -14,7 +15,7 @@
 //! - [`Station::solve_now`] solves the current window at once (`azbias estimate`, shutdown).
 //!
 //! Each solve associates the window's plots ([`crate::associate`]), chooses up to [`MAX_AIRCRAFT`] aircraft seen
-//! by two or more radars (greedy on the information they add per radar, so that every radar's overlaps are
+//! by two or more radars, or by one radar and a reference, (greedy on the information they add per radar, so that every radar's overlaps are
 //! represented), builds a core problem (boxed: megabytes), warm-starts it from the last solution, solves, and
 //! combines each radar's window estimate with the combined estimate as of the window's first plot, a scalar
 //! Kalman step with a random walk of `bias_drift_deg_per_sqrt_h` ([`BiasFilter::combine`]; only independent
@@ -33,12 +34,17 @@ use std::collections::{BTreeMap, HashSet, VecDeque};
 use std::time::{Instant, SystemTime};
 
 use azbias_core::asterix::item::SECONDS_PER_DAY;
+use azbias_core::geo::{Geodetic, LocalFrame};
+#[cfg(doc)]
+use azbias_core::plot::Plot;
 use azbias_core::radar::Radar;
 
 use crate::associate::{Associator, PlotInput};
 use crate::config::Config;
 use crate::decode::PayloadWalk;
-use crate::report::{AssociationSummary, Counters, RadarReport, Report, ReportParts, SolveSummary, Window};
+use crate::report::{
+    AssociationSummary, Counters, RadarReport, ReferenceReport, Report, ReportParts, SolveSummary, Window,
+};
 
 pub use self::filter::{BiasFilter, MAX_FILTER_HISTORY};
 use self::ingest::PlotKey;
@@ -100,7 +106,11 @@ pub struct Ingested {
 #[derive(Debug)]
 pub struct Station {
     config: Config,
+    /// The problem's sensors: the configured radars, then the references.
     radars: Vec<Radar>,
+    /// Where reference reports are placed as range, azimuth and height ([`Plot::at_position`]): the first
+    /// radar's site, the site of every reference of the problem.
+    reference_frame: LocalFrame,
     associator: Associator,
     plots: VecDeque<PlotInput>,
     duplicates: HashSet<PlotKey>,
@@ -123,17 +133,26 @@ pub struct Station {
 impl Station {
     /// A station for a checked configuration, with nothing buffered.
     pub fn new(config: Config) -> Station {
-        let radars: Vec<Radar> = config
+        let mut radars: Vec<Radar> = config
             .radars
             .iter()
             .map(|radar| radar.to_radar(&config.estimator.terms))
             .collect();
-        let associator = Associator::new(&radars, config.association.clone());
         let filters = vec![None; radars.len()];
         let history = vec![VecDeque::new(); radars.len()];
+        // A checked configuration has a radar; the origin would do as well (the estimator does not care where
+        // the references' site is, only that it is theirs).
+        let site = radars
+            .first()
+            .map_or(Geodetic::from_degrees(0.0, 0.0, 0.0), |radar| radar.site);
+        radars.extend(config.references.iter().map(|reference| {
+            Radar::position_reference(site, reference.horizontal_sigma_m, reference.vertical_sigma_m)
+        }));
+        let associator = Associator::new(&radars, config.association.clone());
         Station {
             config,
             radars,
+            reference_frame: LocalFrame::at(site),
             associator,
             plots: VecDeque::new(),
             duplicates: HashSet::new(),
@@ -240,7 +259,7 @@ impl Station {
         let selection = window::select(
             &association,
             &window,
-            self.radars.len(),
+            self.config.radars.len(),
             self.config.estimator.vertex_spacing_s,
         );
         let summary = AssociationSummary {
@@ -250,6 +269,7 @@ impl Station {
             unidentified: association.unidentified,
             single_radar: association.single_radar,
             over_capacity: selection.over_capacity,
+            reference_unmatched: association.reference_unmatched,
         };
 
         let outcome = if selection.tracks.is_empty() {
@@ -288,6 +308,16 @@ impl Station {
                 })
             })
             .collect();
+        let references = self
+            .config
+            .references
+            .iter()
+            .enumerate()
+            .map(|(index, reference)| {
+                let estimate = outcome.as_ref().and_then(|o| o.radars.get(configured.len() + index));
+                ReferenceReport::of_window(reference, estimate)
+            })
+            .collect();
         let solved = outcome.as_ref().map(|o| SolveSummary {
             aircraft: o.aircraft,
             plots: o.plots,
@@ -306,6 +336,7 @@ impl Station {
                 end_tod_s: end_s.rem_euclid(f64::from(SECONDS_PER_DAY)),
             },
             radars,
+            references,
             solver: self.config.estimator.solver.name(),
             solved,
             solve_ms: started.elapsed().as_secs_f64() * 1e3,

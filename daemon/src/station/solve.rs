@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError};
-use azbias_core::radar::Radar;
+use azbias_core::radar::{Radar, SensorKind};
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
@@ -31,7 +31,7 @@ pub struct Solution {
     /// The window's whole error estimate per radar (unobservable and unestimated terms zero): the next solve of
     /// the same window starts from it.
     pub errors: Vec<azbias_core::radar::RadarErrors>,
-    /// Radar sites in the system frame.
+    /// Radar sites in the system frame (the references, which have none of their own, are left out).
     pub sites: Vec<[f64; 3]>,
 }
 
@@ -241,6 +241,7 @@ fn solution_of<const R: usize>(
         errors: estimate.radar_errors[..geometries.len()].to_vec(),
         sites: geometries
             .iter()
+            .filter(|geometry| geometry.radar.kind == SensorKind::Radar)
             .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())
             .collect(),
     }

@@ -12,7 +12,8 @@ use crate::report::Counters;
 pub struct StationState {
     /// Buffered plots, oldest first; radar indices refer to `radars`.
     pub plots: Vec<PlotInput>,
-    /// (SAC, SIC) of each radar index the plots and filters use, to map them onto a changed configuration.
+    /// (SAC, SIC) of each sensor index the plots and filters use (radars, then references), to map them onto a
+    /// changed configuration.
     pub radars: Vec<(u8, u8)>,
     pub filters: Vec<Option<BiasFilter>>,
     /// Per radar index, the combined estimates later windows may start from, oldest first.
@@ -27,7 +28,14 @@ impl Station {
     pub fn state(&self) -> StationState {
         StationState {
             plots: self.plots.iter().copied().collect(),
-            radars: self.config.radars.iter().map(|radar| (radar.sac, radar.sic)).collect(),
+            radars: (self.config.radars.iter().map(|radar| (radar.sac, radar.sic)))
+                .chain(
+                    self.config
+                        .references
+                        .iter()
+                        .map(|reference| (reference.sac, reference.sic)),
+                )
+                .collect(),
             filters: self.filters.clone(),
             filter_history: self
                 .history
@@ -48,20 +56,25 @@ impl Station {
         let map: Vec<Option<u8>> = state
             .radars
             .iter()
-            .map(|&(sac, sic)| self.config.radar_index(sac, sic).map(|i| i as u8))
+            .map(|&(sac, sic)| self.config.sensor_index(sac, sic).map(|i| i as u8))
             .collect();
         let drift = self.config.estimator.bias_drift_deg_per_sqrt_h.to_radians();
         for (old, filter) in state.filters.iter().enumerate() {
             if let (Some(Some(new)), Some(filter)) = (map.get(old), filter) {
                 let mut filter = *filter;
                 filter.variance_rad2 += drift * drift / 3600.0 * age_s.max(0.0);
-                self.filters[usize::from(*new)] = Some(filter);
+                // A radar's filter only: a SAC/SIC that is a reference now has none.
+                if let Some(slot) = self.filters.get_mut(usize::from(*new)) {
+                    *slot = Some(filter);
+                }
             }
         }
         for (old, history) in state.filter_history.into_iter().enumerate() {
             if let Some(Some(new)) = map.get(old) {
                 let kept = history.len().saturating_sub(MAX_FILTER_HISTORY);
-                self.history[usize::from(*new)] = history.into_iter().skip(kept).collect();
+                if let Some(slot) = self.history.get_mut(usize::from(*new)) {
+                    *slot = history.into_iter().skip(kept).collect();
+                }
             }
         }
         self.counters = state.counters;

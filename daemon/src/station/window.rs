@@ -14,16 +14,21 @@ pub(super) struct Selection {
     pub(super) over_capacity: usize,
 }
 
-/// Chooses up to [`MAX_AIRCRAFT`] shared tracks, greedily by what each adds: for radar `r` with `S_r` plots
-/// chosen so far, a track with `n_r` of its plots adds `ln(1 + S_r + n_r) - ln(1 + S_r)`, so radars whose overlaps
-/// are rare weigh more than a busy pair's thousandth aircraft. Tracks are thinned evenly to fit
-/// [`MAX_SOLVE_PLOTS`], and the vertex spacing is widened if the vertices would not fit [`MAX_VERTICES`].
+/// Chooses up to [`MAX_AIRCRAFT`] shared tracks (seen by two radars, or by one and a position reference),
+/// greedily by what each adds: for radar `r` with `S_r` plots chosen so far, a track with `n_r` of its plots adds
+/// `ln(1 + S_r + n_r) - ln(1 + S_r)`, so radars whose overlaps are rare weigh more than a busy pair's thousandth
+/// aircraft (references, sensors `radar_count..`, add nothing: they tie no term of their own). A track keeps at
+/// most as many reference reports as it has radar plots, evenly spread: ADS-B comes every second, radar plots
+/// every scan, and reports beyond that tie the radars' terms little tighter while they crowd the plot capacity.
+/// Tracks are then thinned evenly to fit [`MAX_SOLVE_PLOTS`], and the vertex spacing is widened if the vertices
+/// would not fit [`MAX_VERTICES`].
 pub(super) fn select(
     association: &Association,
     plots: &[PlotInput],
     radar_count: usize,
     vertex_spacing_s: f64,
 ) -> Selection {
+    // Only the radars' entries: zipped with a track's plots per sensor, the references' counts fall off the end.
     let mut chosen_per_radar = vec![0.0f64; radar_count];
     let mut remaining: Vec<&AssociatedTrack> = association.shared.iter().collect();
     let mut chosen: Vec<&AssociatedTrack> = Vec::new();
@@ -48,15 +53,18 @@ pub(super) fn select(
         chosen.push(track);
     }
     let mut over_capacity: usize = remaining.iter().map(|track| track.plots.len()).sum();
-    let total: usize = chosen.iter().map(|track| track.plots.len()).sum();
+    let chosen: Vec<(&AssociatedTrack, Vec<usize>)> = chosen
+        .into_iter()
+        .map(|track| (track, thin_references(&track.plots, plots, radar_count)))
+        .collect();
+    let total: usize = chosen.iter().map(|(_, kept)| kept.len()).sum();
     // Every track keeps at least its share of the plot capacity; the step is the same for all so that no
     // aircraft is favoured.
     let step = total.div_ceil(MAX_SOLVE_PLOTS).max(1);
     let mut tracks = Vec::with_capacity(chosen.len());
     let mut duration = 0.0;
-    for track in chosen {
-        let kept: Vec<Plot> = track
-            .plots
+    for (track, track_plots) in &chosen {
+        let kept: Vec<Plot> = track_plots
             .iter()
             .enumerate()
             .filter(|(k, _)| k % step == 0)
@@ -71,7 +79,7 @@ pub(super) fn select(
                 }
             })
             .collect();
-        over_capacity += track.plots.len() - kept.len();
+        over_capacity += track_plots.len() - kept.len();
         if kept.len() >= 2 * MIN_PLOTS_PER_SEGMENT {
             duration += kept[kept.len() - 1].time_s - kept[0].time_s;
             tracks.push((track.key, kept));
@@ -84,4 +92,29 @@ pub(super) fn select(
         vertex_spacing_s,
         over_capacity,
     }
+}
+
+/// A track's plots (indices into `plots`, in time order) with its reference reports (sensors from `radar_count`
+/// on) thinned evenly to at most as many as its radar plots.
+fn thin_references(track: &[usize], plots: &[PlotInput], radar_count: usize) -> Vec<usize> {
+    let is_reference = |i: usize| usize::from(plots[i].radar) >= radar_count;
+    let references = track.iter().filter(|&&i| is_reference(i)).count();
+    let radar_plots = track.len() - references;
+    if references <= radar_plots {
+        return track.to_vec();
+    }
+    // The k-th of n reference reports is kept when k m mod n < m: exactly m of them, evenly spread.
+    let mut seen = 0;
+    track
+        .iter()
+        .copied()
+        .filter(|&i| {
+            if !is_reference(i) {
+                return true;
+            }
+            let keep = (seen * radar_plots) % references < radar_plots;
+            seen += 1;
+            keep
+        })
+        .collect()
 }
