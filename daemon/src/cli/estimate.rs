@@ -157,6 +157,15 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
         counters.no_time,
         counters.decode_error_total()
     );
+    if !station.config().references.is_empty() {
+        eprintln!(
+            "azbias estimate: {} ADS-B reports; dropped: {} below the NIC/NACp floors, {} without geometric height, {} without address",
+            counters.reference_reports,
+            counters.reference_screened,
+            counters.reference_no_height,
+            counters.reference_no_address
+        );
+    }
     for ((sac, sic), plots) in station.unknown_sources() {
         eprintln!("azbias estimate: {plots} plots from SAC/SIC {sac}/{sic}, which the configuration does not name");
     }
