@@ -6,6 +6,7 @@
 mod live;
 
 use std::net::UdpSocket;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use live::*;
@@ -15,14 +16,42 @@ const GARBAGE_EVERY: usize = 10;
 const TRUNCATED_EVERY: usize = 13;
 const UNKNOWN_RADAR_EVERY: usize = 17;
 
-#[test]
-fn udp_feed_with_bad_datagrams_gives_true_biases() {
-    let scratch = Scratch::new("udp");
+/// Writes the scenario's truth and a configuration whose feed is `daemon_address` (with `config_args` of
+/// `azbias simulate`), sending nothing yet, and starts the daemon on it. Returns the truth's and the reports' paths
+/// and the daemon, its feed started.
+fn start(
+    scratch: &Scratch,
+    scenario: &[&str],
+    daemon_address: &str,
+    config_args: &[&str],
+) -> (PathBuf, PathBuf, Daemon) {
     let (truth, config, report_path) = (
         scratch.join("truth.json"),
         scratch.join("azbias.toml"),
         scratch.join("biases.jsonl"),
     );
+    let mut first = scenario.to_vec();
+    first.extend([
+        "--truth",
+        truth.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--config-feed-address",
+        daemon_address,
+        "--config-report",
+        report_path.to_str().unwrap(),
+        "--fast",
+    ]);
+    first.extend(config_args);
+    simulate(&first);
+    let mut daemon = Daemon::start(&config, &scratch.join("azbias.log"));
+    daemon.wait_for_log("feed started", 1, Duration::from_secs(20));
+    (truth, report_path, daemon)
+}
+
+#[test]
+fn udp_feed_with_bad_datagrams_gives_true_biases() {
+    let scratch = Scratch::new("udp");
     let checkpoint = scratch.join("state.ckpt");
 
     // The daemon's port: a free one, found by binding and letting go.
@@ -33,27 +62,17 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
     let daemon_text = daemon_address.to_string();
     let scenario = ["--scenario", "paper", "--seed", "11"];
 
-    // The truth and a config whose feed is the daemon's socket; nothing is sent yet.
-    let mut first = scenario.to_vec();
-    first.extend([
-        "--truth",
-        truth.to_str().unwrap(),
-        "--config",
-        config.to_str().unwrap(),
-        "--config-feed-address",
-        daemon_text.as_str(),
-        "--config-report",
-        report_path.to_str().unwrap(),
-        "--config-period-s",
-        "120",
-        "--config-checkpoint",
-        checkpoint.to_str().unwrap(),
-        "--fast",
-    ]);
-    simulate(&first);
-
-    let mut daemon = Daemon::start(&config, &scratch.join("azbias.log"));
-    daemon.wait_for_log("feed started", 1, Duration::from_secs(20));
+    let (truth, report_path, mut daemon) = start(
+        &scratch,
+        &scenario,
+        &daemon_text,
+        &[
+            "--config-period-s",
+            "120",
+            "--config-checkpoint",
+            checkpoint.to_str().unwrap(),
+        ],
+    );
 
     let mut sim_args = scenario.to_vec();
     sim_args.extend(["--udp", relay_address.as_str(), "--speed", "200"]);
@@ -152,4 +171,42 @@ fn udp_feed_with_bad_datagrams_gives_true_biases() {
         lines.len()
     );
     assert!(checkpoint.exists(), "a final checkpoint is written");
+}
+
+/// `azbias simulate --adsb` sends the radars' plots and an ADS-B station's CAT021 reports on the same socket; the
+/// daemon's configuration names the station as a `[[reference]]`: every ADS-B report is taken in, the biases
+/// match the truth and the time biases are absolute (gauge `reference`).
+#[test]
+fn udp_feed_carrying_adsb_gives_referenced_biases() {
+    let scratch = Scratch::new("udp-adsb");
+    let daemon_address = UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .to_string();
+    let scenario = ["--scenario", "paper", "--seed", "12", "--adsb"];
+    let (truth, report_path, daemon) = start(&scratch, &scenario, &daemon_address, &[]);
+    let mut sim_args = scenario.to_vec();
+    sim_args.extend(["--udp", daemon_address.as_str(), "--speed", "200"]);
+    let mut simulator = spawn_simulate(&sim_args);
+    let status = wait_with_deadline(&mut simulator, Duration::from_secs(60), "azbias simulate");
+    assert!(status.success(), "azbias simulate failed");
+    std::thread::sleep(Duration::from_millis(500));
+    let log = daemon.terminate();
+    let lines = reports(&report_path);
+    let last = lines.last().unwrap_or_else(|| panic!("no report written; log:\n{log}"));
+    eprintln!("final report: {last}");
+
+    let truth = read_json(&truth);
+    assert_biases_match(last, &truth);
+    assert_eq!(last["time_bias_gauge"], "reference", "{last}");
+    assert_eq!(
+        counter(last, "reference_reports"),
+        truth["adsb"]["reports"].as_u64().expect("ADS-B reports in the truth"),
+        "every ADS-B report reaches the station"
+    );
+    assert!(
+        last["references"][0]["reports"].as_u64().expect("reports") > 0,
+        "{last}"
+    );
 }

@@ -351,7 +351,7 @@ mod tests {
     use std::path::Path;
     use std::time::Duration;
 
-    use azbias_core::asterix::{cat048, BlockWriter, DataSource, PolarPosition, TimeOfDay};
+    use azbias_core::asterix::{cat021, cat048, BlockWriter, DataSource, PolarPosition, TimeOfDay};
 
     use crate::report::Status;
 
@@ -456,6 +456,56 @@ mod tests {
         }
         assert_eq!(station.buffered_plots(), 1000);
         assert_eq!(station.counters().dropped_full, 500);
+    }
+
+    /// One CAT021 report of SAC/SIC 0/200 at `tod` s: address 0xABCDEF over 56.5 N 60.3 E at 9000 m, without
+    /// quality indicators.
+    fn adsb_payload(tod: f64) -> Vec<u8> {
+        let mut buffer = vec![0u8; 512];
+        let mut writer = BlockWriter::new(&mut buffer, cat021::CATEGORY).unwrap();
+        writer
+            .push(&cat021::Repr {
+                data_source: Some(DataSource { sac: 0, sic: 200 }),
+                time_of_applicability_position: Some(TimeOfDay::from_seconds(tod).unwrap()),
+                high_resolution_position: Some(cat021::HighResolutionPosition::from_degrees(56.5, 60.3).unwrap()),
+                geometric_height: Some(
+                    cat021::GeometricHeight::from_feet(9000.0 / azbias_core::plot::METRES_PER_FOOT).unwrap(),
+                ),
+                target_address: Some(azbias_core::asterix::AircraftAddress(0xABCDEF)),
+                ..Default::default()
+            })
+            .unwrap();
+        writer.finish().to_vec()
+    }
+
+    #[test]
+    fn reference_plots_survive_a_checkpoint_and_follow_their_sac_sic() {
+        // Floors of 0 take a report without I021/090.
+        let reference = "[[reference]]\nname='adsb'\nkind='adsb'\nsac=0\nsic=200\nmin_nic=0\nmin_nacp=0\n";
+        let mut station = Station::new(config(reference));
+        let _ = station.ingest(&payload(&[(1, 1000.0, 50.0, 10.0)]), Source(0));
+        let ingested = station.ingest(&adsb_payload(1000.5), Source(0));
+        assert_eq!((ingested.plots, ingested.dropped), (1, 0));
+        assert_eq!(station.counters().reference_reports, 1);
+        // The report is placed from the first radar's site: 56 N 60 E to 56.5 N 60.3 E is about 60 km.
+        let report = station.plots.back().copied().unwrap();
+        assert_eq!((report.radar, report.mode_s), (2, Some(0xABCDEF)));
+        assert!((55_000.0..65_000.0).contains(&report.range_m), "{report:?}");
+        let state = station.state();
+        assert_eq!(state.radars, vec![(0, 1), (0, 2), (0, 200)]);
+
+        let mut restored = Station::new(config(reference));
+        restored.restore(state.clone(), 0.0);
+        assert_eq!(restored.buffered_plots(), 2);
+        assert_eq!(restored.plots.back(), Some(&report));
+        // A configuration without the reference keeps the radar's plot only, and takes the station's CAT021 as
+        // an unknown source.
+        let mut radar_only = Station::new(config(""));
+        radar_only.restore(state, 0.0);
+        assert_eq!(radar_only.buffered_plots(), 1);
+        let _ = radar_only.ingest(&adsb_payload(1001.5), Source(0));
+        assert_eq!(radar_only.unknown_sources().get(&(0, 200)), Some(&1));
+        assert_eq!(radar_only.buffered_plots(), 1);
     }
 
     #[test]
