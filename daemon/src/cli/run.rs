@@ -130,6 +130,7 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
     let config = Config::load(&args.config).map_err(|e| e.to_string())?;
     tracing::info!(
         radars = config.radars.len(),
+        references = config.references.len(),
         feeds = config.feeds.len(),
         "configuration loaded"
     );
@@ -255,6 +256,11 @@ fn log_report(report: &Report) {
         plots = report.plots,
         aircraft = report.aircraft,
         radars_ok = ok,
+        reference_reports = report
+            .references
+            .iter()
+            .map(|reference| reference.reports)
+            .sum::<usize>(),
         converged = report.converged,
         solve_ms = report.solve_ms,
         unknown_radar = report.counters.unknown_radar,

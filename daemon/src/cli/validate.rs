@@ -17,9 +17,10 @@ pub fn run(args: &ValidateArgs) -> ExitCode {
     match Config::load(&args.config) {
         Ok(config) => {
             println!(
-                "{}: ok ({} radars, {} feeds, window {} s, period {} s)",
+                "{}: ok ({} radars, {} references, {} feeds, window {} s, period {} s)",
                 args.config.display(),
                 config.radars.len(),
+                config.references.len(),
                 config.feeds.len(),
                 config.estimator.window_s,
                 config.estimator.period_s

@@ -145,7 +145,9 @@ pub struct ReferenceConfig {
     /// 1-sigma of its geometric heights (I021/140, above the WGS-84 ellipsoid) (m).
     #[serde(default = "default_reference_vertical_sigma_m")]
     pub vertical_sigma_m: f64,
-    /// Reports whose NIC is below this are dropped (and counted).
+    /// Reports whose NIC is below this are dropped (and counted). From MOPS version 0 transponders the field is
+    /// NUCp (NUCp 7: protection limit below 0.1 NM), taken against the same floor; they send no NACp, so the
+    /// default `min_nacp` drops them anyway.
     #[serde(default = "default_min_nic")]
     pub min_nic: u8,
     /// Reports whose NACp is below this, or that carry none, are dropped (and counted); 0 takes reports without

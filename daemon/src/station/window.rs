@@ -118,3 +118,48 @@ fn thin_references(track: &[usize], plots: &[PlotInput], radar_count: usize) -> 
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `radars` radar plots and `references` reports of sensor 1, interleaved in time order.
+    fn plots(radars: usize, references: usize) -> Vec<PlotInput> {
+        let plot = |radar: u8, time_s: f64| PlotInput {
+            radar,
+            time_s,
+            range_m: 50_000.0,
+            azimuth_rad: 1.0,
+            altitude: None,
+            mode_s: Some(0xABCDEF),
+            mode3a: None,
+        };
+        let mut all: Vec<PlotInput> = (0..radars)
+            .map(|k| plot(0, k as f64 * 5.0))
+            .chain((0..references).map(|k| plot(1, k as f64 * 5.0 * radars as f64 / references as f64 + 0.1)))
+            .collect();
+        all.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        all
+    }
+
+    #[test]
+    fn references_are_thinned_evenly_to_the_radar_plots() {
+        let all = plots(10, 35);
+        let track: Vec<usize> = (0..all.len()).collect();
+        let kept = thin_references(&track, &all, 1);
+        let kept_references: Vec<usize> = kept.iter().copied().filter(|&i| all[i].radar == 1).collect();
+        assert_eq!(kept.len() - kept_references.len(), 10, "every radar plot stays");
+        assert_eq!(kept_references.len(), 10);
+        // Evenly: consecutive kept reports are 3 or 4 reports apart (35 / 10).
+        let order: Vec<usize> = (0..all.len()).filter(|&i| all[i].radar == 1).collect();
+        let ranks: Vec<usize> = kept_references
+            .iter()
+            .map(|i| order.iter().position(|j| j == i).unwrap())
+            .collect();
+        assert!(ranks.windows(2).all(|w| (3..=4).contains(&(w[1] - w[0]))), "{ranks:?}");
+        // Fewer reports than radar plots: all kept.
+        let all = plots(10, 7);
+        let track: Vec<usize> = (0..all.len()).collect();
+        assert_eq!(thin_references(&track, &all, 1), track);
+    }
+}
