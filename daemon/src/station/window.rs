@@ -19,7 +19,7 @@ pub(super) struct Selection {
 /// `ln(1 + S_r + n_r) - ln(1 + S_r)`, so radars whose overlaps are rare weigh more than a busy pair's thousandth
 /// aircraft (references, sensors `radar_count..`, add nothing: they tie no term of their own). A track keeps at
 /// most as many reference reports as it has radar plots, evenly spread: ADS-B comes every second, radar plots
-/// every scan, and reports beyond that tie the radars' terms little tighter while they crowd the plot capacity.
+/// every scan, and reports beyond that tie the radars' terms little tighter while they cost solve time and capacity.
 /// Tracks are then thinned evenly to fit [`MAX_SOLVE_PLOTS`], and the vertex spacing is widened if the vertices
 /// would not fit [`MAX_VERTICES`].
 pub(super) fn select(
