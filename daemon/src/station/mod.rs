@@ -4,7 +4,8 @@
 //!
 //! - [`Station::ingest`] takes one payload (a UDP datagram, a deframed serial frame, a recording chunk: one or
 //!   more ASTERIX data blocks), decodes it with the core codec, turns CAT048/CAT001 target reports of configured
-//!   radars into plots and buffers them. Plots from unknown SAC/SIC, duplicates (redundant feeds), plots without a
+//!   radars into plots, and CAT021 ADS-B reports of configured references into the references' plots
+//!   ([`ingest`]), and buffers them. Plots from unknown SAC/SIC, duplicates (redundant feeds), plots without a
 //!   time, and decode errors (by kind) are counted in [`Counters`]; nothing in a payload can make it panic.
 //! - [`Station::poll`] says when a solve is due and does it. The schedule runs on the plots' own time of day
 //!   (made continuous across midnight), so a recording replayed faster than real time gives the reports it gave
@@ -14,7 +15,7 @@
 //! - [`Station::solve_now`] solves the current window at once (`azbias estimate`, shutdown).
 //!
 //! Each solve associates the window's plots ([`crate::associate`]), chooses up to [`MAX_AIRCRAFT`] aircraft seen
-//! by two or more radars (greedy on the information they add per radar, so that every radar's overlaps are
+//! by two or more radars, or by one radar and a reference, (greedy on the information they add per radar, so that every radar's overlaps are
 //! represented), builds a core problem (boxed: megabytes), warm-starts it from the last solution, solves, and
 //! combines each radar's window estimate with the combined estimate as of the window's first plot, a scalar
 //! Kalman step with a random walk of `bias_drift_deg_per_sqrt_h` ([`BiasFilter::combine`]; only independent
@@ -33,12 +34,17 @@ use std::collections::{BTreeMap, HashSet, VecDeque};
 use std::time::{Instant, SystemTime};
 
 use azbias_core::asterix::item::SECONDS_PER_DAY;
+use azbias_core::geo::{Geodetic, LocalFrame};
+#[cfg(doc)]
+use azbias_core::plot::Plot;
 use azbias_core::radar::Radar;
 
 use crate::associate::{Associator, PlotInput};
 use crate::config::Config;
 use crate::decode::PayloadWalk;
-use crate::report::{AssociationSummary, Counters, RadarReport, Report, ReportParts, SolveSummary, Window};
+use crate::report::{
+    AssociationSummary, Counters, RadarReport, ReferenceReport, Report, ReportParts, SolveSummary, Window,
+};
 
 pub use self::filter::{BiasFilter, MAX_FILTER_HISTORY};
 use self::ingest::PlotKey;
@@ -100,7 +106,11 @@ pub struct Ingested {
 #[derive(Debug)]
 pub struct Station {
     config: Config,
+    /// The problem's sensors: the configured radars, then the references.
     radars: Vec<Radar>,
+    /// Where reference reports are placed as range, azimuth and height ([`Plot::at_position`]): the first
+    /// radar's site, the site of every reference of the problem.
+    reference_frame: LocalFrame,
     associator: Associator,
     plots: VecDeque<PlotInput>,
     duplicates: HashSet<PlotKey>,
@@ -123,17 +133,26 @@ pub struct Station {
 impl Station {
     /// A station for a checked configuration, with nothing buffered.
     pub fn new(config: Config) -> Station {
-        let radars: Vec<Radar> = config
+        let mut radars: Vec<Radar> = config
             .radars
             .iter()
             .map(|radar| radar.to_radar(&config.estimator.terms))
             .collect();
-        let associator = Associator::new(&radars, config.association.clone());
         let filters = vec![None; radars.len()];
         let history = vec![VecDeque::new(); radars.len()];
+        // A checked configuration has a radar; the origin would do as well (the estimator does not care where
+        // the references' site is, only that it is theirs).
+        let site = radars
+            .first()
+            .map_or(Geodetic::from_degrees(0.0, 0.0, 0.0), |radar| radar.site);
+        radars.extend(config.references.iter().map(|reference| {
+            Radar::position_reference(site, reference.horizontal_sigma_m, reference.vertical_sigma_m)
+        }));
+        let associator = Associator::new(&radars, config.association.clone());
         Station {
             config,
             radars,
+            reference_frame: LocalFrame::at(site),
             associator,
             plots: VecDeque::new(),
             duplicates: HashSet::new(),
@@ -240,7 +259,7 @@ impl Station {
         let selection = window::select(
             &association,
             &window,
-            self.radars.len(),
+            self.config.radars.len(),
             self.config.estimator.vertex_spacing_s,
         );
         let summary = AssociationSummary {
@@ -250,6 +269,7 @@ impl Station {
             unidentified: association.unidentified,
             single_radar: association.single_radar,
             over_capacity: selection.over_capacity,
+            reference_unmatched: association.reference_unmatched,
         };
 
         let outcome = if selection.tracks.is_empty() {
@@ -288,6 +308,16 @@ impl Station {
                 })
             })
             .collect();
+        let references = self
+            .config
+            .references
+            .iter()
+            .enumerate()
+            .map(|(index, reference)| {
+                let estimate = outcome.as_ref().and_then(|o| o.radars.get(configured.len() + index));
+                ReferenceReport::of_window(reference, estimate)
+            })
+            .collect();
         let solved = outcome.as_ref().map(|o| SolveSummary {
             aircraft: o.aircraft,
             plots: o.plots,
@@ -306,6 +336,7 @@ impl Station {
                 end_tod_s: end_s.rem_euclid(f64::from(SECONDS_PER_DAY)),
             },
             radars,
+            references,
             solver: self.config.estimator.solver.name(),
             solved,
             solve_ms: started.elapsed().as_secs_f64() * 1e3,
@@ -320,7 +351,7 @@ mod tests {
     use std::path::Path;
     use std::time::Duration;
 
-    use azbias_core::asterix::{cat048, BlockWriter, DataSource, PolarPosition, TimeOfDay};
+    use azbias_core::asterix::{cat021, cat048, BlockWriter, DataSource, PolarPosition, TimeOfDay};
 
     use crate::report::Status;
 
@@ -425,6 +456,56 @@ mod tests {
         }
         assert_eq!(station.buffered_plots(), 1000);
         assert_eq!(station.counters().dropped_full, 500);
+    }
+
+    /// One CAT021 report of SAC/SIC 0/200 at `tod` s: address 0xABCDEF over 56.5 N 60.3 E at 9000 m, without
+    /// quality indicators.
+    fn adsb_payload(tod: f64) -> Vec<u8> {
+        let mut buffer = vec![0u8; 512];
+        let mut writer = BlockWriter::new(&mut buffer, cat021::CATEGORY).unwrap();
+        writer
+            .push(&cat021::Repr {
+                data_source: Some(DataSource { sac: 0, sic: 200 }),
+                time_of_applicability_position: Some(TimeOfDay::from_seconds(tod).unwrap()),
+                high_resolution_position: Some(cat021::HighResolutionPosition::from_degrees(56.5, 60.3).unwrap()),
+                geometric_height: Some(
+                    cat021::GeometricHeight::from_feet(9000.0 / azbias_core::plot::METRES_PER_FOOT).unwrap(),
+                ),
+                target_address: Some(azbias_core::asterix::AircraftAddress(0xABCDEF)),
+                ..Default::default()
+            })
+            .unwrap();
+        writer.finish().to_vec()
+    }
+
+    #[test]
+    fn reference_plots_survive_a_checkpoint_and_follow_their_sac_sic() {
+        // Floors of 0 take a report without I021/090.
+        let reference = "[[reference]]\nname='adsb'\nkind='adsb'\nsac=0\nsic=200\nmin_nic=0\nmin_nacp=0\n";
+        let mut station = Station::new(config(reference));
+        let _ = station.ingest(&payload(&[(1, 1000.0, 50.0, 10.0)]), Source(0));
+        let ingested = station.ingest(&adsb_payload(1000.5), Source(0));
+        assert_eq!((ingested.plots, ingested.dropped), (1, 0));
+        assert_eq!(station.counters().reference_reports, 1);
+        // The report is placed from the first radar's site: 56 N 60 E to 56.5 N 60.3 E is about 60 km.
+        let report = station.plots.back().copied().unwrap();
+        assert_eq!((report.radar, report.mode_s), (2, Some(0xABCDEF)));
+        assert!((55_000.0..65_000.0).contains(&report.range_m), "{report:?}");
+        let state = station.state();
+        assert_eq!(state.radars, vec![(0, 1), (0, 2), (0, 200)]);
+
+        let mut restored = Station::new(config(reference));
+        restored.restore(state.clone(), 0.0);
+        assert_eq!(restored.buffered_plots(), 2);
+        assert_eq!(restored.plots.back(), Some(&report));
+        // A configuration without the reference keeps the radar's plot only, and takes the station's CAT021 as
+        // an unknown source.
+        let mut radar_only = Station::new(config(""));
+        radar_only.restore(state, 0.0);
+        assert_eq!(radar_only.buffered_plots(), 1);
+        let _ = radar_only.ingest(&adsb_payload(1001.5), Source(0));
+        assert_eq!(radar_only.unknown_sources().get(&(0, 200)), Some(&1));
+        assert_eq!(radar_only.buffered_plots(), 1);
     }
 
     #[test]

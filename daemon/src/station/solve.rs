@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError};
-use azbias_core::radar::Radar;
+use azbias_core::radar::{Radar, SensorKind};
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
@@ -31,7 +31,7 @@ pub struct Solution {
     /// The window's whole error estimate per radar (unobservable and unestimated terms zero): the next solve of
     /// the same window starts from it.
     pub errors: Vec<azbias_core::radar::RadarErrors>,
-    /// Radar sites in the system frame.
+    /// Radar sites in the system frame (the references, which have none of their own, are left out).
     pub sites: Vec<[f64; 3]>,
 }
 
@@ -42,6 +42,7 @@ pub struct SolvedTrack {
     pub vertex_times_s: Vec<f64>,
     pub vertices: Vec<[f64; 3]>,
     pub altitude_offset_m: f64,
+    /// Its radar plots (not a position reference's), as drawn by `estimate --svg`.
     pub plots: Vec<SolvedPlot>,
 }
 
@@ -242,8 +243,11 @@ fn solution_of<const R: usize>(
             vertex_times_s: problem.vertex_times()[track.vertices()].to_vec(),
             vertices: track.vertices().map(|k| estimate.vertices[k].into()).collect(),
             altitude_offset_m: estimate.altitude_offsets_m[t],
+            // Radar plots only: what is drawn are range and azimuth residuals, which a position reference's
+            // plots (stored as range and azimuth from an arbitrary site) do not have.
             plots: problem.plots()[track.plots()]
                 .iter()
+                .filter(|tracked| geometries[usize::from(tracked.plot.radar)].radar.kind == SensorKind::Radar)
                 .map(|tracked| {
                     let plot = &tracked.plot;
                     let radar = &geometries[usize::from(plot.radar)];
@@ -278,6 +282,7 @@ fn solution_of<const R: usize>(
         errors: estimate.radar_errors[..geometries.len()].to_vec(),
         sites: geometries
             .iter()
+            .filter(|geometry| geometry.radar.kind == SensorKind::Radar)
             .map(|radar| radar.system_from_polar(0.0, 0.0, 0.0).into())
             .collect(),
     }

@@ -14,16 +14,27 @@ pub(super) struct Selection {
     pub(super) over_capacity: usize,
 }
 
-/// Chooses up to [`MAX_AIRCRAFT`] shared tracks, greedily by what each adds: for radar `r` with `S_r` plots
-/// chosen so far, a track with `n_r` of its plots adds `ln(1 + S_r + n_r) - ln(1 + S_r)`, so radars whose overlaps
-/// are rare weigh more than a busy pair's thousandth aircraft. Tracks are thinned evenly to fit
-/// [`MAX_SOLVE_PLOTS`], and the vertex spacing is widened if the vertices would not fit [`MAX_VERTICES`].
+/// Reference reports a track keeps per radar plot of it, at most. Measured on one radar with 1 s ADS-B (the mixed
+/// scenario, seed 11; 4.7 reports per radar plot): keeping them all gives a time-bias sigma of 6.1 ms, two per
+/// radar plot 7.4 ms, one 8.7 ms, and the other terms' sigmas within 5 % (two) or 11 % (one) of all; two keeps
+/// most of it while a busy window's 1 Hz reports do not crowd its radar plots out of the problem.
+pub(super) const REFERENCE_REPORTS_PER_RADAR_PLOT: usize = 2;
+
+/// Chooses up to [`MAX_AIRCRAFT`] shared tracks (seen by two radars, or by one and a position reference),
+/// greedily by what each adds: for radar `r` with `S_r` plots chosen so far, a track with `n_r` of its plots adds
+/// `ln(1 + S_r + n_r) - ln(1 + S_r)`, so radars whose overlaps are rare weigh more than a busy pair's thousandth
+/// aircraft (references, sensors `radar_count..`, add nothing: they tie no term of their own). A track keeps at
+/// most [`REFERENCE_REPORTS_PER_RADAR_PLOT`] reference reports per radar plot, evenly spread: ADS-B comes every second, radar plots
+/// every scan, and reports beyond that tie the radars' terms little tighter while they cost solve time and capacity.
+/// Tracks are then thinned evenly to fit [`MAX_SOLVE_PLOTS`], and the vertex spacing is widened if the vertices
+/// would not fit [`MAX_VERTICES`].
 pub(super) fn select(
     association: &Association,
     plots: &[PlotInput],
     radar_count: usize,
     vertex_spacing_s: f64,
 ) -> Selection {
+    // Only the radars' entries: zipped with a track's plots per sensor, the references' counts fall off the end.
     let mut chosen_per_radar = vec![0.0f64; radar_count];
     let mut remaining: Vec<&AssociatedTrack> = association.shared.iter().collect();
     let mut chosen: Vec<&AssociatedTrack> = Vec::new();
@@ -48,15 +59,18 @@ pub(super) fn select(
         chosen.push(track);
     }
     let mut over_capacity: usize = remaining.iter().map(|track| track.plots.len()).sum();
-    let total: usize = chosen.iter().map(|track| track.plots.len()).sum();
+    let chosen: Vec<(&AssociatedTrack, Vec<usize>)> = chosen
+        .into_iter()
+        .map(|track| (track, thin_references(&track.plots, plots, radar_count)))
+        .collect();
+    let total: usize = chosen.iter().map(|(_, kept)| kept.len()).sum();
     // Every track keeps at least its share of the plot capacity; the step is the same for all so that no
     // aircraft is favoured.
     let step = total.div_ceil(MAX_SOLVE_PLOTS).max(1);
     let mut tracks = Vec::with_capacity(chosen.len());
     let mut duration = 0.0;
-    for track in chosen {
-        let kept: Vec<Plot> = track
-            .plots
+    for (track, track_plots) in &chosen {
+        let kept: Vec<Plot> = track_plots
             .iter()
             .enumerate()
             .filter(|(k, _)| k % step == 0)
@@ -71,7 +85,7 @@ pub(super) fn select(
                 }
             })
             .collect();
-        over_capacity += track.plots.len() - kept.len();
+        over_capacity += track_plots.len() - kept.len();
         if kept.len() >= 2 * MIN_PLOTS_PER_SEGMENT {
             duration += kept[kept.len() - 1].time_s - kept[0].time_s;
             tracks.push((track.key, kept));
@@ -83,5 +97,77 @@ pub(super) fn select(
         tracks,
         vertex_spacing_s,
         over_capacity,
+    }
+}
+
+/// A track's plots (indices into `plots`, in time order) with its reference reports (sensors from `radar_count`
+/// on) thinned evenly to at most [`REFERENCE_REPORTS_PER_RADAR_PLOT`] per radar plot.
+fn thin_references(track: &[usize], plots: &[PlotInput], radar_count: usize) -> Vec<usize> {
+    let is_reference = |i: usize| usize::from(plots[i].radar) >= radar_count;
+    let references = track.iter().filter(|&&i| is_reference(i)).count();
+    let allowed = (track.len() - references) * REFERENCE_REPORTS_PER_RADAR_PLOT;
+    if references <= allowed {
+        return track.to_vec();
+    }
+    // The k-th of n reference reports is kept when k m mod n < m: exactly m of them, evenly spread.
+    let mut seen = 0;
+    track
+        .iter()
+        .copied()
+        .filter(|&i| {
+            if !is_reference(i) {
+                return true;
+            }
+            let keep = (seen * allowed) % references < allowed;
+            seen += 1;
+            keep
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `radars` radar plots and `references` reports of sensor 1, interleaved in time order.
+    fn plots(radars: usize, references: usize) -> Vec<PlotInput> {
+        let plot = |radar: u8, time_s: f64| PlotInput {
+            radar,
+            time_s,
+            range_m: 50_000.0,
+            azimuth_rad: 1.0,
+            altitude: None,
+            mode_s: Some(0xABCDEF),
+            mode3a: None,
+        };
+        let mut all: Vec<PlotInput> = (0..radars)
+            .map(|k| plot(0, k as f64 * 5.0))
+            .chain((0..references).map(|k| plot(1, k as f64 * 5.0 * radars as f64 / references as f64 + 0.1)))
+            .collect();
+        all.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        all
+    }
+
+    #[test]
+    fn references_are_thinned_evenly_to_the_radar_plots() {
+        let allowed = 10 * REFERENCE_REPORTS_PER_RADAR_PLOT;
+        // 3.5 reports for each one kept.
+        let all = plots(10, allowed * 7 / 2);
+        let track: Vec<usize> = (0..all.len()).collect();
+        let kept = thin_references(&track, &all, 1);
+        let kept_references: Vec<usize> = kept.iter().copied().filter(|&i| all[i].radar == 1).collect();
+        assert_eq!(kept.len() - kept_references.len(), 10, "every radar plot stays");
+        assert_eq!(kept_references.len(), allowed);
+        // Evenly: consecutive kept reports are 3 or 4 reports apart.
+        let order: Vec<usize> = (0..all.len()).filter(|&i| all[i].radar == 1).collect();
+        let ranks: Vec<usize> = kept_references
+            .iter()
+            .map(|i| order.iter().position(|j| j == i).unwrap())
+            .collect();
+        assert!(ranks.windows(2).all(|w| (3..=4).contains(&(w[1] - w[0]))), "{ranks:?}");
+        // No more reports than allowed: all kept.
+        let all = plots(10, allowed);
+        let track: Vec<usize> = (0..all.len()).collect();
+        assert_eq!(thin_references(&track, &all, 1), track);
     }
 }
