@@ -456,6 +456,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// The magnitude of a track's acceleration around `time_s` (m/s^2), from its plots: the change between the
     /// velocities fitted to the plots before and after, using one radar's plots (each radar's bias offsets its
     /// plots, and mixing radars would look like a jump). Zero when no radar has enough plots on both sides.
+    /// Position references are not used: their bad reports (a faulty position source, kilometres off, at 1 Hz)
+    /// would make vertices where there is no manoeuvre, so that a few bad reports changed the whole track model.
     fn acceleration_at(&self, plots: &[TrackedPlot], time_s: f64) -> f64 {
         let from = plots.partition_point(|p| p.plot.time_s < time_s - ACCELERATION_WINDOW_S);
         let to = plots.partition_point(|p| p.plot.time_s <= time_s + ACCELERATION_WINDOW_S);
@@ -464,7 +466,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         for tracked in window {
             counts[usize::from(tracked.plot.radar)] += 1;
         }
-        let Some(radar) = (0..R).max_by_key(|r| counts[*r]) else {
+        let is_radar = |r: &usize| self.radars.get(*r).is_some_and(|g| g.radar.kind == SensorKind::Radar);
+        let Some(radar) = (0..R).filter(is_radar).max_by_key(|r| counts[*r]) else {
             return 0.0;
         };
         let velocity = |before: bool| {

@@ -249,12 +249,13 @@ fn radars_and_adsb_and_mode_3a_only_aircraft_in_one_problem() {
     assert_eq!(assert_within_three_sigma(&report, &scenario), 4 * 6);
 }
 
-/// One report in a hundred two kilometres off (a faulty position source): the robust loss sets them aside, and
-/// the estimates stay where the clean reports put them, well inside their sigma.
+/// One report in a hundred two kilometres off (a faulty position source): the vertices are placed as without
+/// them, the robust loss sets them aside, and the estimates stay where the clean reports put them, well inside
+/// their sigma.
 #[test]
 fn bad_adsb_reports_do_not_move_the_estimates() {
     let scenario = mixed(2);
-    let (_, clean) = solve_referenced(&scenario, 43, &station(0.0));
+    let (clean_problem, clean) = solve_referenced(&scenario, 43, &station(0.0));
     let bad_station = station(0.01);
     let mut bad_reports = 0;
     scenario
@@ -267,7 +268,9 @@ fn bad_adsb_reports_do_not_move_the_estimates() {
         )
         .unwrap();
     assert!(bad_reports > 10, "only {bad_reports} bad reports");
-    let (_, dirty) = solve_referenced(&scenario, 43, &bad_station);
+    let (dirty_problem, dirty) = solve_referenced(&scenario, 43, &bad_station);
+    // A bad position must not read as a manoeuvre: the vertices stand where the clean reports put them.
+    assert_eq!(clean_problem.vertex_times(), dirty_problem.vertex_times());
     assert!(dirty.termination.was_successful(), "{dirty:?}");
     assert!(
         dirty.radars[2].outliers >= bad_reports,
