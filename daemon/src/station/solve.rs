@@ -42,7 +42,8 @@ pub struct SolvedTrack {
     pub vertex_times_s: Vec<f64>,
     pub vertices: Vec<[f64; 3]>,
     pub altitude_offset_m: f64,
-    /// Its radar plots (not a position reference's), as drawn by `estimate --svg`.
+    /// Its plots, radars' and position references' (whose range and azimuth residuals are from the reference's
+    /// arbitrary site: `estimate --svg` draws them on the map only).
     pub plots: Vec<SolvedPlot>,
 }
 
@@ -243,11 +244,8 @@ fn solution_of<const R: usize>(
             vertex_times_s: problem.vertex_times()[track.vertices()].to_vec(),
             vertices: track.vertices().map(|k| estimate.vertices[k].into()).collect(),
             altitude_offset_m: estimate.altitude_offsets_m[t],
-            // Radar plots only: what is drawn are range and azimuth residuals, which a position reference's
-            // plots (stored as range and azimuth from an arbitrary site) do not have.
             plots: problem.plots()[track.plots()]
                 .iter()
-                .filter(|tracked| geometries[usize::from(tracked.plot.radar)].radar.kind == SensorKind::Radar)
                 .map(|tracked| {
                     let plot = &tracked.plot;
                     let radar = &geometries[usize::from(plot.radar)];
