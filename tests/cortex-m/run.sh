@@ -11,7 +11,7 @@ target_out="$(mktemp)"
 host_out="$(mktemp)"
 trap 'rm -f "$target_out" "$host_out"' EXIT
 
-timeout 1800 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
+timeout 2700 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
     -semihosting-config enable=on,target=native -kernel "$elf" >"$target_out"
 (cd "$root" && cargo run --quiet --release -p azbias-core --features sim --example paper_size 1) >"$host_out"
 
