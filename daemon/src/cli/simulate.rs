@@ -30,11 +30,15 @@ use azbias_core::sim::adsb::AdsbStation;
 use azbias_core::sim::{BusyScenario, Scenario, SimError, TestOptions};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use serde::Serialize;
 
 use crate::feed::Framing;
 use crate::recording::multiplex::{Packer, Packet};
 use crate::recording::write::{RecordingWriter, WriteFormat};
+
+mod output;
+mod truth;
+use self::output::{Outputs, Pacer};
+use self::truth::{truth, Played, Truth, TruthAdsb};
 
 /// Mixed into the seed of the ADS-B station's noise, so that adding a station leaves the radars' plots as they were.
 const ADSB_SEED: u64 = 0xad5b_0021;
@@ -160,61 +164,6 @@ impl AdsbArgs {
             ..AdsbStation::default()
         })
     }
-}
-
-/// The ADS-B station of the truth file.
-#[derive(Debug, Serialize)]
-struct TruthAdsb {
-    sac: u8,
-    sic: u8,
-    period_s: f64,
-    equipped_fraction: f64,
-    horizontal_sigma_m: f64,
-    vertical_sigma_m: f64,
-    nic: u8,
-    nacp: u8,
-    /// Reports emitted, and those made bad.
-    reports: usize,
-    bad_reports: usize,
-    /// Aircraft that broadcast.
-    equipped_aircraft: usize,
-}
-
-/// One radar of the truth file.
-#[derive(Debug, Serialize)]
-struct TruthRadar {
-    name: String,
-    sac: u8,
-    sic: u8,
-    latitude_deg: f64,
-    longitude_deg: f64,
-    height_m: f64,
-    rotation_period_s: f64,
-    /// The simulated errors, under the report's keys.
-    azimuth_bias_deg: f64,
-    ecc_sin_deg: f64,
-    ecc_cos_deg: f64,
-    range_bias_m: f64,
-    range_gain: f64,
-    time_bias_s: f64,
-    range_sigma_m: f64,
-    azimuth_sigma_deg: f64,
-    plots: usize,
-}
-
-#[derive(Debug, Serialize)]
-struct Truth {
-    scenario: String,
-    seed: u64,
-    aircraft: usize,
-    plots: usize,
-    false_plots: usize,
-    north_markers: usize,
-    start_tod_s: Option<f64>,
-    end_tod_s: Option<f64>,
-    radars: Vec<TruthRadar>,
-    /// The ADS-B station (`--adsb`), or `null`.
-    adsb: Option<TruthAdsb>,
 }
 
 pub fn run(args: &SimulateArgs) -> ExitCode {
@@ -380,63 +329,6 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     Ok(truth)
 }
 
-/// What a run of the scenario emitted.
-struct Played {
-    plots: usize,
-    false_plots: usize,
-    north_markers: usize,
-    /// Plots of each radar.
-    per_radar: Vec<usize>,
-    start_tod_s: Option<f64>,
-    end_tod_s: Option<f64>,
-}
-
-/// The truth file's content: the scenario, its radars as simulated, and what the run emitted.
-fn truth<const R: usize, const F: usize, const S: usize>(
-    args: &SimulateArgs,
-    scenario: &Scenario<R, F, S>,
-    sources: &[DataSource],
-    played: &Played,
-) -> Truth {
-    let radar_count = scenario.radars().len();
-    Truth {
-        scenario: format!("{:?}", args.scenario).to_lowercase(),
-        seed: args.seed,
-        aircraft: scenario.flights().len(),
-        plots: played.plots,
-        false_plots: played.false_plots,
-        north_markers: played.north_markers,
-        start_tod_s: played.start_tod_s,
-        end_tod_s: played.end_tod_s,
-        radars: scenario
-            .radars()
-            .iter()
-            .zip(sources)
-            .zip(&played.per_radar)
-            .enumerate()
-            .map(|(index, ((radar, source), &plots))| TruthRadar {
-                name: radar_name(index, radar_count),
-                sac: source.sac,
-                sic: source.sic,
-                latitude_deg: radar.site.latitude_deg(),
-                longitude_deg: radar.site.longitude_deg(),
-                height_m: radar.site.height_m,
-                rotation_period_s: radar.rotation_period_s,
-                azimuth_bias_deg: radar.errors.azimuth_bias_rad.to_degrees(),
-                ecc_sin_deg: radar.errors.ecc_sin_rad.to_degrees(),
-                ecc_cos_deg: radar.errors.ecc_cos_rad.to_degrees(),
-                range_bias_m: radar.errors.range_bias_m,
-                range_gain: radar.errors.range_gain,
-                time_bias_s: radar.errors.time_bias_s,
-                range_sigma_m: radar.sigma_range_m,
-                azimuth_sigma_deg: radar.sigma_azimuth_rad.to_degrees(),
-                plots,
-            })
-            .collect(),
-        adsb: None,
-    }
-}
-
 fn write_text(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -542,115 +434,4 @@ fn toml_string(value: &str) -> String {
     }
     quoted.push('"');
     quoted
-}
-
-/// Paces packets by plot time: packet at plot time `t` goes out at `start + (t - t0) / speed`.
-struct Pacer {
-    speed: Option<f64>,
-    origin: Option<(f64, Instant)>,
-}
-
-impl Pacer {
-    fn new(speed: Option<f64>) -> Self {
-        Pacer { speed, origin: None }
-    }
-
-    fn wait_for(&mut self, time_s: f64) {
-        let Some(speed) = self.speed else { return };
-        let (t0, start) = *self.origin.get_or_insert((time_s, Instant::now()));
-        let due = start + Duration::from_secs_f64(((time_s - t0) / speed).max(0.0));
-        let now = Instant::now();
-        if due > now {
-            std::thread::sleep(due - now);
-        }
-    }
-}
-
-/// Every output the arguments asked for.
-struct Outputs {
-    recording: Option<RecordingWriter>,
-    udp: Option<(UdpSocket, SocketAddr)>,
-    serial: Option<(PathBuf, Box<dyn serialport::SerialPort>, Framing)>,
-    frame: Vec<u8>,
-}
-
-impl Outputs {
-    fn open(args: &SimulateArgs) -> Result<Self, String> {
-        let recording = match &args.recording {
-            None => None,
-            Some(path) => {
-                let format = args.recording_format.unwrap_or_else(|| WriteFormat::of_path(path));
-                Some(RecordingWriter::create(path, format)?)
-            }
-        };
-        let udp = match args.udp {
-            None => None,
-            Some(destination) => {
-                let local: SocketAddr = if destination.is_ipv4() {
-                    ([0, 0, 0, 0], 0).into()
-                } else {
-                    ([0u16; 8], 0).into()
-                };
-                let socket = UdpSocket::bind(local).map_err(|e| format!("udp: {e}"))?;
-                if destination.ip().is_multicast() {
-                    let setup = if destination.is_ipv4() {
-                        socket.set_multicast_ttl_v4(1).and(socket.set_multicast_loop_v4(true))
-                    } else {
-                        socket.set_multicast_loop_v6(true)
-                    };
-                    setup.map_err(|e| format!("udp multicast: {e}"))?;
-                }
-                Some((socket, destination))
-            }
-        };
-        let serial = match &args.serial {
-            None => None,
-            Some(path) => {
-                let port = serialport::new(path.to_string_lossy(), args.baud)
-                    .timeout(Duration::from_secs(5))
-                    .open()
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
-                Some((path.clone(), port, args.framing))
-            }
-        };
-        Ok(Outputs {
-            recording,
-            udp,
-            serial,
-            frame: Vec::new(),
-        })
-    }
-
-    fn write(&mut self, packet: &Packet<'_>) -> Result<(), String> {
-        if let Some(recording) = &mut self.recording {
-            recording.write(packet.time_s, packet.blocks)?;
-        }
-        if let Some((socket, destination)) = &self.udp {
-            socket
-                .send_to(packet.blocks, *destination)
-                .map_err(|e| format!("udp {destination}: {e}"))?;
-        }
-        if let Some((path, port, framing)) = &mut self.serial {
-            let bytes = match framing {
-                Framing::Raw => packet.blocks,
-                Framing::Hdlc => {
-                    self.frame.resize(hdlc::max_encoded_len(packet.blocks.len()), 0);
-                    let len = hdlc::encode_frame(packet.blocks, &mut self.frame).map_err(|e| format!("hdlc: {e}"))?;
-                    &self.frame[..len]
-                }
-            };
-            port.write_all(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-        }
-        Ok(())
-    }
-
-    fn finish(self) -> Result<(), String> {
-        if let Some(recording) = self.recording {
-            recording.finish()?;
-        }
-        if let Some((path, mut port, _)) = self.serial {
-            port.flush().map_err(|e| format!("{}: {e}", path.display()))?;
-        }
-        Ok(())
-    }
 }
