@@ -450,7 +450,22 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         if acceleration <= 0.0 {
             return self.config.vertex_spacing_s;
         }
-        sqrt(8.0 * MAX_CHORD_ERROR_M / acceleration).min(self.config.vertex_spacing_s)
+        sqrt(8.0 * self.chord_allowance_m(plots) / acceleration).min(self.config.vertex_spacing_s)
+    }
+
+    /// How far a track's chords may leave its arc (m): [`MAX_CHORD_ERROR_M`], or a third of a position
+    /// reference's horizontal sigma when the track has its reports (an ADS-B position is finer than the chord a
+    /// radar's noise allows, and a turn's arc would then be off the polyline by more than a report's sigma).
+    fn chord_allowance_m(&self, plots: &[TrackedPlot]) -> f64 {
+        let mut allowance = MAX_CHORD_ERROR_M;
+        for tracked in plots {
+            if let SensorKind::PositionReference { horizontal_sigma_m, .. } =
+                self.radars[usize::from(tracked.plot.radar)].radar.kind
+            {
+                allowance = allowance.min(horizontal_sigma_m / 3.0);
+            }
+        }
+        allowance
     }
 
     /// The magnitude of a track's acceleration around `time_s` (m/s^2), from its plots: the change between the

@@ -303,8 +303,9 @@ fn bad_adsb_reports_are_outliers_and_leave_the_estimates() {
     );
 
     // Set aside, the bad reports only take their own information with them (about 1 % of the reports); a 2 km
-    // jump left to pull would move the estimates by hundreds of sigmas. Well inside a sigma: half of one.
-    let bound = 0.5;
+    // jump left to pull would move the estimates by hundreds of sigmas. Well inside a sigma: a fifth of one
+    // (over seeds 13 and 20-31 the worst term moved 0.085 sigma).
+    let bound = 0.2;
     for (r, (a, b)) in clean.radars.iter().zip(&dirty.radars).enumerate() {
         for t in Term::ALL {
             let ((clean_value, sigma), (dirty_value, _)) = (term(a, t).expect("clean"), term(b, t).expect("dirty"));
