@@ -370,6 +370,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         // the plot that completes a segment and the next one; segments are shorter where the track manoeuvres.
         let mut times: Vec<f64, V> = Vec::new();
         let push_time = |times: &mut Vec<f64, V>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
+        let chord_allowance_m = self.chord_allowance_m(stored);
         let result = (|| {
             push_time(&mut times, stored[0].plot.time_s)?;
             let mut in_segment = 0;
@@ -377,7 +378,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                 in_segment += 1;
                 let remaining = stored.len() - 1 - i;
                 let segment_start = times[times.len() - 1];
-                let spacing = self.spacing_at(stored, segment_start);
+                let spacing = self.spacing_at(stored, segment_start, chord_allowance_m);
                 let spans = stored[i].plot.time_s - segment_start >= spacing;
                 // In a manoeuvre a segment may hold fewer plots: its vertices are still pinned by the plots of
                 // the segments on either side, and a longer chord would miss the arc.
@@ -444,13 +445,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// Vertex spacing (s) for a segment starting at `time_s` of a track with `plots` (sorted by time): the
     /// configured spacing, shortened where the track manoeuvres so that the chord error stays within
-    /// [`MAX_CHORD_ERROR_M`].
-    fn spacing_at(&self, plots: &[TrackedPlot], time_s: f64) -> f64 {
+    /// `chord_allowance_m` (the track's [`Self::chord_allowance_m`]).
+    fn spacing_at(&self, plots: &[TrackedPlot], time_s: f64, chord_allowance_m: f64) -> f64 {
         let acceleration = self.acceleration_at(plots, time_s);
         if acceleration <= 0.0 {
             return self.config.vertex_spacing_s;
         }
-        sqrt(8.0 * self.chord_allowance_m(plots) / acceleration).min(self.config.vertex_spacing_s)
+        sqrt(8.0 * chord_allowance_m / acceleration).min(self.config.vertex_spacing_s)
     }
 
     /// How far a track's chords may leave its arc (m): [`MAX_CHORD_ERROR_M`], or a third of a position

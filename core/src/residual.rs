@@ -94,10 +94,20 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         errors: &RadarErrors,
         offset_m: f64,
     ) -> PlotResidual {
-        let kind = self.radars()[usize::from(tracked.plot.radar)].radar.kind;
-        match (kind, self.config().weighting) {
-            (SensorKind::PositionReference { .. }, weighting) => {
-                self.position_residual(tracked, point, velocity, kind, weighting)
+        match (
+            self.radars()[usize::from(tracked.plot.radar)].radar.kind,
+            self.config().weighting,
+        ) {
+            (
+                SensorKind::PositionReference {
+                    horizontal_sigma_m,
+                    vertical_sigma_m,
+                },
+                Weighting::MaximumLikelihood,
+            ) => self.position_residual(tracked, point, velocity, horizontal_sigma_m, vertical_sigma_m),
+            // The geometric weighting counts every plot in metres.
+            (SensorKind::PositionReference { .. }, Weighting::Geometric) => {
+                self.position_residual(tracked, point, velocity, 1.0, 1.0)
             }
             (SensorKind::Radar, Weighting::MaximumLikelihood) => {
                 self.likelihood_residual(tracked, point, velocity, errors, offset_m)
@@ -107,29 +117,19 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 
     /// The residual of a position reference's plot: the track point less the reported position, along two
-    /// horizontal axes and the height at the reported point, each over its sigma (in metres, unweighted, under
-    /// the geometric weighting). No radar term enters; the reference's own time bias is zero by construction.
+    /// horizontal axes and the height at the reported point, over `horizontal_sigma` and `vertical_sigma`. No
+    /// radar term enters; the reference's own time bias is zero by construction.
     fn position_residual(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
         velocity: &Vector3<f64>,
-        kind: SensorKind,
-        weighting: Weighting,
+        horizontal_sigma: f64,
+        vertical_sigma: f64,
     ) -> PlotResidual {
         let plot = &tracked.plot;
         let reference = &self.radars()[usize::from(plot.radar)];
         let to_system = reference.rotation.transpose();
-        let (horizontal_sigma, vertical_sigma) = match (kind, weighting) {
-            (
-                SensorKind::PositionReference {
-                    horizontal_sigma_m,
-                    vertical_sigma_m,
-                },
-                Weighting::MaximumLikelihood,
-            ) => (horizontal_sigma_m, vertical_sigma_m),
-            _ => (1.0, 1.0),
-        };
         let (sin_a, cos_a) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
         let (sin_e, cos_e) = {
             let elevation = f64::from(tracked.elevation_rad);

@@ -154,8 +154,12 @@ where
     G: RngCore + Clone,
 {
     let mut problem = Problem::new(radars, config).map_err(ScenarioError::Problem)?;
-    let site = radars.first().map(|radar| LocalFrame::at(radar.site));
-    let reference_index = (radars.len() - 1) as u8;
+    // The station is the last sensor, its reports stored relative to the first radar's site (both set up by
+    // `build_problem_referenced`, which gives a station only with radars before it).
+    let reference = station.map(|(station, station_rng)| {
+        let site = LocalFrame::at(radars[0].site);
+        (station, station_rng, site, (radars.len() - 1) as u8)
+    });
     let mut plots: Vec<Plot, P> = Vec::new();
     for aircraft in 0..scenario.flights().len() {
         plots.clear();
@@ -168,11 +172,14 @@ where
                 }
             })
             .map_err(ScenarioError::Sim)?;
-        if let (Some((station, station_rng)), Some(site)) = (station, &site) {
+        if let Some((station, station_rng, site, index)) = &reference {
             scenario
-                .run_adsb(station, &mut station_rng.clone(), |report| {
-                    let plot = Plot::at_position(reference_index, site, &report.position, report.time_s);
-                    if report.aircraft == aircraft && plots.push(plot).is_err() {
+                .run_adsb(station, &mut (*station_rng).clone(), |report| {
+                    if report.aircraft == aircraft
+                        && plots
+                            .push(Plot::at_position(*index, site, &report.position, report.time_s))
+                            .is_err()
+                    {
                         overflow = true;
                     }
                 })
