@@ -316,6 +316,19 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// and holds at least [`MIN_PLOTS_PER_SEGMENT`] plots, so a gap in coverage becomes one long straight segment
     /// rather than vertices with nothing to pin them.
     pub fn add_track(&mut self, plots: &[Plot]) -> Result<usize, ProblemError> {
+        self.add_continuing_track(plots, &[])
+    }
+
+    /// As [`Problem::add_track`], for an aircraft an earlier solve placed vertices on at `earlier_vertex_times`
+    /// (the daemon's window sliding on): its interior vertices are kept wherever the plots still allow a segment
+    /// there, and placement from the data resumes after the last of them. The earlier solution is then a start
+    /// at its own minimum on every segment the windows share, where vertices placed afresh from the new first plot
+    /// would all move and the earlier polyline would only approximate the new one.
+    pub fn add_continuing_track(
+        &mut self,
+        plots: &[Plot],
+        earlier_vertex_times: &[f64],
+    ) -> Result<usize, ProblemError> {
         if self.tracks.is_full() {
             return Err(ProblemError::TooManyTracks);
         }
@@ -371,29 +384,55 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let mut times: Vec<f64, V> = Vec::new();
         let push_time = |times: &mut Vec<f64, V>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
         let chord_allowance_m = self.chord_allowance_m(stored);
+        let (first_time, last_time) = (stored[0].plot.time_s, stored[stored.len() - 1].plot.time_s);
+        // The earlier first and last vertices sat at that window's end plots, not where the track needed them.
+        let mut earlier = earlier_vertex_times
+            .get(1..earlier_vertex_times.len().saturating_sub(1))
+            .unwrap_or_default()
+            .iter()
+            .copied()
+            .filter(|t| *t > first_time && *t < last_time)
+            .peekable();
         let result = (|| {
-            push_time(&mut times, stored[0].plot.time_s)?;
+            push_time(&mut times, first_time)?;
             let mut in_segment = 0;
             for i in 0..stored.len() - 1 {
                 in_segment += 1;
                 let remaining = stored.len() - 1 - i;
                 let segment_start = times[times.len() - 1];
-                let spacing = self.spacing_at(stored, segment_start, chord_allowance_m);
-                let spans = stored[i].plot.time_s - segment_start >= spacing;
-                // In a manoeuvre a segment may hold fewer plots: its vertices are still pinned by the plots of
-                // the segments on either side, and a longer chord would miss the arc.
-                let fewest = if spacing < self.config.vertex_spacing_s {
-                    MIN_PLOTS_PER_MANOEUVRE_SEGMENT
+                let (time, next_time) = (stored[i].plot.time_s, stored[i + 1].plot.time_s);
+                let may_end = remaining >= MIN_PLOTS_PER_SEGMENT && next_time > time;
+                let boundary = if earlier.peek().is_some() {
+                    // An earlier vertex between this plot and the next, if its segment still holds enough plots
+                    // (the first segment, pinned on one side only, the full number); otherwise it is dropped.
+                    let mut passed = None;
+                    while let Some(t) = earlier.next_if(|t| *t <= next_time) {
+                        passed = Some(t).filter(|t| *t > time);
+                    }
+                    let fewest = if times.len() == 1 {
+                        MIN_PLOTS_PER_SEGMENT
+                    } else {
+                        MIN_PLOTS_PER_MANOEUVRE_SEGMENT
+                    };
+                    passed.filter(|_| may_end && in_segment >= fewest)
                 } else {
-                    MIN_PLOTS_PER_SEGMENT
+                    let spacing = self.spacing_at(stored, segment_start, chord_allowance_m);
+                    // In a manoeuvre a segment may hold fewer plots: its vertices are still pinned by the plots of
+                    // the segments on either side, and a longer chord would miss the arc.
+                    let fewest = if spacing < self.config.vertex_spacing_s {
+                        MIN_PLOTS_PER_MANOEUVRE_SEGMENT
+                    } else {
+                        MIN_PLOTS_PER_SEGMENT
+                    };
+                    let spans = time - segment_start >= spacing;
+                    (spans && may_end && in_segment >= fewest).then_some(0.5 * (time + next_time))
                 };
-                let gap_to_next = stored[i + 1].plot.time_s > stored[i].plot.time_s;
-                if spans && in_segment >= fewest && remaining >= MIN_PLOTS_PER_SEGMENT && gap_to_next {
-                    push_time(&mut times, 0.5 * (stored[i].plot.time_s + stored[i + 1].plot.time_s))?;
+                if let Some(boundary) = boundary {
+                    push_time(&mut times, boundary)?;
                     in_segment = 0;
                 }
             }
-            push_time(&mut times, stored[stored.len() - 1].plot.time_s)
+            push_time(&mut times, last_time)
         })();
         if result.is_err() || first_vertex + times.len() > V || first_vertex + times.len() > usize::from(u16::MAX) {
             self.plots.truncate(first_plot);

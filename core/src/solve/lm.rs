@@ -20,8 +20,15 @@ pub struct LmConfig {
     /// estimate within about `sqrt(2 d)` sigmas of it along any direction: 1e-4 is 1.4 % of a sigma, where
     /// further iterations change nothing a report shows.
     pub absolute_cost_tolerance: f64,
+    /// ... or when the accepted step moved no estimated radar term by more than this many of its standard
+    /// deviations: what a report shows has stopped changing, whatever the vertices still do.
+    pub term_step_tolerance_sigmas: f64,
     /// Initial Marquardt damping (relative to the normal matrix's diagonal).
     pub initial_damping: f64,
+    /// The estimate starts at an earlier solution of nearly the same data (the daemon's sliding window), where
+    /// the final loss already tells outliers apart: the first, convex phase is skipped. It still runs after terms
+    /// found unobservable were held at zero, since what they had absorbed then moves every residual.
+    pub warm_start: bool,
 }
 
 impl Default for LmConfig {
@@ -30,7 +37,9 @@ impl Default for LmConfig {
             max_iterations: 500,
             relative_cost_tolerance: 1e-10,
             absolute_cost_tolerance: 1e-4,
+            term_step_tolerance_sigmas: 0.01,
             initial_damping: 1e-4,
+            warm_start: false,
         }
     }
 }
@@ -100,7 +109,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         let (termination, cost, covariance) = loop {
             hold_at_zero(estimate, &free);
             self.normal.fixed = free.map(TermSet::complement);
-            let phase = self.phases(problem, estimate, config);
+            let phase = self.phases(problem, estimate, config, config.warm_start && rounds == 0);
             iterations += phase.iterations;
             // The last phase leaves the system assembled at the estimate under the final loss, unless its stall
             // check solved (and so eliminated) it.
@@ -131,15 +140,17 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         )
     }
 
-    /// The first (Huber) phase, when the problem has one, then the final loss.
+    /// The first (Huber) phase, when the problem has one and the start is not `near_minimum`, then the final
+    /// loss.
     fn phases<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
         estimate: &mut Estimate<R, T, V>,
         config: &LmConfig,
+        near_minimum: bool,
     ) -> Phase {
         let mut iterations = 0;
-        if let Some(loss) = problem.first_phase_loss() {
+        if let Some(loss) = problem.first_phase_loss().filter(|_| !near_minimum) {
             // The first phase only has to bring the estimate where the final loss tells outliers apart.
             let rough = LmConfig {
                 relative_cost_tolerance: FIRST_PHASE_TOLERANCE.max(config.relative_cost_tolerance),
@@ -178,6 +189,17 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
             iterations += 1;
             let solved = self.normal.solve(problem, damping, &mut self.step);
+            // At the minimum every step is lost to rounding and would be rejected until the damping ran away:
+            // an undamped step that promises no decrease worth a trial ends the phase here.
+            let unit = problem.sigma_unit();
+            if solved
+                && damping <= config.initial_damping
+                && self.normal.predicted_decrease(problem, &self.step)
+                    <= (config.relative_cost_tolerance * cost).max(config.absolute_cost_tolerance * unit * unit)
+            {
+                termination = Termination::Converged;
+                break;
+            }
             let trial_cost = if solved {
                 add_step(&mut self.trial, estimate, &self.step);
                 self.normal.assemble(problem, &self.trial, loss)
@@ -186,12 +208,13 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             };
             if trial_cost < cost {
                 let decrease = cost - trial_cost;
+                let term_step_sigmas = self.normal.term_step_sigmas();
                 core::mem::swap(estimate, &mut self.trial);
                 cost = trial_cost;
                 damping = (damping / 3.0).max(1e-15);
-                let unit = problem.sigma_unit();
                 if decrease <= config.relative_cost_tolerance * cost
                     || decrease <= config.absolute_cost_tolerance * unit * unit
+                    || term_step_sigmas <= config.term_step_tolerance_sigmas
                 {
                     termination = Termination::Converged;
                 }

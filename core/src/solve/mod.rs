@@ -13,6 +13,7 @@ pub mod report;
 use heapless::Vec;
 use nalgebra::Vector3;
 
+use crate::plot::Altitude;
 use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
 use crate::radar::{RadarErrors, SensorKind, TermSet};
 
@@ -29,48 +30,93 @@ pub struct Estimate<const R: usize, const T: usize, const V: usize> {
 }
 
 impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
-    /// A first estimate from the plots alone: no bias, no offset, and each vertex at the weighted mean of the
-    /// positions its neighbouring plots place it at (Mode C, or the track's prior height, fixes their elevation).
+    /// A first estimate from the plots alone: no bias, no offset, and each track the polyline (on its vertex
+    /// times) nearest, in least squares, to the positions its plots give (Mode C, or the track's prior height,
+    /// fixes their elevation).
     pub fn from_plots<const P: usize>(problem: &Problem<R, T, V, P>) -> Self {
-        let mut sums: Vec<(Vector3<f64>, f64), V> = Vec::new();
+        Self::from_corrected_plots(problem, &[RadarErrors::default(); R], &[0.0; T])
+    }
+
+    /// As [`Estimate::from_plots`], with each plot first corrected for its radar's range and azimuth errors
+    /// (`radar_errors`) and each Mode C height for its track's altitude offset (`altitude_offsets_m`), both from
+    /// an earlier solve: they start there too, and the vertices start where the corrected plots put them, so that
+    /// a warm-started solve begins near its minimum on the segments the earlier one did not have.
+    pub fn from_corrected_plots<const P: usize>(
+        problem: &Problem<R, T, V, P>,
+        radar_errors: &[RadarErrors; R],
+        altitude_offsets_m: &[f64; T],
+    ) -> Self {
+        // Per track, the normal equations of the polyline fit: tridiagonal in the vertices (a plot pulls the two
+        // ends of its segment with weights 1 - w and w), one right-hand side per coordinate.
+        let mut diagonal: Vec<f64, V> = Vec::new();
+        let mut upper: Vec<f64, V> = Vec::new();
+        let mut vertices: Vec<Vector3<f64>, V> = Vec::new();
         for _ in 0..problem.vertex_count() {
-            let _ = sums.push((Vector3::zeros(), 0.0));
+            let _ = diagonal.push(0.0);
+            let _ = upper.push(0.0);
+            let _ = vertices.push(Vector3::zeros());
         }
         for tracked in problem.plots() {
             let plot = &tracked.plot;
             let radar = &problem.radars()[usize::from(plot.radar)];
+            let offset = altitude_offsets_m[usize::from(tracked.track)];
             let elevation = match plot.altitude {
+                Some(Altitude::Pressure { metres }) if offset != 0.0 => {
+                    radar.elevation_for_height(plot.range_m, metres + offset)
+                }
                 Some(_) => f64::from(tracked.elevation_rad),
                 None => {
                     let track = &problem.tracks()[usize::from(tracked.track)];
                     radar.elevation_for_height(plot.range_m, track.prior_height_m)
                 }
             };
-            let position = radar.system_from_polar(plot.range_m, plot.azimuth_rad, elevation);
+            let errors = &radar_errors[usize::from(plot.radar)];
+            let position = radar.system_from_polar(
+                errors.corrected_range_m(plot.range_m),
+                errors.corrected_azimuth_rad(plot.azimuth_rad),
+                elevation,
+            );
             let (k, weight) = problem.locate(tracked, 0.0);
-            let (before, after) = (1.0 - weight, weight);
-            sums[k].0 += position * before;
-            sums[k].1 += before;
-            sums[k + 1].0 += position * after;
-            sums[k + 1].1 += after;
+            let before = 1.0 - weight;
+            diagonal[k] += before * before;
+            diagonal[k + 1] += weight * weight;
+            upper[k] += before * weight;
+            vertices[k] += position * before;
+            vertices[k + 1] += position * weight;
         }
-        let mut vertices = Vec::new();
-        for (sum, weight) in sums.iter() {
-            let _ = vertices.push(if *weight > 0.0 { sum / *weight } else { Vector3::zeros() });
-        }
-        // A vertex that only plots at weight zero touch (possible at a segment end) takes its neighbour's place.
         for track in problem.tracks() {
+            // Thomas's algorithm: forward elimination (`upper` becomes the eliminated coupling to the next vertex,
+            // `vertices` the eliminated right-hand side), then back substitution.
+            let (first, last) = (track.first_vertex, track.first_vertex + track.vertex_count - 1);
+            let mut coupling_to_previous = 0.0;
+            for k in first..=last {
+                let (eliminated, carried) = match k > first {
+                    true => (upper[k - 1], vertices[k - 1]),
+                    false => (0.0, Vector3::zeros()),
+                };
+                let pivot = diagonal[k] - coupling_to_previous * eliminated;
+                // A vertex only plots at weight zero touch (possible at a segment end) is coupled to nothing; it
+                // takes its neighbour's place below.
+                let pivot = if pivot > 0.0 { pivot } else { 1.0 };
+                vertices[k] = (vertices[k] - carried * coupling_to_previous) / pivot;
+                coupling_to_previous = upper[k];
+                upper[k] /= pivot;
+            }
+            for k in (first..last).rev() {
+                let next = vertices[k + 1];
+                vertices[k] -= next * upper[k];
+            }
             for k in track.vertices() {
-                if sums[k].1 == 0.0 {
-                    let neighbour = if k > track.first_vertex { k - 1 } else { k + 1 };
+                if diagonal[k] == 0.0 {
+                    let neighbour = if k > first { k - 1 } else { k + 1 };
                     vertices[k] = vertices[neighbour];
                 }
             }
         }
         Estimate {
             vertices,
-            radar_errors: [RadarErrors::default(); R],
-            altitude_offsets_m: [0.0; T],
+            radar_errors: *radar_errors,
+            altitude_offsets_m: *altitude_offsets_m,
         }
     }
 

@@ -174,6 +174,105 @@ impl PlotBlocks {
     }
 }
 
+/// The Schur complement `Z^T D^-1 Z` of a run of vertices whose free term columns are the same (along a track
+/// they change only where a radar's plots begin), summed densely over those columns: each vertex adds a rank-3
+/// update over contiguous memory, and the sum goes to the term matrix's upper triangle once per run.
+struct Complement<const R: usize, const M: usize> {
+    /// Global term indices of the run's columns, ascending.
+    columns: [[usize; M]; R],
+    count: usize,
+    /// Which radars' columns the run holds.
+    radars: [bool; R],
+    /// The summed complement, `count x count`, row-major with stride `R M`.
+    sum: [[[[f64; M]; R]; M]; R],
+}
+
+impl<const R: usize, const M: usize> Complement<R, M> {
+    fn new() -> Self {
+        Complement {
+            columns: [[0; M]; R],
+            count: 0,
+            radars: [false; R],
+            sum: [[[[0.0; M]; R]; M]; R],
+        }
+    }
+
+    fn columns_differ(&self, radars: &[bool; R], free: &[[bool; M]; R]) -> bool {
+        (0..R).any(|r| (radars[r] && free[r].contains(&true)) != self.radars[r])
+    }
+
+    /// Starts an empty run over the free columns of `radars`.
+    fn start(&mut self, radars: &[bool; R], free: &[[bool; M]; R]) {
+        self.count = 0;
+        for r in 0..R {
+            self.radars[r] = radars[r] && free[r].contains(&true);
+            for i in (0..M).filter(|i| self.radars[r] && free[r][*i]) {
+                self.columns.as_flattened_mut()[self.count] = r * TERMS + i;
+                self.count += 1;
+            }
+        }
+        let stride = R * M;
+        let sum = self.sum.as_flattened_mut().as_flattened_mut().as_flattened_mut();
+        for a in 0..self.count {
+            sum[a * stride..a * stride + self.count].fill(0.0);
+        }
+    }
+
+    /// Adds one eliminated vertex (its diagonal holding `D^-1`): the complement to the run, `Z^T D^-1 (rhs,
+    /// offset)` to the term right-hand side and the offset coupling.
+    fn subtract(
+        &mut self,
+        block: &VertexBlock<R, M>,
+        rhs: &mut TermValues<f64, R>,
+        offset_terms: &mut TermValues<f64, R>,
+    ) {
+        let stride = R * M;
+        let mut z = [[[0.0; M]; R]; 3];
+        let mut scaled = [[[0.0; M]; R]; 3];
+        for c in 0..self.count {
+            let column = self.columns.as_flattened()[c];
+            let (r, i) = (column / TERMS, column % TERMS);
+            let stored = block.terms[r][i];
+            let weighted = block.diagonal * stored;
+            for axis in 0..3 {
+                z[axis].as_flattened_mut()[c] = stored[axis];
+                scaled[axis].as_flattened_mut()[c] = weighted[axis];
+            }
+            rhs[r][i] -= weighted.dot(&block.rhs);
+            offset_terms[r][i] -= weighted.dot(&block.offset);
+        }
+        let [zx, zy, zz] = z.each_ref().map(|axis| axis.as_flattened());
+        let sum = self.sum.as_flattened_mut().as_flattened_mut().as_flattened_mut();
+        for a in 0..self.count {
+            let (wx, wy, wz) = (
+                scaled[0].as_flattened()[a],
+                scaled[1].as_flattened()[a],
+                scaled[2].as_flattened()[a],
+            );
+            let row = &mut sum[a * stride + a..a * stride + self.count];
+            for (((value, x), y), z) in row.iter_mut().zip(&zx[a..]).zip(&zy[a..]).zip(&zz[a..]) {
+                *value += wx * x + wy * y + wz * z;
+            }
+        }
+    }
+
+    /// Subtracts the run's sum from the upper triangle of `terms` and ends the run.
+    fn flush(&mut self, terms: &mut TermMatrix<R>) {
+        let size = TermMatrix::<R>::SIZE;
+        let stride = R * M;
+        let flat = terms.flat_mut();
+        let sum = self.sum.as_flattened().as_flattened().as_flattened();
+        let columns = self.columns.as_flattened();
+        for a in 0..self.count {
+            for b in a..self.count {
+                flat[columns[a] * size + columns[b]] -= sum[a * stride + b];
+            }
+        }
+        self.count = 0;
+        self.radars = [false; R];
+    }
+}
+
 /// Normal-equation storage for a problem with capacities `R` radars, `T` tracks and `V` vertices, for the first
 /// `M` terms of the error model ([`Term::ALL`] order; see [`stored_terms`]).
 #[derive(Clone, Debug)]
@@ -190,6 +289,9 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     pub(crate) time_gauge: Option<[bool; R]>,
     /// Whether [`Self::reduce`] has eliminated the vertex blocks in place since the last assembly.
     consumed: bool,
+    /// The largest step of a free term in the last [`Self::solve`], in that term's standard deviations under the
+    /// damped system; infinite when no term is free.
+    term_step_sigmas: f64,
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
@@ -219,6 +321,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             fixed: [TermSet::NONE; R],
             time_gauge: None,
             consumed: true,
+            term_step_sigmas: f64::INFINITY,
         }
     }
 
@@ -368,12 +471,12 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let diagonal = reduced.terms.get(i, i);
             reduced.terms.add(i, i, lambda * diagonal);
         }
-        let mut active = [0usize; R];
         // Held terms are replaced by identity rows before any solve, so their columns need no elimination: an
         // azimuth-only problem costs what it did before the other terms existed.
         // Terms beyond the first M are held (see `stored_terms`), so every free term has a stored column.
         let free: [[bool; M]; R] =
             core::array::from_fn(|r| core::array::from_fn(|i| !self.fixed[r].contains(Term::ALL[i])));
+        let mut complement = Complement::<R, M>::new();
         for (t, track) in problem.tracks().iter().enumerate() {
             let mut offset_pivot = self.tracks[t].offset_diagonal * (1.0 + lambda);
             let mut offset_terms = self.tracks[t].offset_terms;
@@ -399,39 +502,17 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
                 damp(&mut block.diagonal, lambda);
                 block.diagonal = Cholesky::new(block.diagonal)?.inverse();
                 let block = &self.vertices[k];
-                let mut active_count = 0;
-                for r in (0..R).filter(|r| block.radars[*r]) {
-                    active[active_count] = r;
-                    active_count += 1;
-                }
-                let active = &active[..active_count];
                 // Schur complement contributions Z^T D^-1 Z.
                 let offset_scaled = block.diagonal * block.offset;
                 offset_pivot -= block.offset.dot(&offset_scaled);
                 offset_rhs -= offset_scaled.dot(&block.rhs);
-                // The complement is symmetric: each pair of term columns is formed once and stored both ways.
-                let size = TermMatrix::<R>::SIZE;
-                let flat = reduced.terms.flat_mut();
-                for (a, &r) in active.iter().enumerate() {
-                    for i in (0..M).filter(|i| free[r][*i]) {
-                        let scaled = block.diagonal * block.terms[r][i];
-                        let row = r * TERMS + i;
-                        for &s in &active[a..] {
-                            let first_j = if s == r { i } else { 0 };
-                            for j in (first_j..M).filter(|j| free[s][*j]) {
-                                let column = s * TERMS + j;
-                                let product = block.terms[s][j].dot(&scaled);
-                                flat[row * size + column] -= product;
-                                if column != row {
-                                    flat[column * size + row] -= product;
-                                }
-                            }
-                        }
-                        reduced.rhs[r][i] -= scaled.dot(&block.rhs);
-                        offset_terms[r][i] -= scaled.dot(&block.offset);
-                    }
+                if complement.columns_differ(&block.radars, &free) {
+                    complement.flush(&mut reduced.terms);
+                    complement.start(&block.radars, &free);
                 }
+                complement.subtract(block, &mut reduced.rhs, &mut offset_terms);
             }
+            complement.flush(&mut reduced.terms);
             if track.has_pressure_altitude && offset_pivot > 0.0 {
                 let flat = offset_terms.as_flattened();
                 for i in 0..R * TERMS {
@@ -446,6 +527,14 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
                 reduced.offset_pivot[t] = offset_pivot;
                 reduced.offset_rhs[t] = offset_rhs;
                 reduced.offset_terms[t] = offset_terms;
+            }
+        }
+        // The vertices' complement went to the upper triangle only; the rest of the matrix is symmetric.
+        let size = TermMatrix::<R>::SIZE;
+        let flat = reduced.terms.flat_mut();
+        for row in 0..size {
+            for column in row + 1..size {
+                flat[column * size + row] = flat[row * size + column];
             }
         }
         Some(reduced)
@@ -467,6 +556,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         if !cholesky_solve(&mut reduced.terms, solution.as_flattened_mut()) {
             return false;
         }
+        self.term_step_sigmas = largest_step_in_sigmas(&reduced.terms, &solution, &self.fixed);
         for (r, errors) in step.radar_errors.iter_mut().enumerate() {
             for term in Term::ALL {
                 *errors.get_mut(term) = solution[r][term.index()];
@@ -507,6 +597,12 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             }
         }
         true
+    }
+
+    /// The largest free-term step of the last [`Self::solve`] in standard deviations of that term (under the
+    /// damped system, so close to the covariance's once the damping is small); infinite when no term is free.
+    pub fn term_step_sigmas(&self) -> f64 {
+        self.term_step_sigmas
     }
 
     /// Diagonal of the term block before elimination: the information each term's plots hold on their own.
@@ -649,6 +745,41 @@ fn cholesky_substitute(factor: &[f64], n: usize, x: &mut [f64]) {
             value -= factor[k * n + i] * x[k];
         }
         x[i] = value / factor[i * n + i];
+    }
+}
+
+/// The largest `|step_i| / sqrt((A^-1)_ii)` over the free terms, from the factor `L` of `A` (lower triangle of
+/// `factor`, from [`cholesky_factor`]): `(A^-1)_ii` is the squared norm of `L^-1 e_i`, one forward substitution
+/// that starts at row `i`. Infinite when no term is free.
+fn largest_step_in_sigmas<const R: usize>(
+    factor: &TermMatrix<R>,
+    step: &TermValues<f64, R>,
+    fixed: &[TermSet; R],
+) -> f64 {
+    let n = TermMatrix::<R>::SIZE;
+    let l = factor.flat();
+    let mut largest = f64::NEG_INFINITY;
+    let mut column = [[0.0; TERMS]; R];
+    for r in 0..R {
+        for term in Term::ALL.into_iter().filter(|term| !fixed[r].contains(*term)) {
+            let i = global_index(r, term);
+            let y = column.as_flattened_mut();
+            let mut variance = 0.0;
+            for row in i..n {
+                let mut value = if row == i { 1.0 } else { 0.0 };
+                for k in i..row {
+                    value -= l[row * n + k] * y[k];
+                }
+                y[row] = value / l[row * n + row];
+                variance += y[row] * y[row];
+            }
+            largest = largest.max(libm::fabs(step[r][term.index()]) / libm::sqrt(variance));
+        }
+    }
+    if largest == f64::NEG_INFINITY {
+        f64::INFINITY
+    } else {
+        largest
     }
 }
 

@@ -4,8 +4,8 @@
 use std::collections::HashMap;
 
 use azbias_core::plot::Plot;
-use azbias_core::problem::{Problem, ProblemConfig, ProblemError};
-use azbias_core::radar::{Radar, SensorKind};
+use azbias_core::problem::{Problem, ProblemConfig, ProblemError, RadarGeometry};
+use azbias_core::radar::{Radar, RadarErrors, SensorKind};
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
@@ -140,10 +140,16 @@ fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, Problem
         ..ProblemConfig::default()
     };
     let mut problem: Box<Capacity<R>> = Box::new(Problem::new(input.radars, config)?);
+    let earlier = warm_solution(input, input.radars.len()).map_or(&[][..], |warm| &warm.tracks[..]);
     let mut keys = Vec::new();
     for (key, plots) in input.tracks {
-        match problem.add_track(plots) {
-            Ok(_) => keys.push(*key),
+        // Two tracks of this window never continue the same one.
+        let continued = continued_track(earlier, *key, plots, problem.radars())
+            .filter(|track| track.key == *key || !keys.contains(&track.key));
+        let earlier_vertex_times = continued.map_or(&[][..], |track| &track.vertex_times_s[..]);
+        match problem.add_continuing_track(plots, earlier_vertex_times) {
+            // A continuing Mode-3/A track keeps its earlier key, so that the warm start finds it again.
+            Ok(_) => keys.push(continued.map_or(*key, |track| track.key)),
             // A track that does not fit (or is degenerate) is left out; the others are still solved.
             Err(ProblemError::TrackTooShort | ProblemError::TooManyVertices | ProblemError::TooManyPlots) => {}
             Err(error) => return Err(error),
@@ -153,7 +159,11 @@ fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, Problem
     let report: SolveReport<R> = match input.solver {
         SolverKind::Lm => {
             let mut solver = Box::new(LevenbergMarquardt::<R, MAX_AIRCRAFT, MAX_VERTICES>::new());
-            solver.solve(&problem, &mut estimate, &LmConfig::default())
+            let config = LmConfig {
+                warm_start: warm_solution(input, input.radars.len()).is_some(),
+                ..LmConfig::default()
+            };
+            solver.solve(&problem, &mut estimate, &config)
         }
         SolverKind::HookeJeeves => {
             let mut solver = Box::new(HookeJeeves::<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>::new());
@@ -184,16 +194,36 @@ fn warm_start<const R: usize>(
     keys: &[TrackKey],
     input: &SolveInput<'_>,
 ) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
-    let mut estimate = Estimate::from_plots(problem);
-    let Some(warm) = input.warm.filter(|warm| warm.errors.len() == problem.radars().len()) else {
+    let Some(warm) = warm_solution(input, problem.radars().len()) else {
+        let mut estimate = Estimate::from_plots(problem);
         for (i, bias) in input.initial_biases_rad.iter().enumerate().take(R) {
             estimate.radar_errors[i].azimuth_bias_rad = *bias;
         }
         return estimate;
     };
     let old_tracks: HashMap<TrackKey, &SolvedTrack> = warm.tracks.iter().map(|track| (track.key, track)).collect();
-    for (t, (track, key)) in problem.tracks().iter().zip(keys).enumerate() {
-        let Some(old) = old_tracks.get(key) else {
+    let continuing: Vec<Option<&SolvedTrack>> = keys.iter().map(|key| old_tracks.get(key).copied()).collect();
+    let mut errors = [RadarErrors::default(); R];
+    errors[..warm.errors.len()].copy_from_slice(&warm.errors);
+    // A new aircraft's Mode C starts at the mean offset of the others: most of it is the weather, common to all.
+    let measured: Vec<f64> = warm
+        .tracks
+        .iter()
+        .map(|track| track.altitude_offset_m)
+        .filter(|o| *o != 0.0)
+        .collect();
+    let typical_offset = measured.iter().sum::<f64>() / measured.len().max(1) as f64;
+    let mut offsets = [0.0; MAX_AIRCRAFT];
+    for ((offset, old), track) in offsets.iter_mut().zip(&continuing).zip(problem.tracks()) {
+        *offset = match old {
+            Some(old) => old.altitude_offset_m,
+            None if track.has_pressure_altitude => typical_offset,
+            None => 0.0,
+        };
+    }
+    let mut estimate = Estimate::from_corrected_plots(problem, &errors, &offsets);
+    for (track, old) in problem.tracks().iter().zip(&continuing) {
+        let Some(old) = old else {
             continue;
         };
         for k in track.vertices() {
@@ -201,12 +231,54 @@ fn warm_start<const R: usize>(
                 estimate.vertices[k] = position;
             }
         }
-        estimate.altitude_offsets_m[t] = old.altitude_offset_m;
-    }
-    for (errors, old) in estimate.radar_errors.iter_mut().zip(&warm.errors) {
-        *errors = *old;
     }
     estimate
+}
+
+/// How far (m, horizontally) a Mode-3/A-only track's plot may lie from an earlier track of the same code, at the
+/// plot's time, for the two to be the same aircraft: radar biases and noise are hundreds of metres, aircraft
+/// sharing a code (7000, 2000) are usually tens of kilometres apart.
+const CONTINUATION_GATE_M: f64 = 3000.0;
+
+/// The earlier solve's track of the same aircraft: by its Mode S address, or, for a Mode-3/A-only track (whose
+/// key names its first plot in the window, which moves as the window slides on), the earlier track of the same
+/// code that passes within [`CONTINUATION_GATE_M`] of its first plot inside the earlier track's span.
+fn continued_track<'a>(
+    earlier: &'a [SolvedTrack],
+    key: TrackKey,
+    plots: &[Plot],
+    geometries: &[RadarGeometry],
+) -> Option<&'a SolvedTrack> {
+    let TrackKey::Mode3A { code, .. } = key else {
+        return earlier.iter().find(|track| track.key == key);
+    };
+    let candidates = earlier
+        .iter()
+        .filter(|track| matches!(track.key, TrackKey::Mode3A { code: earlier_code, .. } if earlier_code == code));
+    let mut nearest: Option<(f64, &SolvedTrack)> = None;
+    for track in candidates {
+        let Some((plot, position)) = plots
+            .iter()
+            .find_map(|plot| track.position_at(plot.time_s).map(|position| (plot, position)))
+        else {
+            continue;
+        };
+        let geometry = &geometries[usize::from(plot.radar)];
+        let elevation = plot.altitude.map_or(0.0, |altitude| {
+            geometry.elevation_for_height(plot.range_m, altitude.metres())
+        });
+        let measured = geometry.system_from_polar(plot.range_m, plot.azimuth_rad, elevation);
+        let distance = (measured - position).xy().norm();
+        if distance < CONTINUATION_GATE_M && nearest.is_none_or(|(best, _)| distance < best) {
+            nearest = Some((distance, track));
+        }
+    }
+    nearest.map(|(_, track)| track)
+}
+
+/// The last solution, if it is of the same sensors.
+fn warm_solution<'a>(input: &SolveInput<'a>, sensors: usize) -> Option<&'a Solution> {
+    input.warm.filter(|warm| warm.errors.len() == sensors)
 }
 
 impl SolvedTrack {
@@ -298,6 +370,73 @@ mod tests {
             altitude_offset_m: 0.0,
             plots: Vec::new(),
         }
+    }
+
+    /// A Mode-3/A-only track continues the earlier track of its code that passes by its first plot in the
+    /// earlier span, whatever its key's start; one of another code, far away, or outside every span continues none.
+    #[test]
+    fn mode_3a_track_continues_the_earlier_track_of_its_code_nearby() {
+        let geometry = RadarGeometry {
+            radar: Radar {
+                site: azbias_core::geo::Geodetic::from_degrees(56.7, 60.8, 300.0),
+                range_sigma_m: 50.0,
+                azimuth_sigma_rad: 0.001,
+                terms: azbias_core::radar::TermSet::NONE,
+                kind: SensorKind::Radar,
+            },
+            rotation: nalgebra::Matrix3::identity(),
+            offset: nalgebra::Vector3::zeros(),
+        };
+        let along = |key: TrackKey, north_m: f64| SolvedTrack {
+            key,
+            vertex_times_s: vec![0.0, 100.0, 200.0],
+            vertices: vec![
+                [0.0, north_m, 9000.0],
+                [23_000.0, north_m, 9000.0],
+                [46_000.0, north_m, 9000.0],
+            ],
+            altitude_offset_m: 0.0,
+            plots: Vec::new(),
+        };
+        let north = TrackKey::Mode3A {
+            code: 0o7000,
+            start_ms: 0,
+        };
+        let south = TrackKey::Mode3A {
+            code: 0o7000,
+            start_ms: 20_000,
+        };
+        let earlier = [
+            along(north, 50_000.0),
+            along(south, -50_000.0),
+            along(TrackKey::ModeS(0x4840D6), 50_000.0),
+        ];
+        let plot_at = |time_s: f64, east_m: f64, north_m: f64| Plot {
+            radar: 0,
+            time_s,
+            range_m: east_m.hypot(north_m),
+            azimuth_rad: east_m.atan2(north_m).rem_euclid(std::f64::consts::TAU),
+            altitude: None,
+        };
+        let continued = |code: u16, plots: &[Plot]| {
+            continued_track(
+                &earlier,
+                TrackKey::Mode3A {
+                    code,
+                    start_ms: 150_000,
+                },
+                plots,
+                &[geometry],
+            )
+            .map(|track| track.key)
+        };
+        assert_eq!(continued(0o7000, &[plot_at(150.0, 35_000.0, 50_400.0)]), Some(north));
+        assert_eq!(continued(0o7000, &[plot_at(150.0, 34_000.0, -49_000.0)]), Some(south));
+        assert_eq!(continued(0o2000, &[plot_at(150.0, 35_000.0, 50_400.0)]), None);
+        assert_eq!(continued(0o7000, &[plot_at(150.0, 35_000.0, 60_000.0)]), None);
+        assert_eq!(continued(0o7000, &[plot_at(250.0, 57_500.0, 50_000.0)]), None);
+        let by_address = continued_track(&earlier, TrackKey::ModeS(0x4840D6), &[], &[geometry]);
+        assert_eq!(by_address.map(|track| track.key), Some(TrackKey::ModeS(0x4840D6)));
     }
 
     #[test]

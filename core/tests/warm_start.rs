@@ -1,0 +1,147 @@
+//! Starting a solve where an earlier one left off (the daemon's window sliding on): the start from the plots,
+//! vertices kept from an earlier solve, and LM from a solution.
+
+use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::radar::Term;
+use azbias_core::scenario::build_problem;
+use azbias_core::sim::{Scenario, TestOptions};
+use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::Estimate;
+use rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+type TestProblem = Problem<4, 16, 4096, 16384>;
+type Solver = LevenbergMarquardt<4, 16, 4096>;
+
+fn problem(seed: u64) -> Box<TestProblem> {
+    let scenario = Scenario::<4, 16, 8>::mixed(
+        &TestOptions {
+            radars: 4,
+            ..TestOptions::default()
+        },
+        4,
+    )
+    .unwrap();
+    Box::new(
+        build_problem(
+            &scenario,
+            &Xoshiro256PlusPlus::seed_from_u64(seed),
+            ProblemConfig::default(),
+        )
+        .unwrap(),
+    )
+}
+
+/// The start from the plots is the least-squares polyline through them: every vertex, the tracks' end vertices
+/// included, lies within the plots' cross-range noise of the solved track (a vertex at the weighted mean of its
+/// segments' plots, as before, sits a third of a segment inside the track's end: over a kilometre at 230 m/s).
+#[test]
+fn start_from_the_plots_fits_the_track_ends_too() {
+    let problem = problem(51);
+    let start = Estimate::from_plots(&*problem);
+    let mut solved = start.clone();
+    let mut solver = Box::new(Solver::new());
+    let report = solver.solve(&problem, &mut solved, &LmConfig::default());
+    assert!(report.termination.was_successful(), "{report:?}");
+    // The loosest cross-range 1-sigma of any plot: range times the azimuth sigma, plus the largest azimuth
+    // error the start leaves uncorrected (the standard errors' 0.1 degree bias and eccentricity together).
+    let azimuth_sigma = problem
+        .radars()
+        .iter()
+        .map(|r| r.radar.azimuth_sigma_rad)
+        .fold(0.0, f64::max);
+    let farthest = problem.plots().iter().map(|p| p.plot.range_m).fold(0.0, f64::max);
+    let bound_m = farthest * (3.0 * azimuth_sigma + 0.15f64.to_radians());
+    let mut worst_end: f64 = 0.0;
+    let mut worst_interior: f64 = 0.0;
+    for track in problem.tracks() {
+        for k in track.vertices() {
+            let distance = (start.vertices[k] - solved.vertices[k]).norm();
+            let end = k == track.first_vertex || k == track.first_vertex + track.vertex_count - 1;
+            let worst = if end { &mut worst_end } else { &mut worst_interior };
+            *worst = worst.max(distance);
+        }
+    }
+    eprintln!("start to solution: ends {worst_end:.0} m, interior {worst_interior:.0} m, bound {bound_m:.0} m");
+    assert!(worst_end < bound_m && worst_interior < bound_m, "bound {bound_m} m");
+}
+
+/// A track added with an earlier solve's vertex times keeps every interior one its plots still allow, and still
+/// gives each segment its plots: the first segment (pinned on one side only) the full three.
+#[test]
+fn continuing_track_keeps_the_earlier_vertices() {
+    let whole = problem(52);
+    let track = &whole.tracks()[0];
+    let plots: Vec<_> = whole.plots()[track.plots()]
+        .iter()
+        .map(|tracked| tracked.plot)
+        .collect();
+    let (first, last) = (plots[0].time_s, plots[plots.len() - 1].time_s);
+    let cut = first + 0.3 * (last - first);
+    let earlier: Vec<_> = plots
+        .iter()
+        .filter(|plot| plot.time_s <= last - 60.0)
+        .copied()
+        .collect();
+    let later: Vec<_> = plots.iter().filter(|plot| plot.time_s >= cut).copied().collect();
+
+    let radars: Vec<_> = whole.radars().iter().map(|geometry| geometry.radar).collect();
+    let mut problem = Box::new(TestProblem::new(&radars, ProblemConfig::default()).unwrap());
+    let before = problem.add_track(&earlier).unwrap();
+    let before_times = problem.vertex_times()[problem.tracks()[before].vertices()].to_vec();
+    let after = problem.add_continuing_track(&later, &before_times).unwrap();
+    let after_track = problem.tracks()[after];
+    let after_times = &problem.vertex_times()[after_track.vertices()];
+
+    let later_first = later[0].time_s;
+    let earlier_end = before_times[before_times.len() - 1];
+    let kept = before_times[1..before_times.len() - 1]
+        .iter()
+        .filter(|t| **t > later_first)
+        .filter(|t| after_times.contains(t))
+        .count();
+    let keepable = before_times[1..before_times.len() - 1]
+        .iter()
+        .filter(|t| **t > later_first)
+        .count();
+    eprintln!("kept {kept} of {keepable} earlier vertices in the later span");
+    assert!(kept + 1 >= keepable && kept > 3, "kept {kept} of {keepable}");
+    assert!(
+        after_times.iter().any(|t| *t > earlier_end),
+        "placement resumes after the earlier track"
+    );
+    let plots_in = |k: usize| {
+        problem.plots()[after_track.plots()]
+            .iter()
+            .filter(|tracked| tracked.plot.time_s >= after_times[k] && tracked.plot.time_s < after_times[k + 1])
+            .count()
+    };
+    assert!(plots_in(0) >= 3, "first segment: {} plots", plots_in(0));
+    for k in 1..after_times.len() - 1 {
+        assert!(plots_in(k) >= 2, "segment {k}: {} plots", plots_in(k));
+    }
+}
+
+/// From its own solution, a warm-started LM solve (no Huber phase) stops at once, where it was.
+#[test]
+fn warm_start_at_the_solution_stops_at_once() {
+    let problem = problem(53);
+    let mut solver = Box::new(Solver::new());
+    let mut estimate = Estimate::from_plots(&*problem);
+    let cold = solver.solve(&problem, &mut estimate, &LmConfig::default());
+    let warm_config = LmConfig {
+        warm_start: true,
+        ..LmConfig::default()
+    };
+    let warm = solver.solve(&problem, &mut estimate, &warm_config);
+    assert!(warm.termination.was_successful(), "{warm:?}");
+    eprintln!("iterations: {} cold, {} warm", cold.iterations, warm.iterations);
+    assert!(warm.iterations <= 1, "{} iterations", warm.iterations);
+    for (a, b) in cold.radars.iter().zip(&warm.radars) {
+        for term in Term::ALL {
+            if let (Some(x), Some(y), Some(sigma)) = (a.term(term), b.term(term), a.sigma(term)) {
+                assert!(((x - y) / sigma).abs() < 0.02, "{term:?}: {x} vs {y} (sigma {sigma})");
+            }
+        }
+    }
+}
