@@ -319,7 +319,8 @@ mod tests {
              [[radar]]\nname='b'\nsac=0\nsic=2\nlatitude_deg=57\nlongitude_deg=60\nheight_m=0\n",
             Path::new("t.toml"),
         )
-        .unwrap();
+        .unwrap()
+        .station;
         let mut station = Station::new(config.clone());
         station.restore(body().state, 0.0);
         let now = SystemTime::UNIX_EPOCH + Duration::from_millis(1_700_000_000_000);

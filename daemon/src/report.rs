@@ -13,8 +13,8 @@ use azbias_core::radar::{Term, TermSet};
 use azbias_core::solve::{BiasStatus, RadarEstimate, Termination, TimeBiasGauge};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{RadarConfig, ReferenceConfig, ReferenceKind};
 use crate::station::BiasFilter;
+use crate::station::{RadarConfig, ReferenceConfig, ReferenceKind};
 
 /// One solve's report.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

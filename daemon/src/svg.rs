@@ -15,8 +15,8 @@ use std::ops::Range;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::config::Config;
 use crate::report::{RadarReport, Report, ReportedTerm, Status, REPORTED_TERMS};
+use crate::station::StationConfig;
 use crate::station::{Solution, SolvedPlot};
 
 mod history;
@@ -175,7 +175,7 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition) 
 }
 
 /// The `estimate --svg` picture of a solve.
-pub fn draw(solution: &Solution, config: &Config, report: &Report) -> Result<String, String> {
+pub fn draw(solution: &Solution, config: &StationConfig, report: &Report) -> Result<String, String> {
     let radars = config.radars.len().max(solution.sites.len());
     let height = TITLE_PX + MAP_PX + ROW_PX * radars as u32;
     let title = format!(
@@ -213,7 +213,7 @@ fn plots_of(solution: &Solution, radar: usize) -> Vec<SolvedPlot> {
         .collect()
 }
 
-fn radar_name(config: &Config, index: usize) -> String {
+fn radar_name(config: &StationConfig, index: usize) -> String {
     config
         .radars
         .get(index)
@@ -222,7 +222,7 @@ fn radar_name(config: &Config, index: usize) -> String {
 
 /// The map (km east and north of the system origin, one scale on both axes): plots as measured (rings) and after
 /// correction (dots) per radar, the solved tracks, the sites.
-fn draw_map(area: &Area, solution: &Solution, config: &Config, per_series: usize) -> Result<(), String> {
+fn draw_map(area: &Area, solution: &Solution, config: &StationConfig, per_series: usize) -> Result<(), String> {
     let km = |p: &[f64; 3]| (p[0] / 1000.0, p[1] / 1000.0);
     let points: Vec<(f64, f64)> = solution
         .sites
@@ -366,7 +366,7 @@ fn terms_of(radar: &RadarReport) -> Vec<(&'static str, f64, f64, &'static str)> 
 fn draw_radar_row(
     area: &Area,
     solution: &Solution,
-    config: &Config,
+    config: &StationConfig,
     radar: usize,
     per_series: usize,
 ) -> Result<(), String> {

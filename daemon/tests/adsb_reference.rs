@@ -22,11 +22,13 @@ mod live;
 use std::path::PathBuf;
 use std::process::Command;
 
-use azbias::config::{Config, RadarConfig, ReferenceConfig, ReferenceKind, DEFAULT_MIN_NACP, DEFAULT_MIN_NIC};
+use azbias::config::Config;
 use azbias::recording::multiplex::Packer;
 use azbias::recording::write;
 use azbias::report::{Report, Status};
-use azbias::station::{Now, Source, Station};
+use azbias::station::{
+    Now, RadarConfig, ReferenceConfig, ReferenceKind, Source, Station, DEFAULT_MIN_NACP, DEFAULT_MIN_NIC,
+};
 use azbias_core::asterix::{cat021, BlockWriter, DataSource};
 use azbias_core::radar::Term;
 use azbias_core::sim::adsb::{AdsbReport, AdsbStation};
@@ -150,7 +152,7 @@ fn table(name: &str, value: &impl serde::Serialize) -> String {
 /// The station's one report over all payloads, and the station.
 fn estimate(config: &str, payloads: &[Vec<u8>]) -> (Report, Station) {
     let config = Config::parse(config, std::path::Path::new("adsb.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let mut station = Station::new(config);
+    let mut station = Station::new(config.station);
     for payload in payloads {
         let ingested = station.ingest(payload, Source(0));
         assert_eq!(ingested.errors, 0);
@@ -350,7 +352,7 @@ fn screening_drops_and_counts_each_kind_of_unusable_report() {
     let adsb = station(0.0);
     let config = config_text(&scenario, Some(&adsb));
     let config = Config::parse(&config, std::path::Path::new("adsb.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let mut station = Station::new(config);
+    let mut station = Station::new(config.station);
     let report = adsb_reports(&scenario, 15, &adsb)[0];
     let good = write::adsb_report(ADSB, &report).expect("encodes");
     let quality = |nic: u8, nacp: Option<u8>| {

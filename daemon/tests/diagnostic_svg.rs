@@ -153,8 +153,8 @@ fn residuals_drawn_carry_the_true_azimuth_bias_before_correction_and_none_after(
     let dir = tempfile::tempdir().unwrap();
     let (recording, config, truth) = simulated(dir.path());
     let mut config = Config::load(Path::new(&config)).unwrap();
-    config.estimator.window_s = 1e12;
-    let mut station = Station::new(config);
+    config.station.estimator.window_s = 1e12;
+    let mut station = Station::new(config.station);
     let bytes = std::fs::read(&recording).unwrap();
     for chunk in recording::read(&bytes, Format::detect(&bytes).unwrap()) {
         let _ingested = station.ingest(chunk.unwrap().payload, Source(0));

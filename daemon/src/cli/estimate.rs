@@ -17,9 +17,9 @@ use std::time::{Instant, SystemTime};
 
 use super::progress;
 use crate::checkpoint::{self, Restored};
-use crate::config::{Config, SolverKind};
+use crate::config::Config;
 use crate::recording::{self, Format};
-use crate::station::{Now, Source, Station};
+use crate::station::{Now, SolverKind, Source, Station};
 
 /// The whole recording as one window: longer than any recording (s).
 const WHOLE_RECORDING_S: f64 = 1e12;
@@ -62,21 +62,21 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
         }
     };
     if let Some(solver) = args.solver {
-        config.estimator.solver = solver;
+        config.station.estimator.solver = solver;
     }
     match args.window_s {
         Some(window_s) if window_s > 0.0 && window_s.is_finite() => {
-            config.estimator.window_s = window_s;
-            config.estimator.period_s = config.estimator.period_s.min(window_s);
+            config.station.estimator.window_s = window_s;
+            config.station.estimator.period_s = config.station.estimator.period_s.min(window_s);
         }
         Some(window_s) => {
             eprintln!("azbias estimate: --window-s must be positive, not {window_s}");
             return ExitCode::from(2);
         }
-        None => config.estimator.window_s = WHOLE_RECORDING_S,
+        None => config.station.estimator.window_s = WHOLE_RECORDING_S,
     }
     let checkpoint = config.checkpoint.clone();
-    let mut station = Station::new(config);
+    let mut station = Station::new(config.station);
     if args.resume {
         match &checkpoint {
             Some(checkpoint) => match checkpoint::restore(&mut station, &checkpoint.path, SystemTime::now()) {

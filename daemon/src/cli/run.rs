@@ -160,8 +160,8 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
     tracing::info!(config = %args.config.display(), version = env!("CARGO_PKG_VERSION"), "azbias run starting");
     let config = Config::load(&args.config).map_err(|e| e.to_string())?;
     tracing::info!(
-        radars = config.radars.len(),
-        references = config.references.len(),
+        radars = config.station.radars.len(),
+        references = config.station.references.len(),
         feeds = config.feeds.len(),
         "configuration loaded"
     );
@@ -171,7 +171,7 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
         signal_hook::flag::register(signal, stop.clone()).map_err(|e| format!("signal handler: {e}"))?;
     }
 
-    let mut station = Station::new(config.clone());
+    let mut station = Station::new(config.station.clone());
     let checkpoint = config.checkpoint.clone();
     let restored_age = checkpoint
         .as_ref()

@@ -19,11 +19,11 @@ pub fn run(args: &ValidateArgs) -> ExitCode {
             println!(
                 "{}: ok ({} radars, {} references, {} feeds, window {} s, period {} s)",
                 args.config.display(),
-                config.radars.len(),
-                config.references.len(),
+                config.station.radars.len(),
+                config.station.references.len(),
                 config.feeds.len(),
-                config.estimator.window_s,
-                config.estimator.period_s
+                config.station.estimator.window_s,
+                config.station.estimator.period_s
             );
             ExitCode::SUCCESS
         }

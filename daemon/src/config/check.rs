@@ -8,6 +8,8 @@ use std::path::Path;
 use super::diagnostic::line_column;
 use super::file::{FeedFile, FeedKind, File};
 use super::*;
+use crate::associate::AssociationConfig;
+use crate::station::{EstimatorConfig, MAX_QUALITY_CATEGORY, MAX_RADARS};
 
 /// What identifies a `[[radar]]` or `[[reference]]`.
 struct Identity<'a> {
@@ -236,11 +238,13 @@ impl Checker<'_> {
         });
         Config {
             path: path.to_owned(),
-            radars,
-            references,
+            station: StationConfig {
+                radars,
+                references,
+                estimator,
+                association,
+            },
             feeds,
-            estimator,
-            association,
             report,
             checkpoint,
             metrics,

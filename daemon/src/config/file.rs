@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{
-    AssociationConfig, CheckpointConfig, EstimatorConfig, RadarConfig, ReferenceConfig, ReportConfig, SerialFraming,
-};
+use super::{CheckpointConfig, ReportConfig, SerialFraming};
+use crate::associate::AssociationConfig;
+use crate::station::{EstimatorConfig, RadarConfig, ReferenceConfig};
 
 /// The file as written.
 #[derive(Debug, Deserialize)]

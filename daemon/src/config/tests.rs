@@ -1,4 +1,6 @@
 use super::*;
+use crate::station::*;
+use azbias_core::radar::{Term, TermSet, DEFAULT_RANGE_SIGMA_M};
 
 const GOOD: &str = r#"
 [[radar]]
@@ -50,8 +52,8 @@ fn parse(text: &str) -> Result<Config, ConfigError> {
 #[test]
 fn issue_keys_are_accepted() {
     let config = parse(GOOD).unwrap();
-    assert_eq!(config.radars.len(), 2);
-    assert_eq!(config.radars[1].range_sigma_m, DEFAULT_RANGE_SIGMA_M);
+    assert_eq!(config.station.radars.len(), 2);
+    assert_eq!(config.station.radars[1].range_sigma_m, DEFAULT_RANGE_SIGMA_M);
     assert_eq!(config.feeds.len(), 3);
     assert_eq!(
         config.feeds[1],
@@ -63,9 +65,9 @@ fn issue_keys_are_accepted() {
         })
     );
     assert!(matches!(&config.feeds[2], FeedConfig::Serial(s) if s.framing == SerialFraming::Hdlc && s.baud == 115_200));
-    assert_eq!(config.estimator.window_s, 1800.0);
+    assert_eq!(config.station.estimator.window_s, 1800.0);
     assert_eq!(config.report.path, "biases.jsonl");
-    assert_eq!(config.radar_index(0, 2), Some(1));
+    assert_eq!(config.station.radar_index(0, 2), Some(1));
 }
 
 #[test]
@@ -96,7 +98,7 @@ fn unknown_key_names_line_and_key() {
 #[test]
 fn terms_default_to_the_whole_model_and_are_overridden_per_radar() {
     let config = parse(GOOD).unwrap();
-    assert_eq!(TermName::set(&config.estimator.terms), TermSet::ALL);
+    assert_eq!(TermName::set(&config.station.estimator.terms), TermSet::ALL);
     let text = GOOD
         .replace(
             "period_s = 60",
@@ -108,9 +110,10 @@ fn terms_default_to_the_whole_model_and_are_overridden_per_radar() {
         );
     let config = parse(&text).unwrap();
     let radars: Vec<_> = config
+        .station
         .radars
         .iter()
-        .map(|r| r.to_radar(&config.estimator.terms))
+        .map(|r| r.to_radar(&config.station.estimator.terms))
         .collect();
     assert_eq!(radars[0].terms, TermSet::NONE);
     assert_eq!(radars[1].terms, TermSet::of(&[Term::AzimuthBias, Term::RangeBias]));
@@ -197,28 +200,28 @@ fn reference_problem(text: &str, key: &str, table: usize) -> Problem {
 #[test]
 fn reference_keys_are_accepted_with_documented_defaults() {
     let config = parse(&with_reference(REFERENCE)).unwrap();
-    assert_eq!(config.references.len(), 1);
-    let reference = &config.references[0];
+    assert_eq!(config.station.references.len(), 1);
+    let reference = &config.station.references[0];
     assert_eq!(reference.kind, ReferenceKind::Adsb);
     assert_eq!((reference.sac, reference.sic), (0, 200));
     assert_eq!(reference.horizontal_sigma_m, 10.0);
     assert_eq!(reference.min_nic, DEFAULT_MIN_NIC);
     assert_eq!(reference.min_nacp, DEFAULT_MIN_NACP);
-    assert_eq!(config.sensor_index(0, 200), Some(2));
-    assert_eq!(config.sensor_index(0, 2), Some(1));
-    assert_eq!(config.reference_index(0, 1), None);
+    assert_eq!(config.station.sensor_index(0, 200), Some(2));
+    assert_eq!(config.station.sensor_index(0, 2), Some(1));
+    assert_eq!(config.station.reference_index(0, 1), None);
     let text = with_reference(
         &REFERENCE
             .replace("horizontal_sigma_m = 10.0\n", "min_nic = 5\nmin_nacp = 0\n")
             .replace("vertical_sigma_m = 15.0\n", ""),
     );
     let config = parse(&text).unwrap();
-    let reference = &config.references[0];
+    let reference = &config.station.references[0];
     assert_eq!(reference.horizontal_sigma_m, DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M);
     assert_eq!(reference.vertical_sigma_m, DEFAULT_REFERENCE_VERTICAL_SIGMA_M);
     assert_eq!((reference.min_nic, reference.min_nacp), (5, 0));
     // Without the table the same file is radar-only.
-    assert!(parse(GOOD).unwrap().references.is_empty());
+    assert!(parse(GOOD).unwrap().station.references.is_empty());
 }
 
 #[test]
@@ -301,7 +304,7 @@ fn reference_bad_values_name_their_key() {
 fn one_radar_with_a_reference_is_enough_and_the_capacity_counts_both() {
     let one_radar = "[[radar]]\nname = \"R1\"\nsac = 0\nsic = 1\nlatitude_deg = 56\nlongitude_deg = 60\nheight_m = 0\n";
     let config = parse(&format!("{one_radar}{REFERENCE}")).unwrap();
-    assert_eq!((config.radars.len(), config.references.len()), (1, 1));
+    assert_eq!((config.station.radars.len(), config.station.references.len()), (1, 1));
     let error = parse(REFERENCE).unwrap_err();
     assert_eq!(error.problems()[0].key.as_deref(), Some("radar"), "{error}");
     let mut text = String::new();
@@ -311,7 +314,7 @@ fn one_radar_with_a_reference_is_enough_and_the_capacity_counts_both() {
         ));
     }
     let config = parse(&text).unwrap();
-    assert_eq!(config.radars.len(), MAX_RADARS);
+    assert_eq!(config.station.radars.len(), MAX_RADARS);
     let error = parse(&format!("{text}{REFERENCE}")).unwrap_err();
     let problem = &error.problems()[0];
     assert!(problem.message.contains("1 references"), "{error}");
@@ -345,6 +348,6 @@ fn metrics_section_is_optional_and_checked() {
 fn example_config_validates() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/example-config.toml");
     let config = Config::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert!(config.radars.len() >= 2);
+    assert!(config.station.radars.len() >= 2);
     assert!(config.checkpoint.is_some());
 }

@@ -24,6 +24,7 @@
 //! Memory is bounded whatever the input: the plot buffer holds at most `estimator.max_plots` (oldest dropped and
 //! counted), the duplicate memory [`DUPLICATE_MEMORY`] keys, the list of unknown SAC/SIC pairs at most [`MAX_SOURCES`] entries.
 
+mod config;
 mod filter;
 mod ingest;
 mod solve;
@@ -40,19 +41,23 @@ use azbias_core::plot::Plot;
 use azbias_core::radar::Radar;
 
 use crate::associate::{Associator, PlotInput};
-use crate::config::Config;
 use crate::decode::PayloadWalk;
 use crate::report::{
     AssociationSummary, Counters, RadarReport, ReferenceReport, Report, ReportParts, SolveSummary, Window,
 };
 
+pub use self::config::{
+    EstimatorConfig, RadarConfig, ReferenceConfig, ReferenceKind, SolverKind, StationConfig, TermName,
+    DEFAULT_BIAS_DRIFT_DEG_PER_SQRT_H, DEFAULT_MAX_PLOTS, DEFAULT_MIN_NACP, DEFAULT_MIN_NIC, DEFAULT_PERIOD_S,
+    DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M, DEFAULT_REFERENCE_VERTICAL_SIGMA_M, DEFAULT_WINDOW_S, MAX_QUALITY_CATEGORY,
+};
 pub use self::filter::{BiasFilter, MAX_FILTER_HISTORY};
 use self::ingest::PlotKey;
 use self::solve::SolveInput;
 pub use self::solve::{PlotResiduals, Solution, SolvedPlot, SolvedTrack};
 pub use self::state::StationState;
 
-/// Radar capacity of a station's problem.
+/// Radar capacity of a station's problem: the most radars and references one station estimates at once.
 pub const MAX_RADARS: usize = 16;
 /// Aircraft (tracks) per solve: four times the 60 aircraft of a busy sector's peak, so that a busy window is
 /// solved with every aircraft (the information of all plots, not the first 32's).
@@ -105,7 +110,7 @@ pub struct Ingested {
 /// The station. See the module documentation.
 #[derive(Debug)]
 pub struct Station {
-    config: Config,
+    config: StationConfig,
     /// The problem's sensors: the configured radars, then the references.
     radars: Vec<Radar>,
     /// Where reference reports are placed as range, azimuth and height ([`Plot::at_position`]): the first
@@ -132,7 +137,7 @@ pub struct Station {
 
 impl Station {
     /// A station for a checked configuration, with nothing buffered.
-    pub fn new(config: Config) -> Station {
+    pub fn new(config: StationConfig) -> Station {
         let mut radars: Vec<Radar> = config
             .radars
             .iter()
@@ -170,7 +175,7 @@ impl Station {
         }
     }
 
-    pub fn config(&self) -> &Config {
+    pub fn config(&self) -> &StationConfig {
         &self.config
     }
 

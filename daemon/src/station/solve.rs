@@ -11,9 +11,9 @@ use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
 use rand_core::SeedableRng;
 
+use super::SolverKind;
 use super::{MAX_AIRCRAFT, MAX_RADARS, MAX_SOLVE_PLOTS, MAX_VERTICES};
 use crate::associate::TrackKey;
-use crate::config::SolverKind;
 
 /// Stack for a solve: the core's problem and solver workspaces are fixed-size values of a few megabytes, which
 /// unoptimised builds move through the stack on their way into their boxes.

@@ -1,21 +1,37 @@
-use std::path::Path;
 use std::time::Duration;
 
 use azbias_core::asterix::{cat021, cat048, BlockWriter, DataSource, PolarPosition, TimeOfDay};
+use azbias_core::radar::{DEFAULT_AZIMUTH_SIGMA_DEG, DEFAULT_RANGE_SIGMA_M};
 
 use crate::report::Status;
 
 use super::*;
 
-fn config(extra: &str) -> Config {
-    Config::parse(
-        &format!(
-            "[[radar]]\nname='a'\nsac=0\nsic=1\nlatitude_deg=56\nlongitude_deg=60\nheight_m=0\n\
-             [[radar]]\nname='b'\nsac=0\nsic=2\nlatitude_deg=57\nlongitude_deg=60\nheight_m=0\n{extra}"
-        ),
-        Path::new("t.toml"),
-    )
-    .unwrap()
+/// Radars `a` (0/1 at 56 N 60 E) and `b` (0/2 at 57 N 60 E) with the default sigmas, terms and settings.
+fn two_radars() -> StationConfig {
+    let radar = |name: &str, sic: u8, latitude_deg: f64| RadarConfig {
+        name: name.to_owned(),
+        sac: 0,
+        sic,
+        latitude_deg,
+        longitude_deg: 60.0,
+        height_m: 0.0,
+        range_sigma_m: DEFAULT_RANGE_SIGMA_M,
+        azimuth_sigma_deg: DEFAULT_AZIMUTH_SIGMA_DEG,
+        terms: None,
+    };
+    StationConfig {
+        radars: vec![radar("a", 1, 56.0), radar("b", 2, 57.0)],
+        ..StationConfig::default()
+    }
+}
+
+/// [`two_radars`] with a window and period of these lengths (s).
+fn windowed(window_s: f64, period_s: f64) -> StationConfig {
+    let mut config = two_radars();
+    config.estimator.window_s = window_s;
+    config.estimator.period_s = period_s;
+    config
 }
 
 /// A CAT048 block of plots (SIC, time of day, range NM, azimuth deg).
@@ -39,7 +55,7 @@ fn payload(plots: &[(u8, f64, f64, f64)]) -> Vec<u8> {
 #[test]
 fn filter_combines_independent_windows_only() {
     let sigma = 1e-4;
-    let mut station = Station::new(config("[estimator]\nwindow_s = 1800\nperiod_s = 60\n"));
+    let mut station = Station::new(windowed(1800.0, 60.0));
     // Thirty windows a minute apart, all overlapping the first: each stands alone.
     for k in 0..30 {
         let t = 1800.0 + 60.0 * k as f64;
@@ -63,7 +79,7 @@ fn filter_combines_independent_windows_only() {
 
 #[test]
 fn midnight_unknown_radars_duplicates_and_garbage_are_handled() {
-    let mut station = Station::new(config(""));
+    let mut station = Station::new(two_radars());
     let before = payload(&[(1, 86_399.0, 50.0, 10.0), (2, 86_399.5, 60.0, 20.0)]);
     let after = payload(&[(1, 1.0, 50.1, 10.1), (9, 1.5, 60.0, 20.0)]);
     assert_eq!(station.ingest(&before, Source(0)).plots, 2);
@@ -97,7 +113,9 @@ fn midnight_unknown_radars_duplicates_and_garbage_are_handled() {
 
 #[test]
 fn the_buffer_is_bounded() {
-    let mut station = Station::new(config("[estimator]\nmax_plots = 1000\n"));
+    let mut config = two_radars();
+    config.estimator.max_plots = 1000;
+    let mut station = Station::new(config);
     for k in 0..15 {
         let plots: Vec<_> = (0..100)
             .map(|i| (1, 1000.0 + k as f64 * 10.0 + i as f64 * 0.05, 50.0, i as f64))
@@ -131,8 +149,18 @@ fn adsb_payload(tod: f64) -> Vec<u8> {
 #[test]
 fn reference_plots_survive_a_checkpoint_and_follow_their_sac_sic() {
     // Floors of 0 take a report without I021/090.
-    let reference = "[[reference]]\nname='adsb'\nkind='adsb'\nsac=0\nsic=200\nmin_nic=0\nmin_nacp=0\n";
-    let mut station = Station::new(config(reference));
+    let mut with_reference = two_radars();
+    with_reference.references.push(ReferenceConfig {
+        name: "adsb".to_owned(),
+        kind: ReferenceKind::Adsb,
+        sac: 0,
+        sic: 200,
+        horizontal_sigma_m: DEFAULT_REFERENCE_HORIZONTAL_SIGMA_M,
+        vertical_sigma_m: DEFAULT_REFERENCE_VERTICAL_SIGMA_M,
+        min_nic: 0,
+        min_nacp: 0,
+    });
+    let mut station = Station::new(with_reference.clone());
     let _ = station.ingest(&payload(&[(1, 1000.0, 50.0, 10.0)]), Source(0));
     let ingested = station.ingest(&adsb_payload(1000.5), Source(0));
     assert_eq!((ingested.plots, ingested.dropped), (1, 0));
@@ -144,13 +172,13 @@ fn reference_plots_survive_a_checkpoint_and_follow_their_sac_sic() {
     let state = station.state();
     assert_eq!(state.radars, vec![(0, 1), (0, 2), (0, 200)]);
 
-    let mut restored = Station::new(config(reference));
+    let mut restored = Station::new(with_reference);
     restored.restore(state.clone(), 0.0);
     assert_eq!(restored.buffered_plots(), 2);
     assert_eq!(restored.plots.back(), Some(&report));
     // A configuration without the reference keeps the radar's plot only, and takes the station's CAT021 as
     // an unknown source.
-    let mut radar_only = Station::new(config(""));
+    let mut radar_only = Station::new(two_radars());
     radar_only.restore(state, 0.0);
     assert_eq!(radar_only.buffered_plots(), 1);
     let _ = radar_only.ingest(&adsb_payload(1001.5), Source(0));
@@ -160,7 +188,7 @@ fn reference_plots_survive_a_checkpoint_and_follow_their_sac_sic() {
 
 #[test]
 fn quiet_feeds_still_get_a_report_after_a_period_of_wall_time() {
-    let mut station = Station::new(config("[estimator]\nwindow_s = 600\nperiod_s = 60\n"));
+    let mut station = Station::new(windowed(600.0, 60.0));
     let _ = station.ingest(&payload(&[(1, 1000.0, 50.0, 10.0), (2, 1001.0, 60.0, 20.0)]), Source(0));
     let start = Now::system();
     assert!(station.poll(start).is_none());
