@@ -68,11 +68,13 @@ fn joined_groups_arrive() {
     let any = |port| SocketAddr::V4(SocketAddrV4::new(Ipv4Addr::UNSPECIFIED, port));
     let specs = [
         FeedSpec::Udp {
+            name: None,
             bind: any(port_by_name),
             group: Some(JOINED_BY_NAME.into()),
             interface: Some("lo".into()),
         },
         FeedSpec::Udp {
+            name: None,
             bind: any(port_by_address),
             group: Some(JOINED_BY_ADDRESS.into()),
             interface: Some("127.0.0.1".into()),

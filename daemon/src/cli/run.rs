@@ -28,8 +28,8 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
-use crate::config::{Config, FeedConfig, SerialFraming};
-use crate::feed::{self, FeedSpec, Feeds, Framing, Payload};
+use crate::config::Config;
+use crate::feed::{self, Feeds, Payload};
 use crate::metrics::Metrics;
 use crate::report::Report;
 use crate::station::{Now, Source, Station};
@@ -67,25 +67,6 @@ pub fn run(args: &RunArgs) -> ExitCode {
             }
             ExitCode::FAILURE
         }
-    }
-}
-
-/// The feed as the feed threads take it.
-fn feed_spec(feed: &FeedConfig) -> FeedSpec {
-    match feed {
-        FeedConfig::Udp(udp) => FeedSpec::Udp {
-            bind: udp.address,
-            group: udp.group,
-            interface: udp.interface.clone(),
-        },
-        FeedConfig::Serial(serial) => FeedSpec::Serial {
-            path: serial.path.clone(),
-            baud: serial.baud,
-            framing: match serial.framing {
-                SerialFraming::Hdlc => Framing::Hdlc,
-                SerialFraming::Raw => Framing::Raw,
-            },
-        },
     }
 }
 
@@ -191,8 +172,7 @@ fn daemon(args: &RunArgs) -> Result<(), String> {
         metrics.update(|snapshot| snapshot.checkpoint_written = SystemTime::now().checked_sub(age));
     }
 
-    let specs: Vec<FeedSpec> = config.feeds.iter().map(feed_spec).collect();
-    let (mut feeds, queue) = Feeds::start(&specs, feed::QUEUE_CAPACITY).map_err(|e| e.to_string())?;
+    let (mut feeds, queue) = Feeds::start(&config.feeds, feed::QUEUE_CAPACITY).map_err(|e| e.to_string())?;
     if feeds.is_empty() {
         tracing::warn!("no [[feed]] configured: only the quiet-feed schedule will report");
     }

@@ -9,6 +9,7 @@ use super::diagnostic::line_column;
 use super::file::{FeedFile, FeedKind, File};
 use super::*;
 use crate::associate::AssociationConfig;
+use crate::feed::FeedSpec;
 use crate::station::{EstimatorConfig, MAX_QUALITY_CATEGORY, MAX_RADARS};
 
 /// What identifies a `[[radar]]` or `[[reference]]`.
@@ -347,7 +348,7 @@ impl Checker<'_> {
         }
     }
 
-    fn check_feed(&mut self, index: usize, span: &Range<usize>, feed: FeedFile) -> Option<FeedConfig> {
+    fn check_feed(&mut self, index: usize, span: &Range<usize>, feed: FeedFile) -> Option<FeedSpec> {
         let which = format!("[[feed]] {index}");
         let misplaced = |present: bool, key: &'static str| present.then_some(key);
         match feed.kind {
@@ -417,12 +418,12 @@ impl Checker<'_> {
                         format!("{which}: `interface` only applies with `group`"),
                     );
                 }
-                Some(FeedConfig::Udp(UdpFeed {
+                Some(FeedSpec::Udp {
                     name: feed.name,
-                    address: address?,
+                    bind: address?,
                     group,
                     interface: feed.interface,
-                }))
+                })
             }
             FeedKind::Serial => {
                 for key in [
@@ -444,12 +445,12 @@ impl Checker<'_> {
                     self.at(span, Some("baud"), format!("{which}: baud must be positive"));
                 }
                 match feed.path {
-                    Some(path) if !path.as_os_str().is_empty() => Some(FeedConfig::Serial(SerialFeed {
+                    Some(path) if !path.as_os_str().is_empty() => Some(FeedSpec::Serial {
                         name: feed.name,
                         path,
                         baud,
                         framing: feed.framing.unwrap_or_default(),
-                    })),
+                    }),
                     _ => {
                         self.at(
                             span,

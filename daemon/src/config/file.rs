@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{CheckpointConfig, ReportConfig, SerialFraming};
+use super::{CheckpointConfig, ReportConfig};
 use crate::associate::AssociationConfig;
+use crate::feed::Framing;
 use crate::station::{EstimatorConfig, RadarConfig, ReferenceConfig};
 
 /// The file as written.
@@ -52,5 +53,5 @@ pub(super) struct FeedFile {
     pub(super) interface: Option<String>,
     pub(super) path: Option<PathBuf>,
     pub(super) baud: Option<u32>,
-    pub(super) framing: Option<SerialFraming>,
+    pub(super) framing: Option<Framing>,
 }

@@ -23,13 +23,13 @@
 //! The file as written is [`file`], its checks [`check`], the messages [`diagnostic`]. The file types are private;
 //! what the rest of the daemon sees are the checked [`Config`] values: the station's own configuration
 //! ([`StationConfig`], defined by the engine, which never looks back at this module) and the daemon's parts, whose
-//! feeds are already typed ([`FeedConfig::Udp`] with a parsed socket address, ...).
+//! feeds are already the feed threads' [`FeedSpec`]s (a parsed socket address, ...).
 
 mod check;
 mod diagnostic;
 mod file;
 
-use std::net::{IpAddr, SocketAddr};
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -38,6 +38,7 @@ use self::check::Checker;
 use self::diagnostic::syntax_problem;
 pub use self::diagnostic::{ConfigError, Problem};
 use self::file::File;
+use crate::feed::FeedSpec;
 use crate::station::StationConfig;
 
 /// Serial speed when the file does not say (baud).
@@ -52,7 +53,7 @@ pub struct Config {
     pub path: PathBuf,
     /// The radars, references, `[estimator]` and `[association]`: what the station is built from.
     pub station: StationConfig,
-    pub feeds: Vec<FeedConfig>,
+    pub feeds: Vec<FeedSpec>,
     pub report: ReportConfig,
     pub checkpoint: Option<CheckpointConfig>,
     pub metrics: Option<MetricsConfig>,
@@ -63,45 +64,6 @@ pub struct Config {
 pub struct MetricsConfig {
     /// Address to bind the HTTP endpoint to (`127.0.0.1:9975` keeps it on the host).
     pub address: SocketAddr,
-}
-
-/// One `[[feed]]`, checked and typed.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum FeedConfig {
-    Udp(UdpFeed),
-    Serial(SerialFeed),
-}
-
-/// `kind = "udp"`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct UdpFeed {
-    pub name: Option<String>,
-    /// Address to bind.
-    pub address: SocketAddr,
-    /// Multicast group to join (checked to be a multicast address of the bind address's family).
-    pub group: Option<IpAddr>,
-    /// Interface to join the group on: an interface address or name, as written (only with `group`).
-    pub interface: Option<String>,
-}
-
-/// `kind = "serial"`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SerialFeed {
-    pub name: Option<String>,
-    pub path: PathBuf,
-    pub baud: u32,
-    pub framing: SerialFraming,
-}
-
-/// How ASTERIX blocks are framed on a serial line.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SerialFraming {
-    /// HDLC frames with CRC-16 FCS (core `framing::hdlc`).
-    #[default]
-    Hdlc,
-    /// Data blocks back to back (core `framing::raw`).
-    Raw,
 }
 
 /// `[report]`.

@@ -1,4 +1,5 @@
 use super::*;
+use crate::feed::Framing;
 use crate::station::*;
 use azbias_core::radar::{Term, TermSet, DEFAULT_RANGE_SIGMA_M};
 
@@ -57,14 +58,21 @@ fn issue_keys_are_accepted() {
     assert_eq!(config.feeds.len(), 3);
     assert_eq!(
         config.feeds[1],
-        FeedConfig::Udp(UdpFeed {
+        FeedSpec::Udp {
             name: None,
-            address: "0.0.0.0:8600".parse().unwrap(),
+            bind: "0.0.0.0:8600".parse().unwrap(),
             group: Some("239.1.1.1".parse().unwrap()),
             interface: Some("10.0.0.5".to_owned()),
-        })
+        }
     );
-    assert!(matches!(&config.feeds[2], FeedConfig::Serial(s) if s.framing == SerialFraming::Hdlc && s.baud == 115_200));
+    assert!(matches!(
+        &config.feeds[2],
+        FeedSpec::Serial {
+            framing: Framing::Hdlc,
+            baud: 115_200,
+            ..
+        }
+    ));
     assert_eq!(config.station.estimator.window_s, 1800.0);
     assert_eq!(config.report.path, "biases.jsonl");
     assert_eq!(config.station.radar_index(0, 2), Some(1));

@@ -30,11 +30,12 @@ pub const POLL_INTERVAL: Duration = Duration::from_millis(200);
 /// several seconds of slack for a solve running on the station's thread.
 pub const QUEUE_CAPACITY: usize = 4096;
 
-/// Serial framing of a feed's byte stream.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+/// Serial framing of a feed's byte stream (a serial `[[feed]]`'s `framing`, `azbias simulate --framing`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Framing {
     /// Asynchronous HDLC: 0x7E flags, 0x7D escapes, CRC-16/X.25 FCS; one or more data blocks per frame.
+    #[default]
     Hdlc,
     /// Data blocks back to back, found by their CAT and LEN.
     Raw,
@@ -49,18 +50,36 @@ impl fmt::Display for Framing {
     }
 }
 
-/// What one feed listens to.
+/// What one feed listens to: a `[[feed]]` of the configuration, checked. `name` is the feed's in logs.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum FeedSpec {
     /// A UDP socket bound to `bind`; with `group`, it joins that multicast group on `interface` (a name such as
     /// `eth0`, or an IPv4 address of the interface; the system's choice when `None`).
     Udp {
+        name: Option<String>,
         bind: SocketAddr,
         group: Option<IpAddr>,
         interface: Option<String>,
     },
     /// A serial port.
-    Serial { path: PathBuf, baud: u32, framing: Framing },
+    Serial {
+        name: Option<String>,
+        path: PathBuf,
+        baud: u32,
+        framing: Framing,
+    },
+}
+
+impl FeedSpec {
+    /// How logs name the feed that is `index`th in the configuration: its number, its name if it has one, and what
+    /// it listens to.
+    fn label(&self, index: usize) -> String {
+        let (FeedSpec::Udp { name, .. } | FeedSpec::Serial { name, .. }) = self;
+        match name {
+            Some(name) => format!("#{index} {name}: {self}"),
+            None => format!("#{index} {self}"),
+        }
+    }
 }
 
 impl fmt::Display for FeedSpec {
@@ -71,12 +90,15 @@ impl fmt::Display for FeedSpec {
                 bind,
                 group: Some(group),
                 interface,
+                ..
             } => write!(
                 f,
                 "udp {bind} group {group}{}",
                 interface.as_ref().map(|name| format!(" on {name}")).unwrap_or_default()
             ),
-            FeedSpec::Serial { path, baud, framing } => {
+            FeedSpec::Serial {
+                path, baud, framing, ..
+            } => {
                 write!(f, "serial {} {baud} baud {framing}", path.display())
             }
         }
@@ -216,7 +238,7 @@ impl Feeds {
             stop: stop.clone(),
         };
         for (feed, spec) in specs.iter().enumerate() {
-            let name: Arc<str> = format!("#{feed} {spec}").into();
+            let name: Arc<str> = spec.label(feed).into();
             let counters = Arc::new(FeedCounters::default());
             let sink = Sink {
                 feed,
@@ -226,10 +248,12 @@ impl Feeds {
                 stop: stop.clone(),
             };
             let spawned = match spec {
-                FeedSpec::Udp { bind, group, interface } => {
-                    udp::open(*bind, *group, interface.as_deref()).and_then(|socket| udp::spawn(socket, sink))
-                }
-                FeedSpec::Serial { path, baud, framing } => serial::spawn(path.clone(), *baud, *framing, sink),
+                FeedSpec::Udp {
+                    bind, group, interface, ..
+                } => udp::open(*bind, *group, interface.as_deref()).and_then(|socket| udp::spawn(socket, sink)),
+                FeedSpec::Serial {
+                    path, baud, framing, ..
+                } => serial::spawn(path.clone(), *baud, *framing, sink),
             };
             match spawned {
                 Ok(thread) => {
