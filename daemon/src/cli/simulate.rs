@@ -15,9 +15,9 @@
 //!
 //! Beside the feed it writes the truth (each radar's site and errors under the report's keys, as JSON) and a configuration for
 //! `azbias run`/`estimate` that names the same radars and a feed matching the output, so a scenario can be run
-//! end to end with nothing else to set up.
+//! end to end with nothing else to set up. The configuration is built as the checked [`Config`] and written by
+//! [`Config::to_toml`], so it is the format the parser reads, whatever the paths or names hold.
 
-use std::fmt::Write as _;
 use std::io::Write;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
@@ -31,9 +31,14 @@ use azbias_core::sim::{BusyScenario, Scenario, SimError, TestOptions};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-use crate::feed::Framing;
+use crate::associate::AssociationConfig;
+use crate::config::{CheckpointConfig, Config, ReportConfig, DEFAULT_CHECKPOINT_INTERVAL_S};
+use crate::feed::{FeedSpec, Framing};
 use crate::recording::multiplex::{Packer, Packet};
 use crate::recording::write::{RecordingWriter, WriteFormat};
+use crate::station::{
+    EstimatorConfig, RadarConfig, ReferenceConfig, ReferenceKind, StationConfig, DEFAULT_MIN_NACP, DEFAULT_MIN_NIC,
+};
 
 mod output;
 mod truth;
@@ -221,6 +226,16 @@ fn radar_name(index: usize, count: usize) -> String {
     }
 }
 
+/// The radars' data sources: SAC `sac`, SIC 1, 2, ... in scenario order (at most 255 radars).
+fn radar_sources(sac: u8, count: usize) -> Vec<DataSource> {
+    (0..count)
+        .map(|index| DataSource {
+            sac,
+            sic: index as u8 + 1,
+        })
+        .collect()
+}
+
 fn emit<const R: usize, const F: usize, const S: usize>(
     args: &SimulateArgs,
     scenario: &Scenario<R, F, S>,
@@ -233,16 +248,11 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     if radar_count > 255 {
         return Err("more than 255 radars".into());
     }
-    let sources: Vec<DataSource> = (0..radar_count)
-        .map(|index| DataSource {
-            sac: args.sac,
-            sic: index as u8 + 1,
-        })
-        .collect();
+    let sources = radar_sources(args.sac, radar_count);
 
     let mut outputs = Outputs::open(args)?;
     if let Some(path) = &args.config {
-        write_text(path, &config_text(args, &scenario, &sources))?;
+        write_text(path, &config_file(args, &simulated_config(args, &scenario, &sources))?)?;
     }
 
     let adsb_source = DataSource {
@@ -333,105 +343,111 @@ fn write_text(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// TOML for `azbias run`/`estimate`: the scenario's radars and a feed matching the output.
-fn config_text<const R: usize, const F: usize, const S: usize>(
+/// The configuration for `azbias run`/`estimate`: the scenario's radars (and ADS-B station), a feed matching the
+/// output, and the `--config-*` settings.
+fn simulated_config<const R: usize, const F: usize, const S: usize>(
     args: &SimulateArgs,
     scenario: &Scenario<R, F, S>,
     sources: &[DataSource],
-) -> String {
-    let mut text = format!(
-        "# Written by `azbias simulate --scenario {:?} --seed {}`: the simulated radars and a matching feed.\n",
-        args.scenario, args.seed
-    )
-    .to_lowercase();
+) -> Config {
     let count = scenario.radars().len();
-    for (index, (radar, source)) in scenario.radars().iter().zip(sources).enumerate() {
-        let _ = write!(
-            text,
-            "\n[[radar]]\nname = \"{}\"\nsac = {}\nsic = {}\nlatitude_deg = {:?}\nlongitude_deg = {:?}\nheight_m = {:?}\n\
-             range_sigma_m = {:?}\nazimuth_sigma_deg = {:?}\n",
-            radar_name(index, count),
-            source.sac,
-            source.sic,
-            radar.site.latitude_deg(),
-            radar.site.longitude_deg(),
-            radar.site.height_m,
-            radar.sigma_range_m.max(1.0),
-            // A noiseless scenario still needs a positive sigma to weigh plots by.
-            radar.sigma_azimuth_rad.to_degrees().max(0.001),
-        );
-    }
-    if let Some(station) = args.adsb.station() {
-        // The configured sigmas may not be zero; a noiseless station is still weighed as a precise one.
-        let _ = write!(
-            text,
-            "\n[[reference]]\nname = \"ADS-B\"\nkind = \"adsb\"\nsac = {}\nsic = {}\nhorizontal_sigma_m = {:?}\n\
-             vertical_sigma_m = {:?}\n",
-            args.sac,
-            args.adsb.adsb_sic,
-            station.horizontal_sigma_m.max(1.0),
-            station.vertical_sigma_m.max(1.0),
-        );
-    }
-    if let Some(address) = args.config_feed_address.or(args.udp) {
-        let _ = write!(text, "\n[[feed]]\nkind = \"udp\"\n");
-        match address.ip() {
+    let radars = scenario
+        .radars()
+        .iter()
+        .zip(sources)
+        .enumerate()
+        .map(|(index, (radar, source))| RadarConfig {
+            name: radar_name(index, count),
+            sac: source.sac,
+            sic: source.sic,
+            latitude_deg: radar.site.latitude_deg(),
+            longitude_deg: radar.site.longitude_deg(),
+            height_m: radar.site.height_m,
+            // A noiseless scenario still needs positive sigmas to weigh plots by.
+            range_sigma_m: radar.sigma_range_m.max(1.0),
+            azimuth_sigma_deg: radar.sigma_azimuth_rad.to_degrees().max(0.001),
+            terms: None,
+        })
+        .collect();
+    // The configured sigmas may not be zero; a noiseless station is still weighed as a precise one.
+    let references = args
+        .adsb
+        .station()
+        .map(|station| ReferenceConfig {
+            name: "ADS-B".to_owned(),
+            kind: ReferenceKind::Adsb,
+            sac: args.sac,
+            sic: args.adsb.adsb_sic,
+            horizontal_sigma_m: station.horizontal_sigma_m.max(1.0),
+            vertical_sigma_m: station.vertical_sigma_m.max(1.0),
+            min_nic: DEFAULT_MIN_NIC,
+            min_nacp: DEFAULT_MIN_NACP,
+        })
+        .into_iter()
+        .collect();
+    let udp = args.config_feed_address.or(args.udp).map(|address| {
+        let (bind, group) = match address.ip() {
             group if group.is_multicast() => {
                 let any: IpAddr = if group.is_ipv4() {
                     [0, 0, 0, 0].into()
                 } else {
                     [0u16; 8].into()
                 };
-                let _ = writeln!(
-                    text,
-                    "address = \"{}\"\ngroup = \"{group}\"",
-                    SocketAddr::new(any, address.port())
-                );
+                (SocketAddr::new(any, address.port()), Some(group))
             }
-            _ => {
-                let _ = writeln!(text, "address = \"{address}\"");
-            }
+            _ => (address, None),
+        };
+        FeedSpec::Udp {
+            name: None,
+            bind,
+            group,
+            interface: None,
         }
+    });
+    let serial = args
+        .config_feed_path
+        .as_ref()
+        .or(args.serial.as_ref())
+        .map(|path| FeedSpec::Serial {
+            name: None,
+            path: path.clone(),
+            baud: args.baud,
+            framing: args.framing,
+        });
+    Config {
+        path: args.config.clone().unwrap_or_default(),
+        station: StationConfig {
+            radars,
+            references,
+            estimator: EstimatorConfig {
+                window_s: args.config_window_s,
+                period_s: args.config_period_s,
+                ..EstimatorConfig::default()
+            },
+            association: AssociationConfig::default(),
+        },
+        feeds: udp.into_iter().chain(serial).collect(),
+        report: ReportConfig {
+            path: args.config_report.clone(),
+        },
+        checkpoint: args.config_checkpoint.clone().map(|path| CheckpointConfig {
+            path,
+            interval_s: DEFAULT_CHECKPOINT_INTERVAL_S,
+        }),
+        metrics: None,
     }
-    if let Some(path) = args.config_feed_path.as_ref().or(args.serial.as_ref()) {
-        let _ = write!(
-            text,
-            "\n[[feed]]\nkind = \"serial\"\npath = {}\nbaud = {}\nframing = \"{}\"\n",
-            toml_string(&path.to_string_lossy()),
-            args.baud,
-            args.framing
-        );
-    }
-    let _ = write!(
-        text,
-        "\n[estimator]\nwindow_s = {:?}\nperiod_s = {:?}\n\n[report]\npath = {}\n",
-        args.config_window_s,
-        args.config_period_s,
-        toml_string(&args.config_report)
-    );
-    if let Some(path) = &args.config_checkpoint {
-        let _ = write!(
-            text,
-            "\n[checkpoint]\npath = {}\n",
-            toml_string(&path.to_string_lossy())
-        );
-    }
-    text
 }
 
-/// A TOML basic string.
-fn toml_string(value: &str) -> String {
-    let mut quoted = String::from("\"");
-    for c in value.chars() {
-        match c {
-            '"' => quoted.push_str("\\\""),
-            '\\' => quoted.push_str("\\\\"),
-            c if c.is_control() => {
-                let _ = write!(quoted, "\\u{:04X}", u32::from(c));
-            }
-            c => quoted.push(c),
-        }
-    }
-    quoted.push('"');
-    quoted
+/// [`simulated_config`] as the file `azbias simulate --config` writes, with a line saying where it came from.
+fn config_file(args: &SimulateArgs, config: &Config) -> Result<String, String> {
+    let scenario = format!("{:?}", args.scenario).to_lowercase();
+    let header = format!(
+        "# Written by `azbias simulate --scenario {scenario} --seed {}`: the simulated radars and a matching feed.\n\n",
+        args.seed
+    );
+    let tables = config.to_toml().map_err(|e| format!("configuration: {e}"))?;
+    Ok(header + &tables)
 }
+
+#[cfg(test)]
+mod tests;

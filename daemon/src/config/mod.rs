@@ -125,6 +125,12 @@ impl Config {
             Err(invalid(checker.problems))
         }
     }
+
+    /// The configuration as TOML that [`Config::parse`] reads back to it (`path` aside), every table and default
+    /// written out. Fails only for a path that is not UTF-8.
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string(&File::of(self))
+    }
 }
 
 #[cfg(test)]
