@@ -309,6 +309,15 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         })
     }
 
+    /// Removes every track and plot, keeping the radars and the configuration: a caller that solves again and again
+    /// (the daemon, each period) reuses the storage instead of building a new problem.
+    pub fn clear(&mut self) {
+        self.tracks.clear();
+        self.plots.clear();
+        self.vertex_times.clear();
+        self.first_plot_of_segment.clear();
+    }
+
     /// Adds one aircraft's plots (any order, any radars) as a new track and returns its index. On error nothing
     /// was added.
     ///

@@ -51,6 +51,8 @@ pub type DemoScenario = Scenario<3, 1, 3>;
 pub type PaperScenario = Scenario<4, 3, 5>;
 /// The capacities [`Scenario::busy`] needs.
 pub type BusyScenario = Scenario<8, 60, 3>;
+/// The capacities [`Scenario::day`] needs.
+pub type DayScenario = Scenario<8, 300, 48>;
 
 /// Fixed-point iterations allowed for one beam crossing before the crossing is given up (and counted).
 pub const MAX_CROSSING_ITERATIONS: usize = 64;

@@ -84,6 +84,10 @@ pub const BUSY_ERRORS: [RadarErrors; 8] = [
 ];
 /// How many aircraft the busy preset flies.
 const BUSY_AIRCRAFT: u32 = 60;
+/// Aircraft of [`Scenario::day`] over its 24 hours.
+const DAY_AIRCRAFT: u32 = 300;
+/// Of them, how many fly with only a shared conspicuity code (7000 or 2000), no Mode S address.
+const DAY_SHARED_CODE_AIRCRAFT: u32 = 30;
 
 /// Koltsovo runway 08R/26L: the western end, its true heading, and the field's height above the ellipsoid.
 const RUNWAY_WEST: (f64, f64) = (56.7380, 60.7650);
@@ -411,12 +415,74 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         Ok(scenario)
     }
 
-    /// A busy hour: eight radars around Yekaterinburg (the four standard sites, with the antennas at
-    /// `0.8 * index` rad at midnight, and four more: [`BUSY_MORE_SITES`]) with the errors [`BUSY_ERRORS`],
-    /// and 60 aircraft over one hour from 10:00: each flies 10 to 25 minutes at 6 to 12 km and 180 to 250 m/s,
-    /// straight, a turn of up to 120 degrees, straight again, from a start drawn from `seed`; two in three have a
-    /// Mode S address, all a Mode-3/A code. Needs `R >= 8, F >= 60, S >= 3` ([`super::BusyScenario`]).
-    pub fn busy(seed: u64) -> Result<Self, SimError> {
+    /// A day of a busy sector: the eight radars of [`Scenario::busy`] and [`DAY_AIRCRAFT`] aircraft over 24 hours
+    /// from midnight. Seven in ten take off in one of two rush periods (07:00-10:00 and 16:00-19:00), the rest at
+    /// any time; each flies 60 to 180 minutes at 6 to 12 km and 180 to 250 m/s, in legs of 4 to 12 minutes joined
+    /// by turns at 1.5 degrees a second (of up to 120 degrees, or back towards the area's centre once it is more
+    /// than 120 km away), and lands before midnight. Two in three have a Mode S address; [`DAY_SHARED_CODE_AIRCRAFT`]
+    /// of the others share the codes 7000 and 2000, the rest have codes of their own. Needs `R >= 8, F >= 300,
+    /// S >= 48` ([`super::DayScenario`]).
+    pub fn day(seed: u64) -> Result<Self, SimError> {
+        let mut scenario = Self::busy_radars()?;
+        let centre = Geodetic::from_degrees(56.75, 61.1, 0.0);
+        let frame = crate::geo::LocalFrame::at(centre);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xda75_eed5);
+        let mut uniform =
+            |low: f64, high: f64| low + (high - low) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let day_s = 86_400.0;
+        for index in 0..DAY_AIRCRAFT {
+            let duration_s = uniform(3600.0, 10_800.0);
+            let rush = uniform(0.0, 1.0);
+            let start_s = if rush < 0.35 {
+                uniform(7.0 * 3600.0, 10.0 * 3600.0)
+            } else if rush < 0.7 {
+                uniform(16.0 * 3600.0, 19.0 * 3600.0)
+            } else {
+                uniform(0.0, day_s - duration_s)
+            }
+            .min(day_s - 60.0 - duration_s);
+            let state = FlightState {
+                time_s: start_s,
+                position: Geodetic::from_degrees(uniform(56.0, 57.5), uniform(60.0, 62.2), uniform(6000.0, 12_000.0)),
+                heading_rad: uniform(0.0, 360.0).to_radians(),
+                speed_mps: uniform(180.0, 250.0),
+                vertical_rate_mps: 0.0,
+            };
+            let (address, code) = match index % 3 {
+                0 | 1 => (Some(0x156000 + index), 0o3000 + index as u16),
+                _ if index / 3 < DAY_SHARED_CODE_AIRCRAFT => (None, if index % 2 == 0 { 0o7000 } else { 0o2000 }),
+                _ => (None, 0o3000 + index as u16),
+            };
+            let mut flight = Flight::new(state).with_identity(address, Some(code));
+            let end_s = start_s + duration_s;
+            let mut segments = 0;
+            while flight.end().time_s < end_s - 60.0 && segments + 2 <= S {
+                let leg_s = uniform(240.0, 720.0).min(end_s - flight.end().time_s);
+                flight.straight(leg_s)?;
+                segments += 1;
+                if flight.end().time_s >= end_s - 60.0 {
+                    break;
+                }
+                let end = flight.end();
+                let enu = frame.enu_from_geodetic(&end.position);
+                let turn_rad = if enu.x.hypot(enu.y) > 120_000.0 {
+                    let home = libm::atan2(-enu.x, -enu.y);
+                    let mut turn = home - end.heading_rad;
+                    turn -= 2.0 * PI * libm::round(turn / (2.0 * PI));
+                    turn
+                } else {
+                    uniform(-120.0, 120.0).to_radians()
+                };
+                flight.turn(turn_rad, 1.5f64.to_radians())?;
+                segments += 1;
+            }
+            scenario.add_flight(flight)?;
+        }
+        Ok(scenario)
+    }
+
+    /// The eight radars of [`Scenario::busy`] and [`Scenario::day`], no flights yet.
+    fn busy_radars() -> Result<Self, SimError> {
         let sites = SITES
             .iter()
             .map(|&(latitude, longitude, height, period, _)| (latitude, longitude, height, period))
@@ -430,6 +496,16 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
                 ..SimRadar::new(Geodetic::from_degrees(latitude, longitude, height), period)
             })?;
         }
+        Ok(scenario)
+    }
+
+    /// A busy hour: eight radars around Yekaterinburg (the four standard sites, with the antennas at
+    /// `0.8 * index` rad at midnight, and four more: [`BUSY_MORE_SITES`]) with the errors [`BUSY_ERRORS`],
+    /// and 60 aircraft over one hour from 10:00: each flies 10 to 25 minutes at 6 to 12 km and 180 to 250 m/s,
+    /// straight, a turn of up to 120 degrees, straight again, from a start drawn from `seed`; two in three have a
+    /// Mode S address, all a Mode-3/A code. Needs `R >= 8, F >= 60, S >= 3` ([`super::BusyScenario`]).
+    pub fn busy(seed: u64) -> Result<Self, SimError> {
+        let mut scenario = Self::busy_radars()?;
         // The flights' own stream, apart from the noise's.
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xb05e_5eed);
         let mut uniform =

@@ -44,6 +44,20 @@ impl Default for LmConfig {
     }
 }
 
+impl LmConfig {
+    /// The settings for a start at an earlier solution of nearly the same data: no first phase, and little
+    /// damping. Damping that starts at the cold start's 1e-4 of the diagonal and falls by a third per accepted
+    /// step holds back the directions the data determine least, so a start already at the minimum would take a
+    /// step per factor of three it gains there.
+    pub fn warm() -> Self {
+        LmConfig {
+            warm_start: true,
+            initial_damping: 1e-8,
+            ..LmConfig::default()
+        }
+    }
+}
+
 /// Relative cost tolerance of the first (Huber) phase of a solve.
 const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
 

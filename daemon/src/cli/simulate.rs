@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 use azbias_core::asterix::DataSource;
 use azbias_core::framing::hdlc;
 use azbias_core::sim::adsb::AdsbStation;
-use azbias_core::sim::{BusyScenario, Scenario, SimError, TestOptions};
+use azbias_core::sim::{BusyScenario, DayScenario, Scenario, SimError, TestOptions};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -59,6 +59,8 @@ pub enum Preset {
     Mixed,
     /// 8 radars, 60 aircraft over an hour, flights drawn from the seed.
     Busy,
+    /// 8 radars, 300 aircraft over 24 hours (rush hours, some sharing codes 7000 and 2000), drawn from the seed.
+    Day,
 }
 
 #[derive(Debug, clap::Args)]
@@ -171,8 +173,20 @@ impl AdsbArgs {
     }
 }
 
+/// Stack for a simulation: scenarios are fixed-capacity values, megabytes for the day preset's 300 flights, built
+/// and copied on the stack.
+const SIMULATION_STACK_BYTES: usize = 64 << 20;
+
 pub fn run(args: &SimulateArgs) -> ExitCode {
-    match simulate(args) {
+    let simulated = std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .stack_size(SIMULATION_STACK_BYTES)
+            .spawn_scoped(scope, || simulate(args))
+            .map_err(|e| format!("cannot start the simulation: {e}"))?
+            .join()
+            .unwrap_or_else(|_| Err("the simulation panicked".into()))
+    });
+    match simulated {
         Ok(truth) => {
             eprintln!(
                 "azbias simulate: {} scenario, seed {}: {} plots of {} aircraft from {} radars, {} north markers",
@@ -214,6 +228,7 @@ fn simulate(args: &SimulateArgs) -> Result<Truth, String> {
             emit(args, &Scenario::<4, 8, 4>::mixed(&options, 5).map_err(sim)?)
         }
         Preset::Busy => emit(args, &BusyScenario::busy(args.seed).map_err(sim)?),
+        Preset::Day => emit(args, &DayScenario::day(args.seed).map_err(sim)?),
     }
 }
 

@@ -133,6 +133,8 @@ pub struct Station {
     counters: Counters,
     unknown_sources: BTreeMap<(u8, u8), u64>,
     last_solution: Option<Solution>,
+    /// The solves' storage, kept between periods.
+    workspace: solve::Workspace,
 }
 
 impl Station {
@@ -172,6 +174,7 @@ impl Station {
             counters: Counters::default(),
             unknown_sources: BTreeMap::new(),
             last_solution: None,
+            workspace: solve::Workspace::default(),
         }
     }
 
@@ -288,7 +291,7 @@ impl Station {
                 initial_biases_rad: &biases,
                 warm: self.last_solution.as_ref(),
             };
-            match solve::solve_dispatch(&input) {
+            match solve::solve_dispatch(&input, &mut self.workspace) {
                 Ok(outcome) => Some(outcome),
                 Err(error) => {
                     *self.counters.solve_errors.entry(format!("{error:?}")).or_default() += 1;

@@ -110,36 +110,114 @@ pub(super) struct SolveOutcome {
     pub(super) solution: Solution,
 }
 
-/// Runs the solve with the smallest radar capacity that fits (the dense bias blocks cost R^2 per vertex), on a
-/// thread with a stack large enough for the core's fixed-size values.
-pub(super) fn solve_dispatch(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> {
+/// The storage of a station's solves, kept from one period to the next: at the capacities a busy window needs
+/// it is tens of megabytes, which a new allocation per solve would have the kernel fault in and zero again.
+#[derive(Default)]
+pub struct Workspace(Option<Capacity>);
+
+impl std::fmt::Debug for Workspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Workspace")
+    }
+}
+
+/// A workspace of the smallest radar capacity that fits (the dense term blocks cost R^2 per vertex).
+enum Capacity {
+    Four(Box<Parts<4>>),
+    Eight(Box<Parts<8>>),
+    Sixteen(Box<Parts<MAX_RADARS>>),
+}
+
+struct Parts<const R: usize> {
+    problem: Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
+    estimate: Estimate<R, MAX_AIRCRAFT, MAX_VERTICES>,
+    lm: LevenbergMarquardt<R, MAX_AIRCRAFT, MAX_VERTICES>,
+    hooke_jeeves: Option<Box<HookeJeeves<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>>>,
+}
+
+impl<const R: usize> Parts<R> {
+    /// Never inlined: the parts are built on the stack before they move into their box, and a caller whose frame
+    /// held them would touch (probe) tens of megabytes of fresh stack at every call, built or not.
+    #[inline(never)]
+    fn new(radars: &[Radar], config: ProblemConfig) -> Result<Box<Self>, ProblemError> {
+        let problem = Problem::new(radars, config)?;
+        Ok(Box::new(Parts {
+            estimate: Estimate::from_plots(&problem),
+            problem,
+            lm: LevenbergMarquardt::new(),
+            hooke_jeeves: None,
+        }))
+    }
+
+    /// These parts with an empty problem over `radars` and `config`: the kept one if it is of the same.
+    fn reset(parts: &mut Option<Box<Self>>, radars: &[Radar], config: ProblemConfig) -> Result<(), ProblemError> {
+        match parts {
+            Some(kept)
+                if *kept.problem.config() == config
+                    && kept.problem.radars().iter().map(|geometry| &geometry.radar).eq(radars) =>
+            {
+                kept.problem.clear();
+            }
+            _ => *parts = Some(Parts::new(radars, config)?),
+        }
+        Ok(())
+    }
+}
+
+/// Never inlined, like [`Parts::new`]: tens of megabytes built on the stack.
+#[inline(never)]
+fn new_hooke_jeeves<const R: usize>() -> Box<HookeJeeves<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>> {
+    Box::new(HookeJeeves::new())
+}
+
+/// Runs the solve in `workspace` on a thread with a stack large enough for the core's fixed-size values (which
+/// unoptimised builds move through the stack on their way into their boxes).
+pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
+    // Shared with the thread only until it is joined; the lock is never contended.
+    let workspace = std::sync::Mutex::new(workspace);
+    let solve_locked = || match workspace.lock() {
+        Ok(mut workspace) => solve_in(input, &mut workspace),
+        Err(_) => Err(ProblemError::InvalidConfig),
+    };
     std::thread::scope(|scope| {
         let handle = std::thread::Builder::new()
             .stack_size(SOLVE_STACK_BYTES)
-            .spawn_scoped(scope, || match input.radars.len() {
-                0..=4 => solve::<4>(input),
-                5..=8 => solve::<8>(input),
-                _ => solve::<MAX_RADARS>(input),
-            });
+            .spawn_scoped(scope, solve_locked);
         match handle {
+            // A solve that panicked leaves its workspace to be rebuilt.
             Ok(handle) => handle.join().unwrap_or(Err(ProblemError::InvalidConfig)),
             // No thread: solve here (fine in optimised builds).
-            Err(_) => match input.radars.len() {
-                0..=4 => solve::<4>(input),
-                5..=8 => solve::<8>(input),
-                _ => solve::<MAX_RADARS>(input),
-            },
+            Err(_) => solve_locked(),
         }
     })
 }
 
-fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, ProblemError> {
-    type Capacity<const R: usize> = Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>;
+fn solve_in(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
     let config = ProblemConfig {
         vertex_spacing_s: input.vertex_spacing_s,
         ..ProblemConfig::default()
     };
-    let mut problem: Box<Capacity<R>> = Box::new(Problem::new(input.radars, config)?);
+    macro_rules! in_capacity {
+        ($variant:ident, $radars:expr) => {{
+            let mut parts = match workspace.0.take() {
+                Some(Capacity::$variant(parts)) => Some(parts),
+                _ => None,
+            };
+            let result = Parts::<$radars>::reset(&mut parts, input.radars, config);
+            let outcome = result.and_then(|()| solve(input, parts.as_deref_mut().expect("reset parts")));
+            workspace.0 = parts.map(Capacity::$variant);
+            outcome
+        }};
+    }
+    match input.radars.len() {
+        0..=4 => in_capacity!(Four, 4),
+        5..=8 => in_capacity!(Eight, 8),
+        _ => in_capacity!(Sixteen, MAX_RADARS),
+    }
+}
+
+fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result<SolveOutcome, ProblemError> {
+    let problem = &mut parts.problem;
     let earlier = warm_solution(input, input.radars.len()).map_or(&[][..], |warm| &warm.tracks[..]);
     let mut keys = Vec::new();
     for (key, plots) in input.tracks {
@@ -155,23 +233,22 @@ fn solve<const R: usize>(input: &SolveInput<'_>) -> Result<SolveOutcome, Problem
             Err(error) => return Err(error),
         }
     }
-    let mut estimate = Box::new(warm_start(&problem, &keys, input));
+    let problem = &parts.problem;
+    let estimate = &mut parts.estimate;
+    *estimate = warm_start(problem, &keys, input);
+    let warm = warm_solution(input, input.radars.len()).is_some();
     let report: SolveReport<R> = match input.solver {
         SolverKind::Lm => {
-            let mut solver = Box::new(LevenbergMarquardt::<R, MAX_AIRCRAFT, MAX_VERTICES>::new());
-            let config = LmConfig {
-                warm_start: warm_solution(input, input.radars.len()).is_some(),
-                ..LmConfig::default()
-            };
-            solver.solve(&problem, &mut estimate, &config)
+            let config = if warm { LmConfig::warm() } else { LmConfig::default() };
+            parts.lm.solve(problem, estimate, &config)
         }
         SolverKind::HookeJeeves => {
-            let mut solver = Box::new(HookeJeeves::<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>::new());
+            let solver = parts.hooke_jeeves.get_or_insert_with(new_hooke_jeeves);
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(HOOKE_JEEVES_SEED);
-            solver.solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)
+            solver.solve(problem, estimate, &HookeJeevesConfig::default(), &mut rng)
         }
     };
-    let solution = solution_of(&problem, &estimate, &keys, &report);
+    let solution = solution_of(problem, estimate, &keys, &report);
     Ok(SolveOutcome {
         radars: report.radars.iter().copied().collect(),
         termination: report.termination,
