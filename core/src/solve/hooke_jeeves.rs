@@ -134,7 +134,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             if termination == Termination::Diverged || covariance.observable == free {
                 break (termination, cost, covariance);
             }
-            free = hold_one_unobservable(&free, &covariance.observable);
+            free = hold_one_unobservable(&free, &covariance);
             drop_held_from_gauge(&mut members, &free);
         };
         finish(

@@ -137,7 +137,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             if done || free == covariance.observable {
                 break (phase.termination, cost, covariance);
             }
-            free = hold_one_unobservable(&free, &covariance.observable);
+            free = hold_one_unobservable(&free, &covariance);
             drop_held_from_gauge(&mut self.normal.time_gauge, &free);
             rounds += 1;
         };

@@ -630,7 +630,16 @@ pub struct TermCovariance<const R: usize> {
     pub covariance: TermMatrix<R>,
     /// Per radar, the free terms the data determine.
     pub observable: [TermSet; R],
+    /// Per radar, its undetermined free terms and the free terms sharing their undetermined direction (correlated
+    /// with one by at least [`COLLINEAR_CORRELATION`]): which term of such a group absorbs the others' errors is
+    /// the data's accident, so the one to hold is chosen among all of them.
+    pub collinear: [TermSet; R],
 }
+
+/// Correlation (under the probe's tiny ridge) from which a free term counts as sharing an undetermined term's
+/// direction: an azimuth bias undetermined beside an eccentricity that only just passes, when every aircraft is
+/// seen over a narrow sector, correlates with it near one; independent terms stay far below.
+pub const COLLINEAR_CORRELATION: f64 = 0.5;
 
 /// Which of the free terms (`free`) the information matrix `reduced` (undamped Schur complement) determines,
 /// judged against `raw`, the information their plots hold before the other unknowns are eliminated.
@@ -663,6 +672,22 @@ pub fn observable_covariance<const R: usize>(
         }
     }
     let unobservable: [TermSet; R] = core::array::from_fn(|r| observable[r].complement());
+    let collinear: [TermSet; R] = core::array::from_fn(|r| {
+        let flagged = free[r].without(observable[r]);
+        let mut group = flagged;
+        for term in free[r].iter() {
+            let i = global_index(r, term);
+            let shares = flagged.iter().any(|other| {
+                let j = global_index(r, other);
+                let product = inverse.get(i, i) * inverse.get(j, j);
+                product > 0.0 && libm::fabs(inverse.get(i, j)) >= COLLINEAR_CORRELATION * libm::sqrt(product)
+            });
+            if shares {
+                group.insert(term);
+            }
+        }
+        group
+    });
     let mut covariance = *reduced;
     hold_fixed(&mut covariance, &mut rhs, &unobservable);
     if !cholesky_invert(&mut covariance) {
@@ -674,7 +699,11 @@ pub fn observable_covariance<const R: usize>(
             covariance.flat_mut()[i * TermMatrix::<R>::SIZE + i] = 0.0;
         }
     }
-    TermCovariance { covariance, observable }
+    TermCovariance {
+        covariance,
+        observable,
+        collinear,
+    }
 }
 
 /// Marquardt damping `D + lambda diag(D)`, with a floor so that a vertex pinned in only two directions still

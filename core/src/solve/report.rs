@@ -138,15 +138,24 @@ pub(crate) fn free_terms<const R: usize, const T: usize, const V: usize, const P
     })
 }
 
-/// The terms still free after one more round of holding unobservable terms: per radar, of the free terms the
-/// solution shows unobservable, only the one lowest in [`HOLD_ORDER`] is held. Unobservable terms usually come in
-/// collinear groups (range bias and gain at a single range, azimuth and time bias on a circle round the radar);
-/// holding one of the group often makes the rest observable, and holding them all would throw away what the
-/// data do determine (the group's combination) and let it leak into the other terms.
-pub(crate) fn hold_one_unobservable<const R: usize>(free: &[TermSet; R], observable: &[TermSet; R]) -> [TermSet; R] {
+/// The terms still free after one more round of holding unobservable terms: per radar with a free term the
+/// solution shows unobservable, only one term is held, the lowest in [`HOLD_ORDER`] of the unobservable terms and
+/// those collinear with them ([`TermCovariance::collinear`]). Unobservable terms usually come in collinear groups
+/// (range bias and gain at a single range, azimuth bias and eccentricity over a narrow sector, azimuth and time
+/// bias on a circle round the radar); holding one of the group often makes the rest observable, and holding them
+/// all would throw away what the data do determine (the group's combination) and let it leak into the other
+/// terms. Which member the test flags is an accident of the data: holding the azimuth bias because it alone
+/// fell below the threshold would leave the eccentricity to absorb it, confidently wrong.
+pub(crate) fn hold_one_unobservable<const R: usize>(
+    free: &[TermSet; R],
+    covariance: &TermCovariance<R>,
+) -> [TermSet; R] {
     core::array::from_fn(|r| {
-        let flagged = free[r].without(observable[r]);
-        match HOLD_ORDER.iter().find(|term| flagged.contains(**term)) {
+        if free[r].without(covariance.observable[r]).is_empty() {
+            return free[r];
+        }
+        let group = covariance.collinear[r].intersection(free[r]);
+        match HOLD_ORDER.iter().find(|term| group.contains(**term)) {
             Some(term) => {
                 let mut kept = free[r];
                 kept.remove(*term);
@@ -215,7 +224,9 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
     iterations: usize,
 ) -> SolveReport<R> {
     let plots_per_radar = problem.plots_per_radar();
-    let TermCovariance { covariance, observable } = covariance;
+    let TermCovariance {
+        covariance, observable, ..
+    } = covariance;
 
     // Statistics over the inliers: plots within the outlier threshold (all of them without a robust loss).
     // Outliers, which do not pull in the solve, would otherwise inflate the residual variance and so every sigma.

@@ -1,0 +1,92 @@
+//! One aircraft alone in the window, seen by eight radars with the whole error model: the last half hour of the
+//! day preset (`Scenario::day`), where the daemon reported an eccentricity 11 sigma off (its azimuth bias had
+//! been held, the eccentricity left to absorb it). Whatever this geometry leaves undetermined must be held and
+//! listed; no reported term may be further from the truth than its sigma allows.
+
+use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::radar::Term;
+use azbias_core::scenario::build_problem;
+use azbias_core::sim::{DayScenario, Scenario};
+use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::{Estimate, TimeBiasGauge};
+use rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+type LoneProblem = Problem<8, 4, 2048, 8192>;
+type LoneScenario = Scenario<8, 4, 48>;
+
+/// The day's radars and the flights in the air over `[start_s, end_s]`, plots in that span only.
+fn window_of_the_day(start_s: f64, end_s: f64) -> LoneScenario {
+    let day = Box::new(DayScenario::day(1).unwrap());
+    let mut scenario = LoneScenario::new();
+    scenario.weather_offset_m = day.weather_offset_m;
+    for radar in day.radars() {
+        scenario.add_radar(*radar).unwrap();
+    }
+    for flight in day
+        .flights()
+        .iter()
+        .filter(|f| f.start_s() < end_s && f.end_s() > start_s)
+    {
+        scenario.add_flight(flight.clone()).unwrap();
+    }
+    scenario.start_s = start_s;
+    scenario.end_s = end_s;
+    scenario
+}
+
+fn lone_aircraft_reports_only_what_it_determines() {
+    let mut worst: f64 = 0.0;
+    for (start_s, seed) in [
+        (81_597.0, 1),
+        (81_597.0, 2),
+        (81_597.0, 3),
+        (81_800.0, 4),
+        (82_000.0, 5),
+    ] {
+        let scenario = window_of_the_day(start_s, start_s + 1800.0);
+        assert_eq!(scenario.flights().len(), 1, "one aircraft from {start_s}");
+        let problem: Box<LoneProblem> = Box::new(
+            build_problem(
+                &scenario,
+                &Xoshiro256PlusPlus::seed_from_u64(seed),
+                ProblemConfig::default(),
+            )
+            .unwrap(),
+        );
+        let mut estimate = Estimate::from_plots(&*problem);
+        let mut solver = Box::new(LevenbergMarquardt::<8, 4, 2048>::new());
+        let report = solver.solve(&problem, &mut estimate, &LmConfig::default());
+        assert!(report.termination.was_successful(), "{report:?}");
+        let truth: Vec<_> = scenario.radars().iter().map(|radar| radar.errors).collect();
+        let timed: Vec<usize> = (0..truth.len())
+            .filter(|r| report.radars[*r].term(Term::TimeBias).is_some())
+            .collect();
+        let mean_time_bias = match report.time_bias_gauge {
+            TimeBiasGauge::MeanZero => timed.iter().map(|r| truth[*r].time_bias_s).sum::<f64>() / timed.len() as f64,
+            _ => 0.0,
+        };
+        for (r, radar) in report.radars.iter().enumerate() {
+            for term in Term::ALL {
+                if let (Some(value), Some(sigma)) = (radar.term(term), radar.sigma(term)) {
+                    let gauge = if term == Term::TimeBias { mean_time_bias } else { 0.0 };
+                    let error = (value - (truth[r].get(term) - gauge)) / sigma;
+                    eprintln!("from {start_s}: radar {r} {term:?} {error:.2} sigma");
+                    worst = worst.max(error.abs());
+                }
+            }
+        }
+    }
+    assert!(worst < 4.0, "worst {worst:.2} sigma");
+}
+
+/// The day preset and eight-radar problems are megabytes: built on a thread with room for them.
+#[test]
+fn lone_aircraft_over_eight_radars() {
+    std::thread::Builder::new()
+        .stack_size(256 << 20)
+        .spawn(lone_aircraft_reports_only_what_it_determines)
+        .unwrap()
+        .join()
+        .unwrap();
+}
