@@ -153,6 +153,7 @@ fn table(name: &str, value: &impl serde::Serialize) -> String {
 fn estimate(config: &str, payloads: &[Vec<u8>]) -> (Report, Station) {
     let config = Config::parse(config, std::path::Path::new("adsb.toml")).unwrap_or_else(|e| panic!("{e}"));
     let mut station = Station::new(config.station);
+    station.keep_solved_plots();
     for payload in payloads {
         let ingested = station.ingest(payload, Source(0));
         assert_eq!(ingested.errors, 0);
@@ -353,6 +354,7 @@ fn screening_drops_and_counts_each_kind_of_unusable_report() {
     let config = config_text(&scenario, Some(&adsb));
     let config = Config::parse(&config, std::path::Path::new("adsb.toml")).unwrap_or_else(|e| panic!("{e}"));
     let mut station = Station::new(config.station);
+    station.keep_solved_plots();
     let report = adsb_reports(&scenario, 15, &adsb)[0];
     let good = write::adsb_report(ADSB, &report).expect("encodes");
     let quality = |nic: u8, nacp: Option<u8>| {

@@ -155,6 +155,7 @@ fn residuals_drawn_carry_the_true_azimuth_bias_before_correction_and_none_after(
     let mut config = Config::load(Path::new(&config)).unwrap();
     config.station.estimator.window_s = 1e12;
     let mut station = Station::new(config.station);
+    station.keep_solved_plots();
     let bytes = std::fs::read(&recording).unwrap();
     for chunk in recording::read(&bytes, Format::detect(&bytes).unwrap()) {
         let _ingested = station.ingest(chunk.unwrap().payload, Source(0));

@@ -77,6 +77,9 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
     }
     let checkpoint = config.checkpoint.clone();
     let mut station = Station::new(config.station);
+    if args.svg.is_some() {
+        station.keep_solved_plots();
+    }
     if args.resume {
         match &checkpoint {
             Some(checkpoint) => match checkpoint::restore(&mut station, &checkpoint.path, SystemTime::now()) {

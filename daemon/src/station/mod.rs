@@ -133,6 +133,8 @@ pub struct Station {
     counters: Counters,
     unknown_sources: BTreeMap<(u8, u8), u64>,
     last_solution: Option<Solution>,
+    /// Whether [`Station::last_solution`] keeps its plots (see [`Station::keep_solved_plots`]).
+    keep_solved_plots: bool,
     /// The solves' storage, kept between periods.
     workspace: solve::Workspace,
 }
@@ -174,6 +176,7 @@ impl Station {
             counters: Counters::default(),
             unknown_sources: BTreeMap::new(),
             last_solution: None,
+            keep_solved_plots: false,
             workspace: solve::Workspace::default(),
         }
     }
@@ -201,7 +204,13 @@ impl Station {
         &self.filters
     }
 
-    /// The last solve's tracks and plots, if there was one with aircraft.
+    /// Makes every later solution keep its plots with their residuals ([`SolvedTrack::plots`], for drawing it);
+    /// otherwise they are left out, since a busy window's are tens of megabytes no report needs.
+    pub fn keep_solved_plots(&mut self) {
+        self.keep_solved_plots = true;
+    }
+
+    /// The last solve's tracks (and plots, after [`Station::keep_solved_plots`]), if there was one with aircraft.
     pub fn last_solution(&self) -> Option<&Solution> {
         self.last_solution.as_ref()
     }
@@ -290,6 +299,7 @@ impl Station {
                 solver: self.config.estimator.solver,
                 initial_biases_rad: &biases,
                 warm: self.last_solution.as_ref(),
+                keep_plots: self.keep_solved_plots,
             };
             match solve::solve_dispatch(&input, &mut self.workspace) {
                 Ok(outcome) => Some(outcome),

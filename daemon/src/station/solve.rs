@@ -43,7 +43,8 @@ pub struct SolvedTrack {
     pub vertices: Vec<[f64; 3]>,
     pub altitude_offset_m: f64,
     /// Its plots, radars' and position references' (whose range and azimuth residuals are from the reference's
-    /// arbitrary site: `estimate --svg` draws them on the map only).
+    /// arbitrary site: `estimate --svg` draws them on the map only); empty unless the station was asked to keep
+    /// them ([`super::Station::keep_solved_plots`]).
     pub plots: Vec<SolvedPlot>,
 }
 
@@ -97,6 +98,8 @@ pub(super) struct SolveInput<'a> {
     pub(super) solver: SolverKind,
     pub(super) initial_biases_rad: &'a [f64],
     pub(super) warm: Option<&'a Solution>,
+    /// Whether the solution keeps every plot with its residuals (for drawing; megabytes on a busy window).
+    pub(super) keep_plots: bool,
 }
 
 pub(super) struct SolveOutcome {
@@ -248,7 +251,7 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
             solver.solve(problem, estimate, &HookeJeevesConfig::default(), &mut rng)
         }
     };
-    let solution = solution_of(problem, estimate, &keys, &report);
+    let solution = solution_of(problem, estimate, &keys, &report, input.keep_plots);
     Ok(SolveOutcome {
         radars: report.radars.iter().copied().collect(),
         termination: report.termination,
@@ -381,6 +384,7 @@ fn solution_of<const R: usize>(
     estimate: &Estimate<R, MAX_AIRCRAFT, MAX_VERTICES>,
     keys: &[TrackKey],
     report: &SolveReport<R>,
+    keep_plots: bool,
 ) -> Solution {
     let geometries = problem.radars();
     let tracks = problem
@@ -395,6 +399,7 @@ fn solution_of<const R: usize>(
             altitude_offset_m: estimate.altitude_offsets_m[t],
             plots: problem.plots()[track.plots()]
                 .iter()
+                .filter(|_| keep_plots)
                 .map(|tracked| {
                     let plot = &tracked.plot;
                     let radar = &geometries[usize::from(plot.radar)];
