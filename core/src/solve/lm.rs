@@ -125,9 +125,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             self.normal.fixed = free.map(TermSet::complement);
             let phase = self.phases(problem, estimate, config, config.warm_start && rounds == 0);
             iterations += phase.iterations;
-            // The last phase leaves the system assembled at the estimate under the final loss, unless its stall
-            // check solved (and so eliminated) it.
-            let cost = if self.normal.is_consumed() {
+            // The last phase leaves the system assembled at the estimate under the final loss, unless its last
+            // solve eliminated it: with negligible damping that solve's term information serves.
+            let cost = if !self.normal.holds_term_information() {
                 self.normal.assemble(problem, estimate, problem.final_loss())
             } else {
                 phase.cost

@@ -292,7 +292,15 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     /// The largest step of a free term in the last [`Self::solve`], in that term's standard deviations under the
     /// damped system; infinite when no term is free.
     term_step_sigmas: f64,
+    /// The reduced term matrix of the last [`Self::solve`] since the last assembly, when its damping was at most
+    /// [`NEGLIGIBLE_DAMPING`]: the covariance's information, without assembling and eliminating again.
+    nearly_undamped: Option<TermMatrix<R>>,
 }
+
+/// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
+/// pivot's own information, which moves no sigma by a visible digit and leaves the observability test (a term
+/// keeping 1e-3 of its information) untouched.
+const NEGLIGIBLE_DAMPING: f64 = 1e-6;
 
 /// The step solved for, in the layout of an [`Estimate`].
 pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
@@ -322,6 +330,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             time_gauge: None,
             consumed: true,
             term_step_sigmas: f64::INFINITY,
+            nearly_undamped: None,
         }
     }
 
@@ -411,12 +420,25 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             block.gradient = block.rhs;
         }
         self.consumed = false;
+        self.nearly_undamped = None;
         cost
     }
 
-    /// Whether the system is no longer as assembled: [`Self::reduce`] (and so [`Self::solve`]) eliminates in place.
-    pub fn is_consumed(&self) -> bool {
-        self.consumed
+    /// Whether the system, eliminated in place by [`Self::reduce`] (and so [`Self::solve`]) or not, still gives the
+    /// term information at the estimate it was assembled at:
+    /// assembled and not eliminated, or eliminated by a solve with negligible damping.
+    pub fn holds_term_information(&self) -> bool {
+        !self.consumed || self.nearly_undamped.is_some()
+    }
+
+    /// The term information (undamped Schur complement) at the estimate the system was assembled at: from the
+    /// last nearly undamped solve if the system is consumed, else by eliminating it now. `None` when a pivot is
+    /// not positive definite, or when the system no longer [holds it](Self::holds_term_information).
+    pub fn term_information<const P: usize>(&mut self, problem: &Problem<R, T, V, P>) -> Option<TermMatrix<R>> {
+        match (self.consumed, self.nearly_undamped) {
+            (true, saved) => saved,
+            (false, _) => self.reduce(problem, 0.0).map(|reduced| reduced.terms),
+        }
     }
 
     /// The decrease of the cost's Gauss–Newton model along `step` solved from this system: `step . (-J^T e) / 2`
@@ -551,6 +573,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         let Some(mut reduced) = self.reduce(problem, lambda) else {
             return false;
         };
+        self.nearly_undamped = (lambda <= NEGLIGIBLE_DAMPING).then_some(reduced.terms);
         hold_fixed(&mut reduced.terms, &mut reduced.rhs, &self.fixed);
         let mut solution = reduced.rhs;
         if !cholesky_solve(&mut reduced.terms, solution.as_flattened_mut()) {

@@ -201,8 +201,8 @@ pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, co
     free: &[TermSet; R],
 ) -> TermCovariance<R> {
     let raw = normal.raw_term_diagonal();
-    match normal.reduce(problem, 0.0) {
-        Some(reduced) => observable_covariance(&reduced.terms, &raw, free),
+    match normal.term_information(problem) {
+        Some(information) => observable_covariance(&information, &raw, free),
         None => observable_covariance(&super::normal::TermMatrix::zeros(), &raw, &[TermSet::NONE; R]),
     }
 }
