@@ -26,6 +26,9 @@
 //! The prediction is a straight line fitted to the track's plots of the last [`FIT_SPAN_S`] seconds (short, so
 //! that a turn bends it little), or, while it has too few, the last position with an allowance of the fastest
 //! speed per second.
+//!
+//! Neither search visits every track: a plot's candidates come from a grid of the live tracks of its code, and a
+//! code-only track's successors from the tracks' sorted starts (`Indexed` says how, and why it misses nothing).
 
 use std::collections::HashMap;
 
@@ -76,6 +79,9 @@ const HISTORY: usize = 32;
 /// Once the velocity is fitted, the gate grows by this much per second of extrapolation (m/s): fit error and
 /// manoeuvre.
 const FITTED_SPEED_ALLOWANCE_MPS: f64 = 40.0;
+/// A fitted velocity above this many times the fastest speed is a bad fit: the prediction falls back to the last
+/// position.
+const FITTED_SPEED_LIMIT_FACTOR: f64 = 1.5;
 /// A Mode S plot joins its address's track within this many gates (the address is strong evidence).
 const MODE_S_GATE_FACTOR: f64 = 5.0;
 /// A code-only track may end this long after the next one begins and still be joined to it (s): radars report
@@ -154,9 +160,15 @@ struct Building {
     key: TrackKey,
     mode_s: Option<u32>,
     code: Option<u16>,
+    /// When (in the order tracks took codes) the track took its current code: of tracks equally near a plot, the
+    /// one that has had the code longest wins.
+    code_since: u64,
     plots: Vec<usize>,
     /// Recent (time, horizontal position) for the prediction.
     history: Vec<(f64, [f64; 2])>,
+    /// The line fitted to `history`, refitted when a plot joins: a track is asked for its prediction far more
+    /// often than it takes a plot.
+    fit: Option<Fit>,
     first_time_s: f64,
     first_position: [f64; 2],
     last_time_s: f64,
@@ -164,8 +176,57 @@ struct Building {
     merged: bool,
 }
 
+/// A straight line through a track's recent plots.
+#[derive(Clone, Copy, Debug)]
+struct Fit {
+    mean_time_s: f64,
+    mean_position: [f64; 2],
+    velocity: [f64; 2],
+}
+
+impl Fit {
+    /// The line fitted to the plots of `history` since `FIT_SPAN_S` before `last_time_s`, if they are enough and
+    /// its speed is believable.
+    fn of(history: &[(f64, [f64; 2])], last_time_s: f64, config: &AssociationConfig) -> Option<Fit> {
+        let recent = || history.iter().filter(|(t, _)| *t >= last_time_s - FIT_SPAN_S);
+        let count = recent().count();
+        let span = recent().next_back().map_or(0.0, |l| l.0) - recent().next().map_or(0.0, |f| f.0);
+        if count < FIT_MIN_PLOTS || span < FIT_SPAN_S / 2.0 {
+            return None;
+        }
+        let n = count as f64;
+        let mean_t = recent().map(|(t, _)| t).sum::<f64>() / n;
+        let mut mean_p = [0.0; 2];
+        for (_, p) in recent() {
+            mean_p[0] += p[0] / n;
+            mean_p[1] += p[1] / n;
+        }
+        let stt: f64 = recent().map(|(t, _)| (t - mean_t) * (t - mean_t)).sum();
+        let mut velocity = [0.0; 2];
+        for axis in 0..2 {
+            velocity[axis] = recent()
+                .map(|(t, p)| (t - mean_t) * (p[axis] - mean_p[axis]))
+                .sum::<f64>()
+                / stt;
+        }
+        let speed = velocity[0].hypot(velocity[1]);
+        (speed <= config.max_speed_mps * FITTED_SPEED_LIMIT_FACTOR).then_some(Fit {
+            mean_time_s: mean_t,
+            mean_position: mean_p,
+            velocity,
+        })
+    }
+
+    fn at(&self, time_s: f64) -> [f64; 2] {
+        [
+            self.mean_position[0] + self.velocity[0] * (time_s - self.mean_time_s),
+            self.mean_position[1] + self.velocity[1] * (time_s - self.mean_time_s),
+        ]
+    }
+}
+
 impl Building {
-    fn new(index: usize, plot: &PlotInput, position: [f64; 2]) -> Self {
+    fn new(index: usize, plot: &PlotInput, position: [f64; 2], code_since: u64) -> Self {
         let key = match (plot.mode_s, plot.mode3a) {
             (Some(address), _) => TrackKey::ModeS(address),
             (None, code) => TrackKey::Mode3A {
@@ -177,8 +238,10 @@ impl Building {
             key,
             mode_s: plot.mode_s,
             code: plot.mode3a,
+            code_since,
             plots: vec![index],
             history: vec![(plot.time_s, position)],
+            fit: None,
             first_time_s: plot.time_s,
             first_position: position,
             last_time_s: plot.time_s,
@@ -186,55 +249,44 @@ impl Building {
         }
     }
 
-    fn push(&mut self, index: usize, plot: &PlotInput, position: [f64; 2]) {
+    /// Adds a plot; true if it changed the track's code.
+    fn push(&mut self, index: usize, plot: &PlotInput, position: [f64; 2], config: &AssociationConfig) -> bool {
         self.plots.push(index);
         if self.history.len() == HISTORY {
             self.history.remove(0);
         }
         self.history.push((plot.time_s, position));
         self.last_time_s = self.last_time_s.max(plot.time_s);
+        self.fit = Fit::of(&self.history, self.last_time_s, config);
+        let changed = plot.mode3a.is_some() && plot.mode3a != self.code;
         if plot.mode3a.is_some() {
             self.code = plot.mode3a;
         }
+        changed
+    }
+
+    /// The time and position of the plot the track took last.
+    fn last_plot(&self) -> (f64, [f64; 2]) {
+        self.history
+            .last()
+            .copied()
+            .unwrap_or((self.last_time_s, self.first_position))
     }
 
     /// Predicted horizontal position at `time_s` and the gate's allowance for the prediction's error (m).
     fn predict(&self, time_s: f64, config: &AssociationConfig) -> ([f64; 2], f64) {
-        let recent: Vec<&(f64, [f64; 2])> = self
-            .history
-            .iter()
-            .filter(|(t, _)| *t >= self.last_time_s - FIT_SPAN_S)
-            .collect();
-        let (last_t, last_p) = *self.history.last().unwrap_or(&(time_s, [0.0; 2]));
-        let span = recent.last().map_or(0.0, |l| l.0) - recent.first().map_or(0.0, |f| f.0);
+        let (last_t, last_p) = self.last_plot();
         let dt = (time_s - last_t).abs();
-        if recent.len() >= FIT_MIN_PLOTS && span >= FIT_SPAN_S / 2.0 {
-            let n = recent.len() as f64;
-            let mean_t = recent.iter().map(|(t, _)| t).sum::<f64>() / n;
-            let mut mean_p = [0.0; 2];
-            for (_, p) in &recent {
-                mean_p[0] += p[0] / n;
-                mean_p[1] += p[1] / n;
-            }
-            let stt: f64 = recent.iter().map(|(t, _)| (t - mean_t) * (t - mean_t)).sum();
-            let mut velocity = [0.0; 2];
-            for axis in 0..2 {
-                velocity[axis] = recent
-                    .iter()
-                    .map(|(t, p)| (t - mean_t) * (p[axis] - mean_p[axis]))
-                    .sum::<f64>()
-                    / stt;
-            }
-            let speed = velocity[0].hypot(velocity[1]);
-            if speed <= config.max_speed_mps * 1.5 {
-                let at = [
-                    mean_p[0] + velocity[0] * (time_s - mean_t),
-                    mean_p[1] + velocity[1] * (time_s - mean_t),
-                ];
-                return (at, FITTED_SPEED_ALLOWANCE_MPS * dt);
-            }
+        match &self.fit {
+            Some(fit) => (fit.at(time_s), FITTED_SPEED_ALLOWANCE_MPS * dt),
+            None => (last_p, config.max_speed_mps * dt),
         }
-        (last_p, config.max_speed_mps * dt)
+    }
+
+    /// The prediction at the last plot, from which every later prediction is at most the prediction's speed away.
+    fn anchor(&self) -> [f64; 2] {
+        let (last_t, last_p) = self.last_plot();
+        self.fit.map_or(last_p, |fit| fit.at(last_t))
     }
 
     fn distance(&self, time_s: f64, position: [f64; 2], config: &AssociationConfig) -> (f64, f64) {
@@ -285,6 +337,11 @@ impl Associator {
     /// Associates `plots` (any order; radar indices must be below the radar count), with the current bias
     /// estimate of each radar (rad, by radar index; missing ones count as zero).
     pub fn associate(&self, plots: &[PlotInput], biases_rad: &[f64]) -> Association {
+        self.associate_with(plots, biases_rad, Indexed::new(&self.config))
+    }
+
+    /// [`Self::associate`], with `candidates` narrowing the searches.
+    fn associate_with(&self, plots: &[PlotInput], biases_rad: &[f64], mut candidates: impl Candidates) -> Association {
         let mut order: Vec<usize> = (0..plots.len()).collect();
         order.sort_by(|&a, &b| plots[a].time_s.total_cmp(&plots[b].time_s).then(a.cmp(&b)));
         let positions: Vec<[f64; 2]> = plots
@@ -298,8 +355,7 @@ impl Associator {
         let config = &self.config;
         let mut tracks: Vec<Building> = Vec::new();
         let mut by_address: HashMap<u32, usize> = HashMap::new();
-        // Live tracks by code (indices into `tracks`), pruned of stale ones as time goes on.
-        let mut by_code: HashMap<u16, Vec<usize>> = HashMap::new();
+        let mut codes_taken = 0;
         let mut unidentified = 0;
         let mut references = Vec::new();
         for &index in &order {
@@ -313,56 +369,45 @@ impl Associator {
                 unidentified += 1;
                 continue;
             }
-            let live = |track: &Building| plot.time_s - track.last_time_s <= config.max_gap_s;
             let mut chosen = None;
             if let Some(address) = plot.mode_s {
                 if let Some(&t) = by_address.get(&address) {
                     let (distance, gate) = tracks[t].distance(plot.time_s, position, config);
-                    if live(&tracks[t]) && distance <= MODE_S_GATE_FACTOR * gate {
+                    if self.is_live(&tracks[t], plot.time_s) && distance <= MODE_S_GATE_FACTOR * gate {
                         chosen = Some(t);
                     }
                 } else if let Some(code) = plot.mode3a {
                     // A code-only track of this code, begun by a radar that does not read Mode S.
-                    chosen = self.nearest(&tracks, by_code.get(&code), plot, position, |t| t.mode_s.is_none());
+                    chosen = self.nearest(&tracks, &candidates, code, plot, position, |t| t.mode_s.is_none());
                     if let Some(t) = chosen {
                         tracks[t].mode_s = Some(address);
                         tracks[t].key = TrackKey::ModeS(address);
                     }
                 }
             } else if let Some(code) = plot.mode3a {
-                chosen = self.nearest(&tracks, by_code.get(&code), plot, position, |_| true);
+                chosen = self.nearest(&tracks, &candidates, code, plot, position, |_| true);
             }
             let t = match chosen {
                 Some(t) => {
-                    let old_code = tracks[t].code;
-                    tracks[t].push(index, plot, position);
-                    if tracks[t].code != old_code {
-                        if let Some(old) = old_code {
-                            if let Some(list) = by_code.get_mut(&old) {
-                                list.retain(|&x| x != t);
-                            }
-                        }
+                    if tracks[t].push(index, plot, position, config) {
+                        tracks[t].code_since = codes_taken;
+                        codes_taken += 1;
                     }
                     t
                 }
                 None => {
-                    tracks.push(Building::new(index, plot, position));
+                    tracks.push(Building::new(index, plot, position, codes_taken));
+                    codes_taken += 1;
                     tracks.len() - 1
                 }
             };
             if let Some(address) = tracks[t].mode_s {
                 by_address.insert(address, t);
             }
-            if let Some(code) = tracks[t].code {
-                let list = by_code.entry(code).or_default();
-                list.retain(|&x| plot.time_s - tracks[x].last_time_s <= config.max_gap_s);
-                if !list.contains(&t) {
-                    list.push(t);
-                }
-            }
+            candidates.update(&tracks, t, plot.time_s);
         }
 
-        self.join_code_changes(&mut tracks);
+        self.join_code_changes(&mut tracks, &candidates);
         let reference_unmatched = attach_references(&mut tracks, plots, &references);
 
         let mut association = Association {
@@ -400,54 +445,67 @@ impl Associator {
         association
     }
 
-    /// The live track among `candidates` nearest the plot within its gate, if any.
+    /// Whether `track` may still take a plot at `time_s`.
+    fn is_live(&self, track: &Building, time_s: f64) -> bool {
+        time_s - track.last_time_s <= self.config.max_gap_s
+    }
+
+    /// The live track of code `code` nearest the plot within its gate, if any; of equally near ones, the one
+    /// that has had the code longest.
     fn nearest(
         &self,
         tracks: &[Building],
-        candidates: Option<&Vec<usize>>,
+        candidates: &impl Candidates,
+        code: u16,
         plot: &PlotInput,
         position: [f64; 2],
         accept: impl Fn(&Building) -> bool,
     ) -> Option<usize> {
-        let mut best: Option<(f64, usize)> = None;
-        for &t in candidates.into_iter().flatten() {
+        let mut best: Option<(f64, u64, usize)> = None;
+        candidates.for_each_near(tracks, code, position, |t| {
             let track = &tracks[t];
-            if plot.time_s - track.last_time_s > self.config.max_gap_s || !accept(track) {
-                continue;
+            if track.code != Some(code) || !self.is_live(track, plot.time_s) || !accept(track) {
+                return;
             }
-            // A Mode S track may take a code-only plot only if the plot does not carry another address.
             let (distance, gate) = track.distance(plot.time_s, position, &self.config);
-            if distance <= gate && best.is_none_or(|(d, _)| distance < d) {
-                best = Some((distance, t));
+            let nearer = |(d, since, _): (f64, u64, usize)| distance < d || distance == d && track.code_since < since;
+            if distance <= gate && best.is_none_or(nearer) {
+                best = Some((distance, track.code_since, t));
             }
-        }
-        best.map(|(_, t)| t)
+        });
+        best.map(|(_, _, t)| t)
     }
 
     /// Joins code-only tracks across a code change: `a` ends where (within the gate of its prediction) and when
-    /// (within the gap) `b` begins, `b` has another code, and neither has another such partner.
-    fn join_code_changes(&self, tracks: &mut [Building]) {
+    /// (within the gap) `b` begins, `b` has another code, and neither has another such partner. Of a chain of
+    /// such pairs only the first (by track order) is joined.
+    fn join_code_changes(&self, tracks: &mut [Building], candidates: &impl Candidates) {
         let config = &self.config;
-        let candidates: Vec<usize> = (0..tracks.len()).filter(|&t| tracks[t].mode_s.is_none()).collect();
         let mut pairs: Vec<(usize, usize)> = Vec::new();
-        for &a in &candidates {
-            for &b in &candidates {
-                let (ta, tb) = (&tracks[a], &tracks[b]);
-                if a == b || ta.code == tb.code {
-                    continue;
-                }
-                let gap = tb.first_time_s - ta.last_time_s;
-                if gap > config.max_gap_s || gap < -CODE_CHANGE_OVERLAP_S || tb.first_time_s <= ta.first_time_s {
-                    continue;
-                }
-                let (distance, gate) = ta.distance(tb.first_time_s, tb.first_position, config);
-                if distance <= gate {
-                    pairs.push((a, b));
-                }
+        candidates.for_each_successor(tracks, |a, b| {
+            let (ta, tb) = (&tracks[a], &tracks[b]);
+            if a == b || ta.mode_s.is_some() || tb.mode_s.is_some() || ta.code == tb.code {
+                return;
             }
+            let gap = tb.first_time_s - ta.last_time_s;
+            if gap > config.max_gap_s || gap < -CODE_CHANGE_OVERLAP_S || tb.first_time_s <= ta.first_time_s {
+                return;
+            }
+            let (distance, gate) = ta.distance(tb.first_time_s, tb.first_position, config);
+            if distance <= gate {
+                pairs.push((a, b));
+            }
+        });
+        pairs.sort_unstable();
+        // How often each track is the first of a pair and the second of one.
+        let mut as_first = vec![0u32; tracks.len()];
+        let mut as_second = vec![0u32; tracks.len()];
+        for &(a, b) in &pairs {
+            as_first[a] += 1;
+            as_second[b] += 1;
         }
         for &(a, b) in &pairs {
-            let unique = pairs.iter().filter(|&&(x, y)| x == a || y == b).count() == 1;
+            let unique = as_first[a] + as_second[b] == 2;
             if !unique || tracks[a].merged || tracks[b].merged {
                 continue;
             }
@@ -456,6 +514,140 @@ impl Associator {
             let last = tracks[b].last_time_s;
             tracks[a].plots.extend(moved);
             tracks[a].last_time_s = tracks[a].last_time_s.max(last);
+        }
+    }
+}
+
+/// Where association looks for tracks: a plot's candidate tracks, and the tracks a code-only track may continue
+/// as. Each search may offer more than qualify (association checks every offer exactly), never fewer.
+trait Candidates {
+    /// Track `t` of `tracks` has just taken a plot at `time_s` (or begun with it).
+    fn update(&mut self, tracks: &[Building], t: usize, time_s: f64);
+    /// Offers every live track whose code is `code` and whose gate may hold `position`.
+    fn for_each_near(&self, tracks: &[Building], code: u16, position: [f64; 2], offer: impl FnMut(usize));
+    /// Offers (a, b) for every code-only track `a` and every code-only track `b` that begins within the time
+    /// limits of a code change after `a`'s end, each pair once.
+    fn for_each_successor(&self, tracks: &[Building], offer: impl FnMut(usize, usize));
+}
+
+/// A grid cell of one code: (code, east index, north index).
+type Cell = (u16, i64, i64);
+
+/// The searches of [`Associator::associate`], neither of them quadratic.
+///
+/// Plots: live tracks with a code are filed by code and by the grid cell of their anchor (the prediction at
+/// their last plot); a plot's candidates are the tracks of its code in the 3x3 cells around it. A cell is as wide
+/// as a track's reach: the farthest a plot it may take can be from its anchor (over the longest gap, the gate
+/// plus the fastest the prediction moves and the gate grows). So the search misses no track, and association
+/// stays what an exhaustive search gives, which a grid of gate-wide cells would not: the gate of a track without
+/// a fitted velocity grows by the fastest speed per second of gap (24 km after a minute). Only plots of a code
+/// come here (an address finds its track by itself), and a cell holds the few aircraft of that code within some
+/// 40 km: codes that many aircraft share (2000, 7000) no longer make every plot visit every track of the code.
+///
+/// Code changes: a code-only track's successor must begin within a short time of its end; the tracks' starts,
+/// sorted once, give those by two binary searches.
+struct Indexed {
+    cell_m: f64,
+    max_gap_s: f64,
+    cells: HashMap<Cell, Vec<usize>>,
+    /// The cell each track is filed in, by track (none: no code, or found dead).
+    filed: Vec<Option<Cell>>,
+}
+
+/// Added to a track's reach: far more than the rounding of the distances.
+const REACH_MARGIN_M: f64 = 1.0;
+
+impl Indexed {
+    fn new(config: &AssociationConfig) -> Self {
+        let fastest_mps =
+            (FITTED_SPEED_LIMIT_FACTOR * config.max_speed_mps + FITTED_SPEED_ALLOWANCE_MPS).max(config.max_speed_mps);
+        let reach_m = config.gate_m + fastest_mps * config.max_gap_s + REACH_MARGIN_M;
+        Indexed {
+            // The configuration check keeps the reach positive and finite; anything else files all in one cell.
+            cell_m: if reach_m > 0.0 && reach_m.is_finite() {
+                reach_m
+            } else {
+                f64::INFINITY
+            },
+            max_gap_s: config.max_gap_s,
+            cells: HashMap::new(),
+            filed: Vec::new(),
+        }
+    }
+
+    fn cell_index(&self, metres: f64) -> i64 {
+        (metres / self.cell_m).floor() as i64
+    }
+}
+
+impl Candidates for Indexed {
+    fn update(&mut self, tracks: &[Building], t: usize, time_s: f64) {
+        let track = &tracks[t];
+        let cell = track.code.map(|code| {
+            let anchor = track.anchor();
+            (code, self.cell_index(anchor[0]), self.cell_index(anchor[1]))
+        });
+        if self.filed.len() < tracks.len() {
+            self.filed.resize(tracks.len(), None);
+        }
+        if self.filed[t] == cell {
+            return;
+        }
+        if let Some(old) = self.filed[t].take() {
+            if let Some(filed) = self.cells.get_mut(&old) {
+                filed.retain(|&x| x != t);
+                if filed.is_empty() {
+                    self.cells.remove(&old);
+                }
+            }
+        }
+        if let Some(cell) = cell {
+            let Indexed {
+                cells,
+                filed,
+                max_gap_s,
+                ..
+            } = self;
+            let tracks_there = cells.entry(cell).or_default();
+            // Tracks dead by now never take a plot again: they leave the index as a live track comes by.
+            tracks_there.retain(|&x| {
+                let live = time_s - tracks[x].last_time_s <= *max_gap_s;
+                if !live {
+                    filed[x] = None;
+                }
+                live
+            });
+            tracks_there.push(t);
+            filed[t] = Some(cell);
+        }
+    }
+
+    fn for_each_near(&self, _tracks: &[Building], code: u16, position: [f64; 2], mut offer: impl FnMut(usize)) {
+        let (east, north) = (self.cell_index(position[0]), self.cell_index(position[1]));
+        for de in -1..=1 {
+            for dn in -1..=1 {
+                let cell = (code, east.saturating_add(de), north.saturating_add(dn));
+                for &t in self.cells.get(&cell).into_iter().flatten() {
+                    offer(t);
+                }
+            }
+        }
+    }
+
+    fn for_each_successor(&self, tracks: &[Building], mut offer: impl FnMut(usize, usize)) {
+        // Starts that are not finite never make a pair (the gap's tests fail), and would unsort the list.
+        let mut starts: Vec<(f64, usize)> = (0..tracks.len())
+            .filter(|&t| tracks[t].mode_s.is_none() && tracks[t].first_time_s.is_finite())
+            .map(|t| (tracks[t].first_time_s, t))
+            .collect();
+        starts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (a, track) in tracks.iter().enumerate().filter(|(_, track)| track.mode_s.is_none()) {
+            let end = track.last_time_s;
+            let from = starts.partition_point(|&(start, _)| start - end < -CODE_CHANGE_OVERLAP_S);
+            let to = starts.partition_point(|&(start, _)| start - end <= self.max_gap_s);
+            for &(_, b) in starts.get(from..to).unwrap_or_default() {
+                offer(a, b);
+            }
         }
     }
 }

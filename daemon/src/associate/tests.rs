@@ -119,3 +119,144 @@ fn unidentified_and_single_radar_plots_are_left_out() {
     assert_eq!(association.unidentified, 20);
     assert_eq!(association.single_radar, 10);
 }
+
+/// A generated window of `aircraft` straight flights over 240 km by 240 km, seen by three radars (the third reads no
+/// Mode S): in every four aircraft, one with an address on 7000, one code-only on 7000, one code-only and one with
+/// an address changing code midway (each radar reads the new code within two of its scans). Some plots carry
+/// neither, and stray plots on 7000 appear all over. Range and azimuth noise, one scan in ten missed.
+fn crowded_window(associator: &Associator, aircraft: usize, seed: u64) -> Vec<PlotInput> {
+    use rand_core::{RngCore, SeedableRng};
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut uniform =
+        move |low: f64, high: f64| low + (high - low) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    const SCAN_PERIODS_S: [f64; 3] = [4.0, 5.0, 10.0];
+    const CODE_ONLY_RADAR: usize = 2;
+    let polar = |geometry: &RadarGeometry, system: Vector3<f64>| {
+        let local = geometry.local(&system);
+        (local.norm(), local.x.atan2(local.y).rem_euclid(std::f64::consts::TAU))
+    };
+    let mut plots = Vec::new();
+    for index in 0..aircraft {
+        let start = [uniform(-120e3, 120e3), uniform(-120e3, 120e3)];
+        let heading = uniform(0.0, std::f64::consts::TAU);
+        let speed = uniform(150.0, 250.0);
+        let height = uniform(6000.0, 12_000.0);
+        let start_s = uniform(0.0, 1200.0);
+        let end_s = start_s + uniform(300.0, 900.0);
+        let change_s = uniform(start_s, end_s);
+        let address = matches!(index % 4, 0 | 3).then_some(0x400000 + index as u32);
+        let (first_code, second_code) = match index % 4 {
+            0 | 1 => (0o7000, 0o7000),
+            _ => (0o1000 + index as u16, 0o4000 + index as u16),
+        };
+        for (radar, geometry) in associator.radars().iter().enumerate() {
+            let phase = uniform(0.0, SCAN_PERIODS_S[radar]);
+            let radar_change_s = change_s + uniform(0.0, 2.0 * SCAN_PERIODS_S[radar]);
+            let mut time_s = start_s + phase;
+            while time_s < end_s {
+                let flown = speed * (time_s - start_s);
+                let system = Vector3::new(
+                    start[0] + flown * heading.sin(),
+                    start[1] + flown * heading.cos(),
+                    height,
+                );
+                let (range_m, azimuth_rad) = polar(geometry, system);
+                let code = if time_s < radar_change_s {
+                    first_code
+                } else {
+                    second_code
+                };
+                let unreadable = uniform(0.0, 1.0) < 0.02;
+                if uniform(0.0, 1.0) < 0.9 {
+                    plots.push(PlotInput {
+                        radar: radar as u8,
+                        time_s,
+                        range_m: range_m + uniform(-60.0, 60.0),
+                        azimuth_rad: azimuth_rad + uniform(-0.001, 0.001),
+                        altitude: Some(Altitude::Pressure { metres: height }),
+                        mode_s: address.filter(|_| radar != CODE_ONLY_RADAR && !unreadable),
+                        mode3a: Some(code).filter(|_| !unreadable),
+                    });
+                }
+                time_s += SCAN_PERIODS_S[radar];
+            }
+        }
+    }
+    for radar in 0..associator.radars().len() {
+        for stray in 0..60 {
+            let system = Vector3::new(uniform(-120e3, 120e3), uniform(-120e3, 120e3), 3000.0);
+            let (range_m, azimuth_rad) = polar(&associator.radars()[radar], system);
+            plots.push(PlotInput {
+                radar: radar as u8,
+                time_s: 30.0 * stray as f64 + uniform(0.0, 30.0),
+                range_m,
+                azimuth_rad,
+                altitude: None,
+                mode_s: None,
+                mode3a: Some(0o7000),
+            });
+        }
+    }
+    plots
+}
+
+fn three_radars() -> Vec<Radar> {
+    let mut sensors = radars();
+    sensors.push(Radar::new(Geodetic::from_degrees(56.9, 61.4, 250.0)));
+    sensors
+}
+
+/// The searches the index replaced: every track of the code for a plot, every pair of tracks for a code change.
+struct Exhaustive;
+
+impl Candidates for Exhaustive {
+    fn update(&mut self, _tracks: &[Building], _t: usize, _time_s: f64) {}
+
+    fn for_each_near(&self, tracks: &[Building], code: u16, _position: [f64; 2], mut offer: impl FnMut(usize)) {
+        for t in (0..tracks.len()).filter(|&t| tracks[t].code == Some(code)) {
+            offer(t);
+        }
+    }
+
+    fn for_each_successor(&self, tracks: &[Building], mut offer: impl FnMut(usize, usize)) {
+        for a in 0..tracks.len() {
+            for b in 0..tracks.len() {
+                offer(a, b);
+            }
+        }
+    }
+}
+
+#[test]
+fn indexed_search_associates_as_the_exhaustive_one() {
+    let associator = Associator::new(&three_radars(), AssociationConfig::default());
+    for (aircraft, seed) in [(40, 7), (120, 11)] {
+        let plots = crowded_window(&associator, aircraft, seed);
+        let biases = [0.001, -0.002, 0.0];
+        let indexed = associator.associate(&plots, &biases);
+        assert_eq!(indexed, associator.associate_with(&plots, &biases, Exhaustive));
+        // The window holds what the searches are for: shared tracks of 7000 without an address, code-only
+        // tracks joined across a code change, and addresses that met a code-only track.
+        let codes = |track: &AssociatedTrack| {
+            let mut codes: Vec<u16> = track.plots.iter().filter_map(|&i| plots[i].mode3a).collect();
+            codes.sort_unstable();
+            codes.dedup();
+            codes
+        };
+        let code_only = |track: &&AssociatedTrack| matches!(track.key, TrackKey::Mode3A { .. });
+        assert!(
+            indexed
+                .shared
+                .iter()
+                .filter(code_only)
+                .filter(|t| codes(t) == [0o7000])
+                .count()
+                >= aircraft / 8
+        );
+        assert!(indexed.shared.iter().filter(code_only).any(|t| codes(t).len() == 2));
+        assert!(indexed
+            .shared
+            .iter()
+            .any(|t| !code_only(&t) && t.plots.iter().any(|&i| plots[i].mode_s.is_none())));
+    }
+}
