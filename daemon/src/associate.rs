@@ -477,8 +477,8 @@ impl Associator {
     }
 
     /// Joins code-only tracks across a code change: `a` ends where (within the gate of its prediction) and when
-    /// (within the gap) `b` begins, `b` has another code, and neither has another such partner. Of a chain of
-    /// such pairs only the first (by track order) is joined.
+    /// (within the gap) `b` begins, `b` has another code, and neither has another such partner. Pairs are joined in
+    /// track order, which decides how much of a chain of them is joined.
     fn join_code_changes(&self, tracks: &mut [Building], candidates: &impl Candidates) {
         let config = &self.config;
         let mut pairs: Vec<(usize, usize)> = Vec::new();
