@@ -465,7 +465,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
                 }
                 let end = flight.end();
                 let enu = frame.enu_from_geodetic(&end.position);
-                let turn_rad = if enu.x.hypot(enu.y) > 120_000.0 {
+                let turn_rad = if libm::hypot(enu.x, enu.y) > 120_000.0 {
                     let home = libm::atan2(-enu.x, -enu.y);
                     let mut turn = home - end.heading_rad;
                     turn -= 2.0 * PI * libm::round(turn / (2.0 * PI));

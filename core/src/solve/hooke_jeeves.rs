@@ -130,7 +130,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             self.normal.fixed = free.map(TermSet::complement);
             self.normal.time_gauge = members;
             let cost = self.normal.assemble(problem, estimate, problem.final_loss());
-            let covariance = term_covariance(problem, &mut self.normal, &free);
+            let covariance = term_covariance(problem, &mut self.normal, None, &free);
             if termination == Termination::Diverged || covariance.observable == free {
                 break (termination, cost, covariance);
             }

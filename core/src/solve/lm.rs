@@ -1,7 +1,7 @@
 //! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
 //! O(plots + vertices), without allocation.
 
-use super::normal::{stored_terms, NormalEquations};
+use super::normal::{stored_terms, NormalEquations, TermMatrix};
 use super::report::{
     finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
 };
@@ -79,7 +79,16 @@ pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, co
     normal: NormalEquations<R, T, V, M>,
     step: Estimate<R, T, V>,
     trial: Estimate<R, T, V>,
+    /// The reduced term matrix of the last solve since the last assembly, when its damping was at most
+    /// [`NEGLIGIBLE_DAMPING`]: the covariance's information at the estimate, without assembling and eliminating
+    /// the same system again.
+    information: Option<TermMatrix<R>>,
 }
+
+/// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
+/// pivot's own information, which moves no sigma by a visible digit and leaves the observability test (a term
+/// keeping 1e-3 of its information) untouched.
+const NEGLIGIBLE_DAMPING: f64 = 1e-6;
 
 impl<const R: usize, const T: usize, const V: usize, const M: usize> Default for LevenbergMarquardt<R, T, V, M> {
     fn default() -> Self {
@@ -98,6 +107,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             normal: NormalEquations::new(),
             step: empty.clone(),
             trial: empty,
+            information: None,
         }
     }
 
@@ -127,12 +137,13 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             iterations += phase.iterations;
             // The last phase leaves the system assembled at the estimate under the final loss, unless its last
             // solve eliminated it: with negligible damping that solve's term information serves.
-            let cost = if !self.normal.holds_term_information() {
-                self.normal.assemble(problem, estimate, problem.final_loss())
+            let cost = if self.normal.is_consumed() && self.information.is_none() {
+                self.assemble(problem, estimate, problem.final_loss())
             } else {
                 phase.cost
             };
-            let covariance = term_covariance(problem, &mut self.normal, &free);
+            let information = self.information.take().filter(|_| self.normal.is_consumed());
+            let covariance = term_covariance(problem, &mut self.normal, information.as_ref(), &free);
             let done = phase.termination == Termination::Diverged || rounds == MAX_OBSERVABILITY_ROUNDS;
             if done || free == covariance.observable {
                 break (phase.termination, cost, covariance);
@@ -192,7 +203,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         config: &LmConfig,
         loss: Loss,
     ) -> Phase {
-        let mut cost = self.normal.assemble(problem, estimate, loss);
+        let mut cost = self.assemble(problem, estimate, loss);
         let mut termination = if cost.is_finite() {
             Termination::IterationLimit
         } else {
@@ -202,7 +213,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         let mut iterations = 0;
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
             iterations += 1;
-            let solved = self.normal.solve(problem, damping, &mut self.step);
+            let information = self.normal.solve(problem, damping, &mut self.step);
+            let solved = information.is_some();
+            self.information = information.filter(|_| damping <= NEGLIGIBLE_DAMPING);
             // At the minimum every step is lost to rounding and would be rejected until the damping ran away:
             // an undamped step that promises no decrease worth a trial ends the phase here.
             let unit = problem.sigma_unit();
@@ -216,6 +229,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             }
             let trial_cost = if solved {
                 add_step(&mut self.trial, estimate, &self.step);
+                self.information = None;
                 self.normal.assemble(problem, &self.trial, loss)
             } else {
                 f64::INFINITY
@@ -234,7 +248,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 }
             } else {
                 damping *= 8.0;
-                self.normal.assemble(problem, estimate, loss);
+                self.assemble(problem, estimate, loss);
                 if damping > MAX_DAMPING {
                     termination = self.runaway_verdict(problem, config, cost);
                 }
@@ -252,6 +266,17 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
 }
 
 impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMarquardt<R, T, V, M> {
+    /// Assembles the system at `estimate`; the last solve's term information is then of another system.
+    fn assemble<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        loss: Loss,
+    ) -> f64 {
+        self.information = None;
+        self.normal.assemble(problem, estimate, loss)
+    }
+
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton
     /// step promises no decrease beyond rounding, stalled otherwise.
     fn runaway_verdict<const P: usize>(
@@ -260,9 +285,11 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         config: &LmConfig,
         cost: f64,
     ) -> Termination {
-        if !self.normal.solve(problem, config.initial_damping, &mut self.step) {
+        let information = self.normal.solve(problem, config.initial_damping, &mut self.step);
+        let Some(information) = information else {
             return Termination::Stalled;
-        }
+        };
+        self.information = Some(information).filter(|_| config.initial_damping <= NEGLIGIBLE_DAMPING);
         let predicted = self.normal.predicted_decrease(problem, &self.step);
         if predicted <= STALL_TOLERANCE * cost.max(f64::MIN_POSITIVE) + config.relative_cost_tolerance * cost {
             Termination::Converged

@@ -292,15 +292,7 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     /// The largest step of a free term in the last [`Self::solve`], in that term's standard deviations under the
     /// damped system; infinite when no term is free.
     term_step_sigmas: f64,
-    /// The reduced term matrix of the last [`Self::solve`] since the last assembly, when its damping was at most
-    /// [`NEGLIGIBLE_DAMPING`]: the covariance's information, without assembling and eliminating again.
-    nearly_undamped: Option<TermMatrix<R>>,
 }
-
-/// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
-/// pivot's own information, which moves no sigma by a visible digit and leaves the observability test (a term
-/// keeping 1e-3 of its information) untouched.
-const NEGLIGIBLE_DAMPING: f64 = 1e-6;
 
 /// The step solved for, in the layout of an [`Estimate`].
 pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
@@ -330,7 +322,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             time_gauge: None,
             consumed: true,
             term_step_sigmas: f64::INFINITY,
-            nearly_undamped: None,
         }
     }
 
@@ -420,25 +411,12 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             block.gradient = block.rhs;
         }
         self.consumed = false;
-        self.nearly_undamped = None;
         cost
     }
 
-    /// Whether the system, eliminated in place by [`Self::reduce`] (and so [`Self::solve`]) or not, still gives the
-    /// term information at the estimate it was assembled at:
-    /// assembled and not eliminated, or eliminated by a solve with negligible damping.
-    pub fn holds_term_information(&self) -> bool {
-        !self.consumed || self.nearly_undamped.is_some()
-    }
-
-    /// The term information (undamped Schur complement) at the estimate the system was assembled at: from the
-    /// last nearly undamped solve if the system is consumed, else by eliminating it now. `None` when a pivot is
-    /// not positive definite, or when the system no longer [holds it](Self::holds_term_information).
-    pub fn term_information<const P: usize>(&mut self, problem: &Problem<R, T, V, P>) -> Option<TermMatrix<R>> {
-        match (self.consumed, self.nearly_undamped) {
-            (true, saved) => saved,
-            (false, _) => self.reduce(problem, 0.0).map(|reduced| reduced.terms),
-        }
+    /// Whether the system is no longer as assembled: [`Self::reduce`] (and so [`Self::solve`]) eliminates in place.
+    pub fn is_consumed(&self) -> bool {
+        self.consumed
     }
 
     /// The decrease of the cost's Gauss–Newton model along `step` solved from this system: `step . (-J^T e) / 2`
@@ -563,21 +541,20 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     }
 
     /// Solves the damped system into `step`, holding fixed terms at a zero step. Consumes the assembled
-    /// system. Returns false when a pivot is not positive definite.
+    /// system, and returns its reduced term matrix (the terms' information with every track unknown eliminated,
+    /// damped by `lambda`); `None` when a pivot is not positive definite.
     pub fn solve<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
         lambda: f64,
         step: &mut Step<R, T, V>,
-    ) -> bool {
-        let Some(mut reduced) = self.reduce(problem, lambda) else {
-            return false;
-        };
-        self.nearly_undamped = (lambda <= NEGLIGIBLE_DAMPING).then_some(reduced.terms);
+    ) -> Option<TermMatrix<R>> {
+        let mut reduced = self.reduce(problem, lambda)?;
+        let information = reduced.terms;
         hold_fixed(&mut reduced.terms, &mut reduced.rhs, &self.fixed);
         let mut solution = reduced.rhs;
         if !cholesky_solve(&mut reduced.terms, solution.as_flattened_mut()) {
-            return false;
+            return None;
         }
         self.term_step_sigmas = largest_step_in_sigmas(&reduced.terms, &solution, &self.fixed);
         for (r, errors) in step.radar_errors.iter_mut().enumerate() {
@@ -619,7 +596,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
                 step.vertices[k] = next;
             }
         }
-        true
+        Some(information)
     }
 
     /// The largest free-term step of the last [`Self::solve`] in standard deviations of that term (under the

@@ -2,7 +2,7 @@
 
 use heapless::Vec;
 
-use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance};
+use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
 use super::Estimate;
 use crate::math::{atan2, wrap_pi};
 use crate::problem::{norm, Problem};
@@ -193,16 +193,21 @@ pub(crate) fn time_gauge<const R: usize, const T: usize, const V: usize, const P
     (TimeBiasGauge::MeanZero, Some(estimating))
 }
 
-/// The covariance of the free terms at the system `normal` holds (assembled at the solution), and which of them
-/// the data determine.
+/// The covariance of the free terms at the solution, and which of them the data determine: from `information`
+/// (the terms' information there, when the caller has it) or else from the system `normal` holds (assembled at
+/// the solution).
 pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize>(
     problem: &Problem<R, T, V, P>,
     normal: &mut NormalEquations<R, T, V, M>,
+    information: Option<&TermMatrix<R>>,
     free: &[TermSet; R],
 ) -> TermCovariance<R> {
     let raw = normal.raw_term_diagonal();
-    match normal.term_information(problem) {
-        Some(information) => observable_covariance(&information, &raw, free),
+    if let Some(information) = information {
+        return observable_covariance(information, &raw, free);
+    }
+    match normal.reduce(problem, 0.0) {
+        Some(reduced) => observable_covariance(&reduced.terms, &raw, free),
         None => observable_covariance(&super::normal::TermMatrix::zeros(), &raw, &[TermSet::NONE; R]),
     }
 }
