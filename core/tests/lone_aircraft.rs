@@ -1,7 +1,9 @@
-//! One aircraft alone in the window, seen by eight radars with the whole error model: the last half hour of the
+//! A few aircraft alone in the window, seen by eight radars with the whole error model: the last half hour of the
 //! day preset (`Scenario::day`), where the daemon reported an eccentricity 11 sigma off (its azimuth bias had
-//! been held, the eccentricity left to absorb it). Whatever this geometry leaves undetermined must be held and
-//! listed; no reported term may be further from the truth than its sigma allows.
+//! been held, the eccentricity left to absorb it), and the day's first minutes, where azimuth biases came out up
+//! to 6 sigma off (the eccentricity held, its true value absorbed). Whatever this geometry leaves undetermined
+//! must be held and listed, and considered in the sigmas of what it correlates with; no reported term may be
+//! further from the truth than its sigma allows.
 
 use azbias_core::problem::{Problem, ProblemConfig};
 use azbias_core::radar::Term;
@@ -35,17 +37,25 @@ fn window_of_the_day(start_s: f64, end_s: f64) -> LoneScenario {
     scenario
 }
 
+/// The windows: the night's last half hours (one aircraft), and the day's first minutes (one to three aircraft,
+/// where the eccentricity is undetermined and held, and the azimuth bias absorbs its true value unless its
+/// sigma considers it).
+const WINDOWS: [(f64, f64, u64); 8] = [
+    (81_597.0, 83_397.0, 1),
+    (81_597.0, 83_397.0, 2),
+    (81_597.0, 83_397.0, 3),
+    (81_800.0, 83_600.0, 4),
+    (82_000.0, 83_800.0, 5),
+    (0.0, 1_300.0, 6),
+    (0.0, 1_550.0, 7),
+    (0.0, 1_650.0, 8),
+];
+
 fn lone_aircraft_reports_only_what_it_determines() {
     let mut worst: f64 = 0.0;
-    for (start_s, seed) in [
-        (81_597.0, 1),
-        (81_597.0, 2),
-        (81_597.0, 3),
-        (81_800.0, 4),
-        (82_000.0, 5),
-    ] {
-        let scenario = window_of_the_day(start_s, start_s + 1800.0);
-        assert_eq!(scenario.flights().len(), 1, "one aircraft from {start_s}");
+    for (start_s, end_s, seed) in WINDOWS {
+        let scenario = window_of_the_day(start_s, end_s);
+        assert!(!scenario.flights().is_empty(), "no aircraft from {start_s} to {end_s}");
         let problem: Box<LoneProblem> = Box::new(
             build_problem(
                 &scenario,
@@ -71,7 +81,7 @@ fn lone_aircraft_reports_only_what_it_determines() {
                 if let (Some(value), Some(sigma)) = (radar.term(term), radar.sigma(term)) {
                     let gauge = if term == Term::TimeBias { mean_time_bias } else { 0.0 };
                     let error = (value - (truth[r].get(term) - gauge)) / sigma;
-                    eprintln!("from {start_s}: radar {r} {term:?} {error:.2} sigma");
+                    eprintln!("{start_s}-{end_s}: radar {r} {term:?} {error:.2} sigma");
                     worst = worst.max(error.abs());
                 }
             }

@@ -14,7 +14,8 @@ use rand_core::RngCore;
 
 use super::normal::{stored_terms, NormalEquations};
 use super::report::{
-    finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
+    consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
+    Termination,
 };
 use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::Problem;
@@ -137,6 +138,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             free = hold_one_unobservable(&free, &covariance);
             drop_held_from_gauge(&mut members, &free);
         };
+        let mut covariance = covariance;
+        consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
         finish(
             problem,
             estimate,

@@ -3,7 +3,8 @@
 
 use super::normal::{stored_terms, NormalEquations, TermMatrix};
 use super::report::{
-    finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver, Termination,
+    consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
+    Termination,
 };
 use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::{Loss, Problem};
@@ -152,6 +153,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             drop_held_from_gauge(&mut self.normal.time_gauge, &free);
             rounds += 1;
         };
+        let mut covariance = covariance;
+        consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
         finish(
             problem,
             estimate,

@@ -45,7 +45,7 @@ pub(crate) type TermValues<T, const R: usize> = [[T; TERMS]; R];
 pub struct TermMatrix<const R: usize>([[TermValues<f64, R>; TERMS]; R]);
 
 impl<const R: usize> TermMatrix<R> {
-    const SIZE: usize = R * TERMS;
+    pub(crate) const SIZE: usize = R * TERMS;
 
     pub(crate) fn zeros() -> Self {
         TermMatrix([[[[0.0; TERMS]; R]; TERMS]; R])
@@ -55,7 +55,7 @@ impl<const R: usize> TermMatrix<R> {
         self.0.as_flattened().as_flattened().as_flattened()
     }
 
-    fn flat_mut(&mut self) -> &mut [f64] {
+    pub(crate) fn flat_mut(&mut self) -> &mut [f64] {
         self.0.as_flattened_mut().as_flattened_mut().as_flattened_mut()
     }
 

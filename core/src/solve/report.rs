@@ -212,6 +212,77 @@ pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, co
     }
 }
 
+/// The 1-sigma size a term may have when the data cannot determine it ([`Term::index`] order; angles in rad):
+/// what radars are seen to carry (azimuth biases of tenths of a degree, eccentricities of 0.02-0.06 degrees,
+/// range biases of 20-100 m, gains of 1-5e-4, time-stamp biases of 20-150 ms).
+pub const HELD_TERM_SIGMA: [f64; TERMS] = [
+    0.2 * core::f64::consts::PI / 180.0,
+    0.05 * core::f64::consts::PI / 180.0,
+    0.05 * core::f64::consts::PI / 180.0,
+    50.0,
+    3e-4,
+    0.1,
+];
+
+/// Widens `covariance` by what the terms held for want of data may hide (a consider covariance, as orbit
+/// determination carries unestimated parameters): a held term is not known to be zero, it is only not
+/// determined, and the terms correlated with it absorb whatever value it has. With `S` the information over
+/// every `estimated` term at `estimate`, the estimate of the determined terms moves by `-K x` for a held value
+/// `x`, `K = C S_oh` (`C` their covariance), so `C + K diag(HELD_TERM_SIGMA^2) K^T` is their covariance whatever
+/// the held terms are. One more assembly and elimination, only when some term was held.
+pub(crate) fn consider_held_terms<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize>(
+    problem: &Problem<R, T, V, P>,
+    normal: &mut NormalEquations<R, T, V, M>,
+    estimate: &Estimate<R, T, V>,
+    estimated: &[TermSet; R],
+    covariance: &mut TermCovariance<R>,
+) {
+    let held: [TermSet; R] = core::array::from_fn(|r| estimated[r].without(covariance.observable[r]));
+    if held.iter().all(|set| set.is_empty()) || covariance.observable.iter().all(|set| set.is_empty()) {
+        return;
+    }
+    let fixed = normal.fixed;
+    normal.fixed = estimated.map(TermSet::complement);
+    normal.assemble(problem, estimate, problem.final_loss());
+    let reduced = normal.reduce(problem, 0.0);
+    normal.fixed = fixed;
+    let Some(reduced) = reduced else {
+        return;
+    };
+    let size = TermMatrix::<R>::SIZE;
+    let information = reduced.terms.flat();
+    let mut indices = [[0; TERMS]; R];
+    let mut count = 0;
+    for r in 0..R {
+        for term in covariance.observable[r].iter() {
+            indices.as_flattened_mut()[count] = global_index(r, term);
+            count += 1;
+        }
+    }
+    let determined = &indices.as_flattened()[..count];
+    let c = covariance.covariance.flat_mut();
+    for (r, terms) in held.iter().enumerate() {
+        for term in terms.iter() {
+            let h = global_index(r, term);
+            // The held term's column of K = C S_oh, over the determined terms.
+            let mut column = [[0.0; TERMS]; R];
+            let k = column.as_flattened_mut();
+            for &i in determined {
+                k[i] = determined
+                    .iter()
+                    .map(|&j| c[i * size + j] * information[j * size + h])
+                    .sum();
+            }
+            let variance = HELD_TERM_SIGMA[term.index()] * HELD_TERM_SIGMA[term.index()];
+            for &i in determined {
+                for &j in determined {
+                    c[i * size + j] += k[i] * k[j] * variance;
+                }
+            }
+        }
+    }
+}
+
 /// Builds the report at the solver's final estimate from `covariance` ([`term_covariance`] of the system
 /// assembled there) and the `cost` there: covariance from the normal matrix, scaled by the residual variance where that exceeds 1,
 /// and residual statistics per radar. `estimated` are the terms that were to be estimated (those the

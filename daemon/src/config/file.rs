@@ -17,9 +17,10 @@ use crate::station::{EstimatorConfig, RadarConfig, ReferenceConfig};
 pub(super) struct File {
     #[serde(default)]
     pub(super) radar: Vec<Spanned<RadarConfig>>,
-    #[serde(default)]
+    // Written only when there are any: an empty `reference = []` would read as a key of its own.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub(super) reference: Vec<Spanned<ReferenceConfig>>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub(super) feed: Vec<Spanned<FeedFile>>,
     pub(super) estimator: Option<Spanned<EstimatorConfig>>,
     pub(super) association: Option<Spanned<AssociationConfig>>,
