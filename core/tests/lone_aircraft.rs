@@ -10,6 +10,7 @@ use azbias_core::radar::Term;
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::{DayScenario, Scenario};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::report::HELD_TERM_SIGMA;
 use azbias_core::solve::{Estimate, TimeBiasGauge};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -53,6 +54,7 @@ const WINDOWS: [(f64, f64, u64); 8] = [
 
 fn lone_aircraft_reports_only_what_it_determines() {
     let mut worst: f64 = 0.0;
+    let mut widest: f64 = 0.0;
     for (start_s, end_s, seed) in WINDOWS {
         let scenario = window_of_the_day(start_s, end_s);
         assert!(!scenario.flights().is_empty(), "no aircraft from {start_s} to {end_s}");
@@ -83,10 +85,18 @@ fn lone_aircraft_reports_only_what_it_determines() {
                     let error = (value - (truth[r].get(term) - gauge)) / sigma;
                     eprintln!("{start_s}-{end_s}: radar {r} {term:?} {error:.2} sigma");
                     worst = worst.max(error.abs());
+                    // Considered held terms widen a sigma, but by what they may hide, not without bound.
+                    let typical = HELD_TERM_SIGMA[term.index()];
+                    assert!(
+                        sigma < 10.0 * typical,
+                        "{term:?} sigma {sigma} against a typical size {typical}"
+                    );
+                    widest = widest.max(sigma / typical);
                 }
             }
         }
     }
+    eprintln!("worst {worst:.2} sigma; widest sigma {widest:.2} of its term's typical size");
     assert!(worst < 4.0, "worst {worst:.2} sigma");
 }
 

@@ -260,6 +260,9 @@ pub(crate) fn consider_held_terms<const R: usize, const T: usize, const V: usize
         }
     }
     let determined = &indices.as_flattened()[..count];
+    // K comes from the covariance before any held term widened it: each held term is a source of its own.
+    let before = covariance.covariance;
+    let c0 = before.flat();
     let c = covariance.covariance.flat_mut();
     for (r, terms) in held.iter().enumerate() {
         for term in terms.iter() {
@@ -270,7 +273,7 @@ pub(crate) fn consider_held_terms<const R: usize, const T: usize, const V: usize
             for &i in determined {
                 k[i] = determined
                     .iter()
-                    .map(|&j| c[i * size + j] * information[j * size + h])
+                    .map(|&j| c0[i * size + j] * information[j * size + h])
                     .sum();
             }
             let variance = HELD_TERM_SIGMA[term.index()] * HELD_TERM_SIGMA[term.index()];

@@ -51,7 +51,9 @@ impl BiasFilter {
         let gain = predicted / (predicted + measurement);
         BiasFilter {
             bias_rad: prior.bias_rad + gain * innovation,
-            variance_rad2: (1.0 - gain) * predicted,
+            // (1 - gain) * predicted, in the form that stays exact when one variance dwarfs the other (1 - gain
+            // would round to zero).
+            variance_rad2: predicted * measurement / (predicted + measurement),
             time_s,
         }
     }
