@@ -198,7 +198,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
     }
 
     /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`, unless
-    /// the damping ran away (the stall check solves it).
+    /// the damping ran away (the stall check solves it) or the last solved step promised nothing; after either,
+    /// `information` holds that solve's term matrix when its damping was negligible.
     fn minimise<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,

@@ -264,11 +264,12 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
     })
 }
 
-/// The start of a solve: the estimate from the plots, then what the last solution knew. The window has usually
-/// slid by a period since, so each continuing track's new vertices take the old polyline's position at their
-/// times (wherever the old track spanned them; its new end starts from the plots), its altitude offset carries
-/// over, and every radar starts from its last error estimate. LM then needs only a few iterations. Without a
-/// last solution, the radars start from the configured initial azimuth biases.
+/// The start of a solve: what the last solution knew, and the plots for the rest. The window has usually slid by
+/// a period since: every radar starts from its last errors and each continuing track from its altitude offset;
+/// the vertices start on the least-squares polyline through the plots corrected by both, and those the old
+/// track spanned (its kept vertices, see `Problem::add_continuing_track`) at the old polyline's position. LM
+/// then needs only a few iterations. Without a last solution, the radars start from the configured initial
+/// azimuth biases.
 fn warm_start<const R: usize>(
     problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
     keys: &[TrackKey],
