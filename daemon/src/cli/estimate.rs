@@ -112,15 +112,20 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
     let progress = progress::over_files(&args.recordings);
     let mut bytes_done = 0u64;
     for (index, path) in args.recordings.iter().enumerate() {
-        let bytes = match std::fs::read(path) {
-            Ok(bytes) => bytes,
+        let detected = match args.format {
+            Some(format) => Ok(Some(format)),
+            None => recording::file_start(path).map(|start| Format::detect(&start)),
+        };
+        let opened = detected.and_then(|format| Ok((format, std::fs::File::open(path)?)));
+        let (format, file) = match opened {
+            Ok(opened) => opened,
             Err(error) => {
                 progress.suspend(|| eprintln!("{}: {error}", path.display()));
                 continue;
             }
         };
         readable += 1;
-        let format = args.format.or_else(|| Format::detect(&bytes)).unwrap_or_else(|| {
+        let format = format.unwrap_or_else(|| {
             eprintln!(
                 "{}: format not recognised, reading it as raw data blocks (see --format)",
                 path.display()
@@ -128,24 +133,26 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
             Format::Raw
         });
         let source = Source(index.min(usize::from(u16::MAX)) as u16);
-        for chunk in recording::read(&bytes, format) {
-            match chunk {
-                Ok(chunk) => {
-                    progress.set_position(bytes_done + chunk.offset as u64);
-                    let _ingested = station.ingest(chunk.payload, source);
-                    if args.window_s.is_some() {
-                        if let Some(report) = station.poll(now()) {
-                            let _ = writeln!(out, "{}", report.to_json_line());
-                        }
+        // In windows, so that memory does not grow with the recording (see recording::read_file).
+        let file_len = recording::read_file(file, format, recording::WINDOW, |chunk| match chunk {
+            Ok(chunk) => {
+                progress.set_position(bytes_done + chunk.offset as u64);
+                let _ingested = station.ingest(chunk.payload, source);
+                if args.window_s.is_some() {
+                    if let Some(report) = station.poll(now()) {
+                        let _ = writeln!(out, "{}", report.to_json_line());
                     }
                 }
-                Err(error) => {
-                    progress.suspend(|| eprintln!("{}: {error}", path.display()));
-                    station.count_error(&format!("recording_{}", error.kind.name()));
-                }
             }
+            Err(error) => {
+                progress.suspend(|| eprintln!("{}: {error}", path.display()));
+                station.count_error(&format!("recording_{}", error.kind.name()));
+            }
+        });
+        match file_len {
+            Ok(file_len) => bytes_done += file_len,
+            Err(error) => progress.suspend(|| eprintln!("{}: {error}", path.display())),
         }
-        bytes_done += bytes.len() as u64;
     }
     progress.finish_and_clear();
     if readable == 0 {

@@ -40,6 +40,8 @@ impl Framing for GpsFraming {
 #[derive(Debug)]
 pub(super) struct GpsReader<'a> {
     short_header: Option<usize>,
+    /// The bytes end inside the file header: a longer window must start again at the file's beginning.
+    header_cut_short: bool,
     frames: FramedStream<'a, GpsFraming>,
 }
 
@@ -47,8 +49,23 @@ impl<'a> GpsReader<'a> {
     pub fn new(bytes: &'a [u8]) -> Self {
         GpsReader {
             short_header: (bytes.len() < FILE_HEADER).then_some(bytes.len()),
+            header_cut_short: bytes.len() < FILE_HEADER,
             frames: FramedStream::new(bytes, GpsFraming).starting_at(FILE_HEADER.min(bytes.len())),
         }
+    }
+
+    /// Where a longer window must start again (see [`super::Chunks::restart`]).
+    pub fn restart(&self) -> Option<usize> {
+        if self.header_cut_short {
+            Some(0)
+        } else {
+            self.frames.restart()
+        }
+    }
+
+    /// The file header, which a window starting later must be given again.
+    pub fn context(&self) -> Vec<std::ops::Range<usize>> {
+        std::iter::once(0..FILE_HEADER).collect()
     }
 }
 

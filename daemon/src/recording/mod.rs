@@ -1,9 +1,10 @@
 //! Recordings of ASTERIX traffic: files of data blocks as radar recorders and packet captures store them.
 //!
-//! A recording is read from memory in one piece (recordings are small next to memory, and offsets into one slice
-//! make every error point at the exact byte). [`read`] yields [`Chunk`]s: the file offset of an ASTERIX payload
-//! (one or more data blocks), the recorder's time stamp where the format has one, and the payload itself. The
-//! payload is not parsed here; [`crate::decode`] hands it to the codec.
+//! The readers work on bytes in memory (offsets into one slice make every error point at the exact byte).
+//! [`read`] yields [`Chunk`]s: the file offset of an ASTERIX payload (one or more data blocks), the recorder's time
+//! stamp where the format has one, and the payload itself. The payload is not parsed here; [`crate::decode`] hands
+//! it to the codec. [`read_file`] runs the same readers over a file in windows, in bounded memory, with the same
+//! result (see [`windowed`] for how).
 //!
 //! Damage does not end a reading: the reader reports a [`RecordingError`] at the offset of the bad structure,
 //! looks for the next position where two consecutive frames are well formed (one frame, if it ends exactly at the
@@ -23,12 +24,14 @@ mod oradis;
 mod pcap;
 mod raw;
 mod stream;
+mod windowed;
 pub mod write;
 
 use std::fmt;
 use std::time::Duration;
 
 use self::stream::FramedStream;
+pub use self::windowed::{file_start, read_file, WINDOW};
 
 /// How a recording stores its ASTERIX data blocks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
@@ -330,6 +333,31 @@ enum Inner<'a> {
     Final(FramedStream<'a, final_::FinalFraming>),
     Gps(gps::GpsReader<'a>),
     Capture(pcap::Capture<'a>),
+}
+
+impl Chunks<'_> {
+    /// Where reading must start again, if a step so far depended on where the bytes end: a frame cut short by
+    /// the end, a frame ending exactly at it, a search for a place to resume that reached it. Over a window of
+    /// a longer file such a step may have gone otherwise on the whole file; a wider window must redo it.
+    fn restart(&self) -> Option<usize> {
+        match &self.0 {
+            Inner::Raw(stream) => stream.restart(),
+            Inner::Oradis(stream) => stream.restart(),
+            Inner::Final(stream) => stream.restart(),
+            Inner::Gps(reader) => reader.restart(),
+            Inner::Capture(capture) => capture.restart(),
+        }
+    }
+
+    /// The parts of the bytes (file headers) that a window starting after them must be given again, so that the
+    /// reader knows what it knew: the GPS file header, the pcap file header, pcapng's section and interfaces.
+    fn context(&self) -> Vec<std::ops::Range<usize>> {
+        match &self.0 {
+            Inner::Raw(_) | Inner::Oradis(_) | Inner::Final(_) => Vec::new(),
+            Inner::Gps(reader) => reader.context(),
+            Inner::Capture(capture) => capture.context(),
+        }
+    }
 }
 
 impl<'a> Iterator for Chunks<'a> {

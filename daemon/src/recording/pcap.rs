@@ -4,12 +4,14 @@
 //! SLL, raw IP, BSD loopback; IPv4 or IPv6). Every UDP datagram is taken for ASTERIX: ports vary by site. Other
 //! packets (ARP, TCP, ...) are passed over without a word, as every capture has some.
 
+use std::cell::Cell;
+use std::ops::Range;
 use std::time::Duration;
 
 use etherparse::{SlicedPacket, TransportSlice};
 use pcap_file::pcap::{PcapHeader, PcapParser, RawPcapPacket};
 use pcap_file::pcapng::PcapNgParser;
-use pcap_file::{DataLink, TsResolution};
+use pcap_file::{DataLink, Endianness, PcapError, TsResolution};
 
 use self::pcapng::NextGenerationPackets;
 use super::oradis::OradisFraming;
@@ -93,6 +95,19 @@ impl<'a> Capture<'a> {
     }
 }
 
+impl Capture<'_> {
+    /// Where a longer window must start again (see [`super::Chunks::restart`]). The ORADIS frames inside a
+    /// datagram end with the datagram, never with the bytes.
+    pub fn restart(&self) -> Option<usize> {
+        self.datagrams.restart()
+    }
+
+    /// The file's header blocks, which a window starting later must be given again.
+    pub fn context(&self) -> Vec<Range<usize>> {
+        self.datagrams.context()
+    }
+}
+
 impl<'a> Iterator for Capture<'a> {
     type Item = Result<Chunk<'a>, RecordingError>;
 
@@ -117,15 +132,21 @@ impl<'a> Iterator for Capture<'a> {
 enum Datagrams<'a> {
     Classic(ClassicPackets<'a>),
     NextGeneration(NextGenerationPackets<'a>),
-    /// The file header is unreadable: one error, then nothing.
-    Unreadable(Option<RecordingError>),
+    /// The file header is unreadable: one error, then nothing. `cut_short` when the bytes end inside it.
+    Unreadable {
+        error: Option<RecordingError>,
+        cut_short: bool,
+    },
 }
 
 impl<'a> Datagrams<'a> {
     fn classic(bytes: &'a [u8]) -> Self {
         match ClassicPackets::new(bytes) {
             Ok(packets) => Datagrams::Classic(packets),
-            Err(error) => Datagrams::Unreadable(Some(error)),
+            Err(error) => Datagrams::Unreadable {
+                error: Some(error),
+                cut_short: bytes.len() < CLASSIC_FILE_HEADER,
+            },
         }
     }
 
@@ -134,7 +155,26 @@ impl<'a> Datagrams<'a> {
             Ok((rest, parser)) => {
                 Datagrams::NextGeneration(NextGenerationPackets::new(bytes, bytes.len() - rest.len(), parser))
             }
-            Err(error) => Datagrams::Unreadable(Some(unreadable_header("pcapng section header", &error))),
+            Err(error) => Datagrams::Unreadable {
+                error: Some(unreadable_header("pcapng section header", &error)),
+                cut_short: matches!(error, PcapError::IncompleteBuffer),
+            },
+        }
+    }
+
+    fn restart(&self) -> Option<usize> {
+        match self {
+            Datagrams::Classic(packets) => packets.restart,
+            Datagrams::NextGeneration(packets) => packets.restart(),
+            Datagrams::Unreadable { cut_short, .. } => cut_short.then_some(0),
+        }
+    }
+
+    fn context(&self) -> Vec<Range<usize>> {
+        match self {
+            Datagrams::Classic(_) => std::iter::once(0..CLASSIC_FILE_HEADER).collect(),
+            Datagrams::NextGeneration(packets) => packets.context(),
+            Datagrams::Unreadable { .. } => Vec::new(),
         }
     }
 }
@@ -147,7 +187,7 @@ impl<'a> Iterator for Datagrams<'a> {
             let packet = match self {
                 Datagrams::Classic(packets) => packets.next()?,
                 Datagrams::NextGeneration(packets) => packets.next()?,
-                Datagrams::Unreadable(error) => return error.take().map(Err),
+                Datagrams::Unreadable { error, .. } => return error.take().map(Err),
             };
             let packet = match packet {
                 Ok(packet) => packet,
@@ -195,8 +235,13 @@ struct ClassicPackets<'a> {
     file: &'a [u8],
     position: usize,
     parser: PcapParser,
+    /// Set when a decision depended on where the bytes end (see [`super::Chunks::restart`]).
+    saw_end: Cell<bool>,
+    /// The position of the first step that saw the end.
+    restart: Option<usize>,
 }
 
+const CLASSIC_FILE_HEADER: usize = 24;
 const CLASSIC_RECORD_HEADER: usize = 16;
 /// The largest packet a record may plausibly hold: tcpdump's snapshot length limit for any link type.
 const MAX_PACKET: u32 = 262_144;
@@ -217,16 +262,20 @@ impl<'a> ClassicPackets<'a> {
             file,
             position: file.len() - rest.len(),
             parser,
+            saw_end: Cell::new(false),
+            restart: None,
         })
     }
 
     /// The record at `at`, if its header is plausible: its lengths agree and its time stamp is a valid fraction.
     fn record_at(&self, at: usize) -> Result<(usize, RawPcapPacket<'a>), ErrorKind> {
         let header: PcapHeader = self.parser.header();
-        let (rest, record) = self
-            .parser
-            .next_raw_packet(&self.file[at..])
-            .map_err(|error| ErrorKind::Capture(format!("pcap record: {error}")))?;
+        let (rest, record) = self.parser.next_raw_packet(&self.file[at..]).map_err(|error| {
+            if matches!(error, PcapError::IncompleteBuffer) {
+                self.saw_end.set(true);
+            }
+            ErrorKind::Capture(format!("pcap record: {error}"))
+        })?;
         let fraction_limit = match header.ts_resolution {
             TsResolution::MicroSecond => 1_000_000,
             TsResolution::NanoSecond => 1_000_000_000,
@@ -247,10 +296,40 @@ impl<'a> ClassicPackets<'a> {
     }
 
     fn resumable_at(&self, at: usize) -> bool {
+        if self.implausible_header(at) {
+            return false;
+        }
         match self.record_at(at) {
-            Ok((next, _)) => next == self.file.len() || self.record_at(next).is_ok(),
+            Ok((next, _)) if next == self.file.len() => {
+                self.saw_end.set(true);
+                true
+            }
+            Ok((next, _)) => !self.implausible_header(next) && self.record_at(next).is_ok(),
             Err(_) => false,
         }
+    }
+
+    /// Whether the record header at `at` fails [`ClassicPackets::record_at`]'s checks whatever follows it. Damage
+    /// is mostly garbage lengths far beyond the bytes at hand: looking at the header first keeps the search for a
+    /// place to resume from depending on the bytes' end (a window's) for them.
+    fn implausible_header(&self, at: usize) -> bool {
+        let header = self.parser.header();
+        let Some(fields) = super::bytes_at::<CLASSIC_RECORD_HEADER>(self.file, at) else {
+            return false;
+        };
+        let field = |index: usize| {
+            let bytes = [fields[index], fields[index + 1], fields[index + 2], fields[index + 3]];
+            match header.endianness {
+                Endianness::Big => u32::from_be_bytes(bytes),
+                Endianness::Little => u32::from_le_bytes(bytes),
+            }
+        };
+        let (ts_frac, incl_len, orig_len) = (field(4), field(8), field(12));
+        let fraction_limit = match header.ts_resolution {
+            TsResolution::MicroSecond => 1_000_000,
+            TsResolution::NanoSecond => 1_000_000_000,
+        };
+        incl_len > orig_len || incl_len > MAX_PACKET.max(header.snaplen) || ts_frac >= fraction_limit
     }
 }
 
@@ -259,13 +338,30 @@ impl<'a> Iterator for ClassicPackets<'a> {
 
     fn next(&mut self) -> Option<Self::Item> {
         let at = self.position;
+        let item = self.step();
+        if self.saw_end.get() {
+            self.restart.get_or_insert(at);
+        }
+        item
+    }
+}
+
+impl<'a> ClassicPackets<'a> {
+    /// The next packet or damaged part (what [`Iterator::next`] returns).
+    fn step(&mut self) -> Option<Result<Packet<'a>, RecordingError>> {
+        let at = self.position;
         if at >= self.file.len() {
+            self.saw_end.set(true);
             return None;
         }
         let (next, record) = match self.record_at(at) {
             Ok(found) => found,
             Err(kind) => {
                 let resume = (at + 1..self.file.len()).find(|&candidate| self.resumable_at(candidate));
+                if resume.is_none() {
+                    // A longer window might hold the records to resume at.
+                    self.saw_end.set(true);
+                }
                 self.position = resume.unwrap_or(self.file.len());
                 return Some(Err(RecordingError {
                     offset: at,

@@ -1,5 +1,6 @@
 //! Streams of self-delimiting frames (raw blocks, ORADIS, FINAL, GPS) and how to resume after damage.
 
+use std::cell::Cell;
 use std::ops::Range;
 
 use super::{Chunk, ErrorKind, RecorderTime, RecordingError};
@@ -30,6 +31,11 @@ pub(super) struct FramedStream<'a, F> {
     base: usize,
     position: usize,
     framing: F,
+    /// Set when a decision depended on where the bytes end (a frame cut short by it, a frame ending exactly at
+    /// it): over a window of a longer file, the decision may differ from the whole file's.
+    saw_end: Cell<bool>,
+    /// The position of the first step that [`FramedStream::saw_end`], where a longer window must start again.
+    restart: Option<usize>,
 }
 
 impl<'a, F: Framing> FramedStream<'a, F> {
@@ -44,6 +50,8 @@ impl<'a, F: Framing> FramedStream<'a, F> {
             base,
             position: 0,
             framing,
+            saw_end: Cell::new(false),
+            restart: None,
         }
     }
 
@@ -71,11 +79,29 @@ impl<'a, F: Framing> FramedStream<'a, F> {
 
     /// Whether a frame starts at `at` that ends the bytes or is followed by another well-formed frame.
     fn resumable_at(&self, at: usize) -> bool {
-        let Ok(frame) = self.framing.frame_at(&self.bytes[at..]) else {
+        let Ok(frame) = self.frame_at(at) else {
             return false;
         };
         let next = at + frame.len;
-        next == self.bytes.len() || self.framing.frame_at(&self.bytes[next..]).is_ok()
+        if next == self.bytes.len() {
+            self.saw_end.set(true);
+            return true;
+        }
+        self.frame_at(next).is_ok()
+    }
+
+    /// The frame at `at`, noting whether the bytes' end cut it short.
+    fn frame_at(&self, at: usize) -> Result<Frame, ErrorKind> {
+        let frame = self.framing.frame_at(&self.bytes[at..]);
+        if matches!(frame, Err(ErrorKind::Truncated { .. })) {
+            self.saw_end.set(true);
+        }
+        frame
+    }
+
+    /// Where reading must start again in a longer window, if a step so far depended on where the bytes end.
+    pub fn restart(&self) -> Option<usize> {
+        self.restart
     }
 }
 
@@ -83,9 +109,24 @@ impl<'a, F: Framing> Iterator for FramedStream<'a, F> {
     type Item = Result<Chunk<'a>, RecordingError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        let rest = self.bytes.get(self.position..).filter(|rest| !rest.is_empty())?;
         let start = self.position;
-        match self.framing.frame_at(rest) {
+        let item = self.step();
+        if self.saw_end.get() {
+            self.restart.get_or_insert(start);
+        }
+        item
+    }
+}
+
+impl<'a, F: Framing> FramedStream<'a, F> {
+    /// The next frame or damaged part (what [`Iterator::next`] returns).
+    fn step(&mut self) -> Option<Result<Chunk<'a>, RecordingError>> {
+        let start = self.position;
+        let Some(rest) = self.bytes.get(start..).filter(|rest| !rest.is_empty()) else {
+            self.saw_end.set(true);
+            return None;
+        };
+        match self.frame_at(start) {
             Ok(frame) => {
                 self.position += frame.len;
                 let payload = &rest[frame.payload.clone()];
@@ -97,6 +138,10 @@ impl<'a, F: Framing> Iterator for FramedStream<'a, F> {
             }
             Err(kind) => {
                 let resume = (start + 1..self.bytes.len()).find(|&at| self.resumable_at(at));
+                if resume.is_none() {
+                    // A longer window might hold the frames to resume at.
+                    self.saw_end.set(true);
+                }
                 self.position = resume.unwrap_or(self.bytes.len());
                 Some(Err(RecordingError {
                     offset: self.base + start,

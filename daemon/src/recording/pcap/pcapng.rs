@@ -1,10 +1,12 @@
 //! pcapng: the block walk, with its resynchronisation after a damaged block, and the interfaces' time stamps.
 
+use std::cell::Cell;
+use std::ops::Range;
 use std::time::Duration;
 
 use pcap_file::pcapng::blocks::interface_description::InterfaceDescriptionOption;
 use pcap_file::pcapng::{Block, PcapNgParser};
-use pcap_file::Endianness;
+use pcap_file::{Endianness, PcapError};
 
 use super::super::{ErrorKind, RecordingError};
 use super::Packet;
@@ -14,6 +16,13 @@ pub(super) struct NextGenerationPackets<'a> {
     file: &'a [u8],
     position: usize,
     parser: PcapNgParser,
+    /// The section header block and interface description blocks read so far in the current section: what the
+    /// parser knows, which a window starting later must be given again.
+    context: Vec<Range<usize>>,
+    /// Set when a decision depended on where the bytes end (see [`crate::recording::Chunks::restart`]).
+    saw_end: Cell<bool>,
+    /// The position of the first step that saw the end.
+    restart: Option<usize>,
 }
 
 impl std::fmt::Debug for NextGenerationPackets<'_> {
@@ -35,13 +44,32 @@ const DEFAULT_TIME_RESOLUTION: u8 = 6;
 
 impl<'a> NextGenerationPackets<'a> {
     pub(super) fn new(file: &'a [u8], position: usize, parser: PcapNgParser) -> Self {
-        NextGenerationPackets { file, position, parser }
+        NextGenerationPackets {
+            file,
+            position,
+            parser,
+            context: std::iter::once(0..position).collect(),
+            saw_end: Cell::new(false),
+            restart: None,
+        }
+    }
+
+    pub(super) fn restart(&self) -> Option<usize> {
+        self.restart
+    }
+
+    pub(super) fn context(&self) -> Vec<Range<usize>> {
+        self.context.clone()
     }
 
     /// The length of a well-framed block at `at` (lengths at both ends agree), in the section's byte order.
     fn block_len_at(&self, at: usize) -> Option<usize> {
         let read_u32 = |offset: usize| -> Option<u32> {
-            let bytes: [u8; 4] = self.file.get(offset..offset.checked_add(4)?)?.try_into().ok()?;
+            let Some(bytes) = self.file.get(offset..offset.checked_add(4)?) else {
+                self.saw_end.set(true);
+                return None;
+            };
+            let bytes: [u8; 4] = bytes.try_into().ok()?;
             Some(match self.parser.section().endianness {
                 Endianness::Big => u32::from_be_bytes(bytes),
                 Endianness::Little => u32::from_le_bytes(bytes),
@@ -53,7 +81,11 @@ impl<'a> NextGenerationPackets<'a> {
 
     fn resumable_at(&self, at: usize) -> bool {
         match self.block_len_at(at) {
-            Some(len) => at + len == self.file.len() || self.block_len_at(at + len).is_some(),
+            Some(len) if at + len == self.file.len() => {
+                self.saw_end.set(true);
+                true
+            }
+            Some(len) => self.block_len_at(at + len).is_some(),
             None => false,
         }
     }
@@ -87,54 +119,98 @@ impl<'a> Iterator for NextGenerationPackets<'a> {
     fn next(&mut self) -> Option<Self::Item> {
         loop {
             let at = self.position;
-            if at >= self.file.len() {
-                return None;
+            let item = self.step();
+            if self.saw_end.get() {
+                // Blocks skipped before this one were read whole: the restart is at this block.
+                self.restart.get_or_insert(at);
             }
-            let (next, packet) = match self.parser.next_block(&self.file[at..]) {
-                Ok((rest, block)) => (self.file.len() - rest.len(), packet_of(&block)),
-                Err(error) => {
-                    // A block whose frame holds is skipped alone; otherwise look for the next well-framed block
-                    // (blocks are 32-bit aligned).
-                    let resume = match self.block_len_at(at) {
-                        Some(len) => Some(at + len),
-                        None => (at + 4..self.file.len())
-                            .step_by(4)
-                            .find(|&candidate| self.resumable_at(candidate)),
-                    };
-                    self.position = resume.unwrap_or(self.file.len());
-                    let kind = ErrorKind::Capture(format!("pcapng block: {error}"));
-                    return Some(Err(RecordingError {
-                        offset: at,
-                        kind,
-                        resumed_at: resume,
-                    }));
+            match item {
+                Step::Skipped => continue,
+                Step::Done => return None,
+                Step::Item(item) => return Some(item),
+            }
+        }
+    }
+}
+
+/// One block's worth of [`NextGenerationPackets`].
+enum Step<'a> {
+    Item(Result<Packet<'a>, RecordingError>),
+    /// A block that holds no packet (section header, interface description, statistics, ...).
+    Skipped,
+    Done,
+}
+
+impl<'a> NextGenerationPackets<'a> {
+    fn step(&mut self) -> Step<'a> {
+        let at = self.position;
+        if at >= self.file.len() {
+            self.saw_end.set(true);
+            return Step::Done;
+        }
+        let (next, packet) = match self.parser.next_block(&self.file[at..]) {
+            Ok((rest, block)) => {
+                let next = self.file.len() - rest.len();
+                match block {
+                    Block::SectionHeader(_) => self.context = std::iter::once(at..next).collect(),
+                    Block::InterfaceDescription(_) => self.context.push(at..next),
+                    _ => {}
                 }
-            };
-            self.position = next;
-            let Some(packet) = packet else { continue };
-            let Some(description) = self.parser.interfaces().get(packet.interface as usize) else {
-                let kind = ErrorKind::Capture(format!("pcapng packet of undescribed interface {}", packet.interface));
-                return Some(Err(RecordingError {
+                (next, packet_of(&block))
+            }
+            Err(error) => {
+                if matches!(error, PcapError::IncompleteBuffer) && self.block_len_at(at).is_none() {
+                    // The block may run on past the bytes (a block whose frame holds but whose body is
+                    // short of its own fields is damage wherever the bytes end).
+                    self.saw_end.set(true);
+                }
+                // A block whose frame holds is skipped alone; otherwise look for the next well-framed block
+                // (blocks are 32-bit aligned).
+                let resume = match self.block_len_at(at) {
+                    Some(len) => Some(at + len),
+                    None => (at + 4..self.file.len())
+                        .step_by(4)
+                        .find(|&candidate| self.resumable_at(candidate)),
+                };
+                if resume.is_none() {
+                    // A longer window might hold the blocks to resume at.
+                    self.saw_end.set(true);
+                }
+                self.position = resume.unwrap_or(self.file.len());
+                let kind = ErrorKind::Capture(format!("pcapng block: {error}"));
+                return Step::Item(Err(RecordingError {
                     offset: at,
                     kind,
-                    resumed_at: Some(next),
+                    resumed_at: resume,
                 }));
-            };
-            let datalink = description.linktype;
-            let time = packet
-                .ticks
-                .and_then(|ticks| self.capture_time(packet.interface, ticks));
-            let data_offset = at + BLOCK_HEADER + packet.fields;
-            let data = &self.file[data_offset..data_offset + packet.captured];
-            return Some(Ok(Packet {
-                record: at,
-                next,
-                datalink,
-                data,
-                data_offset,
-                time,
+            }
+        };
+        self.position = next;
+        let Some(packet) = packet else {
+            return Step::Skipped;
+        };
+        let Some(description) = self.parser.interfaces().get(packet.interface as usize) else {
+            let kind = ErrorKind::Capture(format!("pcapng packet of undescribed interface {}", packet.interface));
+            return Step::Item(Err(RecordingError {
+                offset: at,
+                kind,
+                resumed_at: Some(next),
             }));
-        }
+        };
+        let datalink = description.linktype;
+        let time = packet
+            .ticks
+            .and_then(|ticks| self.capture_time(packet.interface, ticks));
+        let data_offset = at + BLOCK_HEADER + packet.fields;
+        let data = &self.file[data_offset..data_offset + packet.captured];
+        Step::Item(Ok(Packet {
+            record: at,
+            next,
+            datalink,
+            data,
+            data_offset,
+            time,
+        }))
     }
 }
 
