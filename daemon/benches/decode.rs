@@ -148,7 +148,7 @@ fn decode_benchmarks(criterion: &mut Criterion) {
             let mut written = 0;
             write_records(
                 &mut std::io::sink(),
-                &capture,
+                capture.as_slice(),
                 recording::Format::Pcap,
                 &path,
                 false,

@@ -6,11 +6,12 @@
 
 use std::collections::HashMap;
 use std::fmt;
+use std::io::{self, Read};
 
 use azbias_core::asterix::item::SECONDS_PER_DAY;
 use azbias_core::asterix::{self, DataSource, Record, TimeOfDay};
 
-use crate::recording::{self, Format, RecorderTime};
+use crate::recording::{self, Chunk, Format, RecorderTime, RecordingError};
 
 /// What [`decode_recording`] finds, in file order.
 #[derive(Debug)]
@@ -64,48 +65,66 @@ impl fmt::Display for DecodeError {
 pub fn decode_recording<'a>(bytes: &'a [u8], format: Format, mut sink: impl FnMut(Decoded<'a>)) {
     let mut walk = PayloadWalk::default();
     for chunk in recording::read(bytes, format) {
-        let chunk = match chunk {
-            Ok(chunk) => chunk,
-            Err(error) => {
-                sink(Decoded::Error(DecodeError {
-                    offset: error.offset,
-                    kind: error.kind.name().to_owned(),
-                    message: error.to_string(),
-                }));
-                continue;
-            }
-        };
-        walk.payload(chunk.payload, chunk.offset, |walked| match walked {
-            Walked::Block => {}
-            Walked::SkippedBlock { offset, category } => sink(Decoded::Skipped { offset, category }),
-            Walked::Record {
+        decode_chunk(&mut walk, chunk, &mut sink);
+    }
+}
+
+/// [`decode_recording`] over a file, read in windows ([`recording::read_file`]) so that memory does not grow with
+/// the file. Returns the file's length.
+pub fn decode_file(file: impl Read, format: Format, mut sink: impl FnMut(Decoded<'_>)) -> io::Result<u64> {
+    let mut walk = PayloadWalk::default();
+    recording::read_file(file, format, recording::WINDOW, |chunk| {
+        decode_chunk(&mut walk, chunk, &mut sink)
+    })
+}
+
+/// One payload (or damaged part) of a recording through `walk` into `sink`.
+fn decode_chunk<'a>(
+    walk: &mut PayloadWalk,
+    chunk: Result<Chunk<'a>, RecordingError>,
+    sink: &mut impl FnMut(Decoded<'a>),
+) {
+    let chunk = match chunk {
+        Ok(chunk) => chunk,
+        Err(error) => {
+            sink(Decoded::Error(DecodeError {
+                offset: error.offset,
+                kind: error.kind.name().to_owned(),
+                message: error.to_string(),
+            }));
+            return;
+        }
+    };
+    walk.payload(chunk.payload, chunk.offset, |walked| match walked {
+        Walked::Block => {}
+        Walked::SkippedBlock { offset, category } => sink(Decoded::Skipped { offset, category }),
+        Walked::Record {
+            offset,
+            record,
+            cat002_time,
+        } => {
+            let time_reference = match record {
+                Record::Cat001(_) => cat002_time.or_else(|| chunk.time.and_then(clock_time_of_day)),
+                _ => None,
+            };
+            sink(Decoded::Record(DecodedRecord {
                 offset,
                 record,
-                cat002_time,
-            } => {
-                let time_reference = match record {
-                    Record::Cat001(_) => cat002_time.or_else(|| chunk.time.and_then(clock_time_of_day)),
-                    _ => None,
-                };
-                sink(Decoded::Record(DecodedRecord {
-                    offset,
-                    record,
-                    recorded: chunk.time,
-                    time_reference,
-                }));
-            }
-            Walked::BlockError { offset, error } => sink(Decoded::Error(codec_error(offset, "data block", &error))),
-            Walked::RecordError {
-                offset,
-                category,
-                error,
-            } => sink(Decoded::Error(codec_error(
-                offset,
-                &format!("CAT{category:03} record"),
-                &error,
-            ))),
-        });
-    }
+                recorded: chunk.time,
+                time_reference,
+            }));
+        }
+        Walked::BlockError { offset, error } => sink(Decoded::Error(codec_error(offset, "data block", &error))),
+        Walked::RecordError {
+            offset,
+            category,
+            error,
+        } => sink(Decoded::Error(codec_error(
+            offset,
+            &format!("CAT{category:03} record"),
+            &error,
+        ))),
+    });
 }
 
 /// What [`PayloadWalk::payload`] finds, in byte order.

@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::io::{self, Write};
+use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -15,8 +15,8 @@ use azbias_core::asterix::{self, cat001, cat002, cat021, cat034, cat048, DataSou
 use serde::Serialize;
 
 use super::progress;
-use crate::decode::{decode_recording, Decoded, DecodedRecord};
-use crate::recording::{Format, RecorderTime};
+use crate::decode::{decode_file, Decoded, DecodedRecord};
+use crate::recording::{self, Format, RecorderTime};
 
 /// Arguments of `azbias decode`.
 #[derive(Debug, clap::Args)]
@@ -46,18 +46,19 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
     let progress = progress::over_files(&args.files);
     let mut bytes_done = 0u64;
     for path in &args.files {
-        let bytes = match std::fs::read(path) {
-            Ok(bytes) => bytes,
+        let detection = match args.format {
+            Some(_) => Ok(None),
+            None => recording::file_start(path).map(|start| Format::detect_explained(&start)),
+        };
+        let opened = detection.and_then(|detection| Ok((detection, std::fs::File::open(path)?)));
+        let (detection, file) = match opened {
+            Ok(opened) => opened,
             Err(error) => {
                 progress.suspend(|| eprintln!("{}: {error}", path.display()));
                 continue;
             }
         };
-        let detection = args
-            .format
-            .is_none()
-            .then(|| Format::detect_explained(&bytes))
-            .flatten();
+        let file_len = file.metadata().map_or(0, |metadata| metadata.len());
         if let (true, Some(detection)) = (args.verbose, &detection) {
             eprintln!("{}: detected {detection}", path.display());
         }
@@ -72,16 +73,16 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
                 Format::Raw
             });
         let written = if args.stats {
-            let stats = Stats::of(&bytes, format, path);
+            let stats = Stats::of(file, format, path);
             records += stats.records;
             serde_json::to_writer(&mut out, &stats)
                 .map_err(io::Error::from)
                 .and_then(|()| writeln!(out))
         } else {
             let mut at_offset = |offset: usize| progress.set_position(bytes_done + offset as u64);
-            write_records(&mut out, &bytes, format, path, args.raw, &mut records, &mut at_offset)
+            write_records(&mut out, file, format, path, args.raw, &mut records, &mut at_offset)
         };
-        bytes_done += bytes.len() as u64;
+        bytes_done += file_len;
         progress.set_position(bytes_done);
         if let Err(error) = written.and_then(|()| out.flush()) {
             // A closed pipe (`azbias decode f | head`) is an ordinary end; anything else is worth a word.
@@ -99,12 +100,12 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
     }
 }
 
-/// Writes every record of a recording as a JSON line to `out` and its errors to stderr, counting the records in
-/// `written` (kept up to date even when writing fails midway, e.g. on a closed pipe); `at_offset` hears each
-/// record's file offset (for progress).
+/// Writes every record of a recording as a JSON line to `out` and its errors (a failure to read the file among
+/// them) to stderr, counting the records in `written` (kept up to date even when writing fails midway, e.g. on a
+/// closed pipe); `at_offset` hears each record's file offset (for progress). Fails only for writing.
 pub fn write_records(
     out: &mut impl Write,
-    bytes: &[u8],
+    file: impl Read,
     format: Format,
     path: &Path,
     raw: bool,
@@ -113,7 +114,7 @@ pub fn write_records(
 ) -> io::Result<()> {
     let mut result = Ok(());
     let mut skipped = BTreeMap::new();
-    decode_recording(bytes, format, |decoded| {
+    let read = decode_file(file, format, |decoded| {
         if result.is_err() {
             return;
         }
@@ -129,6 +130,9 @@ pub fn write_records(
             Decoded::Error(error) => eprintln!("{}: {error}", path.display()),
         }
     });
+    if let Err(error) = read {
+        eprintln!("{}: {error}", path.display());
+    }
     if !skipped.is_empty() {
         eprintln!("{}: skipped {}", path.display(), skipped_summary(&skipped));
     }
@@ -395,7 +399,7 @@ struct Stats {
 }
 
 impl Stats {
-    fn of(bytes: &[u8], format: Format, path: &Path) -> Self {
+    fn of(file: impl Read, format: Format, path: &Path) -> Self {
         let mut stats = Stats {
             file: path.display().to_string(),
             format: format.to_string(),
@@ -405,7 +409,7 @@ impl Stats {
             errors_by_kind: BTreeMap::new(),
             skipped_blocks_by_category: BTreeMap::new(),
         };
-        decode_recording(bytes, format, |decoded| match decoded {
+        let read = decode_file(file, format, |decoded| match decoded {
             Decoded::Record(record) => {
                 stats.records += 1;
                 *stats
@@ -420,6 +424,9 @@ impl Stats {
                 *stats.errors_by_kind.entry(error.kind).or_default() += 1;
             }
         });
+        if let Err(error) = read {
+            eprintln!("{}: {error}", path.display());
+        }
         stats
     }
 }

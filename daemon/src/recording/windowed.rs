@@ -14,7 +14,10 @@
 //! every earlier step was decided on bytes the window held, exactly as on the whole file. When that step is
 //! the window's first (a record or a damaged stretch longer than the window), the window doubles until it holds
 //! the step or reaches the end of the file, where the reader's decisions are the whole file's. So memory is the
-//! window, or the longest record or damaged stretch if that is longer.
+//! window, more only where one step needs more to decide as on the whole file: a record or damaged stretch longer
+//! than the window, or a damaged length field claiming more (a classic pcap record header's at the damage, whose
+//! error message says whether the file ends first; a pcapng block's, anywhere in the search for a place to
+//! resume, whose closing copy of the length must be compared), up to what it claims or the end of the file.
 
 use std::io::{self, Read};
 use std::path::Path;
@@ -83,9 +86,9 @@ pub fn read_file(
                 }
             }
         };
-        let mut next_bytes = Vec::new();
+        let mut context = Vec::new();
         for part in chunks.context().into_iter().filter(|part| part.end <= restart) {
-            next_bytes.extend_from_slice(&bytes[part]);
+            context.extend_from_slice(&bytes[part]);
         }
         let restart_in_file = in_file(restart);
         wanted = if restart_in_file == base {
@@ -93,11 +96,9 @@ pub fn read_file(
         } else {
             window.max(1)
         };
-        let next_context_len = next_bytes.len();
-        next_bytes.reserve_exact(context_len + wanted);
-        next_bytes.extend_from_slice(&bytes[restart..]);
-        bytes = next_bytes;
-        context_len = next_context_len;
+        context_len = context.len();
+        // In place: the bytes read but not yet used move to the front, after the context.
+        bytes.splice(..restart, context);
         base = restart_in_file;
     }
 }
