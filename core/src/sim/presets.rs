@@ -153,6 +153,36 @@ pub const fn azimuth_bias_only(errors: [RadarErrors; 4]) -> [RadarErrors; 4] {
     only
 }
 
+/// The busy and day presets' flights, drawn from a seeded stream of their own (apart from the noise's).
+struct FlightDraws(Xoshiro256PlusPlus);
+
+impl FlightDraws {
+    fn new(seed: u64) -> Self {
+        FlightDraws(Xoshiro256PlusPlus::seed_from_u64(seed))
+    }
+
+    /// Uniform in `[low, high)`.
+    fn uniform(&mut self, low: f64, high: f64) -> f64 {
+        low + (high - low) * (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// An aircraft of the sector at `time_s`: anywhere over 56-57.5 N, 60-62.2 E, at 6 to 12 km, any heading,
+    /// 180 to 250 m/s, level.
+    fn sector_start(&mut self, time_s: f64) -> FlightState {
+        FlightState {
+            time_s,
+            position: Geodetic::from_degrees(
+                self.uniform(56.0, 57.5),
+                self.uniform(60.0, 62.2),
+                self.uniform(6000.0, 12_000.0),
+            ),
+            heading_rad: self.uniform(0.0, 360.0).to_radians(),
+            speed_mps: self.uniform(180.0, 250.0),
+            vertical_rate_mps: 0.0,
+        }
+    }
+}
+
 /// Options shared by the test scenarios.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TestOptions {
@@ -426,28 +456,20 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         let mut scenario = Self::busy_radars()?;
         let centre = Geodetic::from_degrees(56.75, 61.1, 0.0);
         let frame = crate::geo::LocalFrame::at(centre);
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xda75_eed5);
-        let mut uniform =
-            |low: f64, high: f64| low + (high - low) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let mut draws = FlightDraws::new(seed ^ 0xda75_eed5);
         let day_s = 86_400.0;
         for index in 0..DAY_AIRCRAFT {
-            let duration_s = uniform(3600.0, 10_800.0);
-            let rush = uniform(0.0, 1.0);
+            let duration_s = draws.uniform(3600.0, 10_800.0);
+            let rush = draws.uniform(0.0, 1.0);
             let start_s = if rush < 0.35 {
-                uniform(7.0 * 3600.0, 10.0 * 3600.0)
+                draws.uniform(7.0 * 3600.0, 10.0 * 3600.0)
             } else if rush < 0.7 {
-                uniform(16.0 * 3600.0, 19.0 * 3600.0)
+                draws.uniform(16.0 * 3600.0, 19.0 * 3600.0)
             } else {
-                uniform(0.0, day_s - duration_s)
+                draws.uniform(0.0, day_s - duration_s)
             }
             .min(day_s - 60.0 - duration_s);
-            let state = FlightState {
-                time_s: start_s,
-                position: Geodetic::from_degrees(uniform(56.0, 57.5), uniform(60.0, 62.2), uniform(6000.0, 12_000.0)),
-                heading_rad: uniform(0.0, 360.0).to_radians(),
-                speed_mps: uniform(180.0, 250.0),
-                vertical_rate_mps: 0.0,
-            };
+            let state = draws.sector_start(start_s);
             let (address, code) = match index % 3 {
                 0 | 1 => (Some(0x156000 + index), 0o3000 + index as u16),
                 _ if index / 3 < DAY_SHARED_CODE_AIRCRAFT => (None, if index % 2 == 0 { 0o7000 } else { 0o2000 }),
@@ -457,7 +479,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
             let end_s = start_s + duration_s;
             let mut segments = 0;
             while flight.end().time_s < end_s - 60.0 && segments + 2 <= S {
-                let leg_s = uniform(240.0, 720.0).min(end_s - flight.end().time_s);
+                let leg_s = draws.uniform(240.0, 720.0).min(end_s - flight.end().time_s);
                 flight.straight(leg_s)?;
                 segments += 1;
                 if flight.end().time_s >= end_s - 60.0 {
@@ -471,7 +493,7 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
                     turn -= 2.0 * PI * libm::round(turn / (2.0 * PI));
                     turn
                 } else {
-                    uniform(-120.0, 120.0).to_radians()
+                    draws.uniform(-120.0, 120.0).to_radians()
                 };
                 flight.turn(turn_rad, 1.5f64.to_radians())?;
                 segments += 1;
@@ -507,23 +529,15 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
     pub fn busy(seed: u64) -> Result<Self, SimError> {
         let mut scenario = Self::busy_radars()?;
         // The flights' own stream, apart from the noise's.
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xb05e_5eed);
-        let mut uniform =
-            |low: f64, high: f64| low + (high - low) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let mut draws = FlightDraws::new(seed ^ 0xb05e_5eed);
         for index in 0..BUSY_AIRCRAFT {
-            let start_s = TEN_OCLOCK_S + uniform(0.0, 2400.0);
-            let duration_s = uniform(600.0, 1500.0);
-            let state = FlightState {
-                time_s: start_s,
-                position: Geodetic::from_degrees(uniform(56.0, 57.5), uniform(60.0, 62.2), uniform(6000.0, 12_000.0)),
-                heading_rad: uniform(0.0, 360.0).to_radians(),
-                speed_mps: uniform(180.0, 250.0),
-                vertical_rate_mps: 0.0,
-            };
+            let start_s = TEN_OCLOCK_S + draws.uniform(0.0, 2400.0);
+            let duration_s = draws.uniform(600.0, 1500.0);
+            let state = draws.sector_start(start_s);
             let address = (index % 3 != 2).then_some(0x155F00 + index);
             let mut flight = Flight::new(state).with_identity(address, Some(0o2000 + index as u16));
-            let turn_deg = uniform(-120.0, 120.0);
-            let first_s = duration_s * uniform(0.3, 0.6);
+            let turn_deg = draws.uniform(-120.0, 120.0);
+            let first_s = duration_s * draws.uniform(0.3, 0.6);
             let turn_s = turn_deg.abs() / 1.5;
             flight
                 .straight(first_s)?
