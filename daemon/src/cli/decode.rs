@@ -46,12 +46,7 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
     let progress = progress::over_files(&args.files);
     let mut bytes_done = 0u64;
     for path in &args.files {
-        let detection = match args.format {
-            Some(_) => Ok(None),
-            None => recording::file_start(path).map(|start| Format::detect_explained(&start)),
-        };
-        let opened = detection.and_then(|detection| Ok((detection, std::fs::File::open(path)?)));
-        let (detection, file) = match opened {
+        let (file, detection) = match recording::open(path, args.format) {
             Ok(opened) => opened,
             Err(error) => {
                 progress.suspend(|| eprintln!("{}: {error}", path.display()));
@@ -62,16 +57,7 @@ pub fn run(args: &DecodeArgs) -> ExitCode {
         if let (true, Some(detection)) = (args.verbose, &detection) {
             eprintln!("{}: detected {detection}", path.display());
         }
-        let format = args
-            .format
-            .or(detection.map(|detection| detection.format))
-            .unwrap_or_else(|| {
-                eprintln!(
-                    "{}: format not recognised, reading it as raw data blocks (see --format)",
-                    path.display()
-                );
-                Format::Raw
-            });
+        let format = super::format_to_read(path, args.format, detection.as_ref());
         let written = if args.stats {
             let stats = Stats::of(file, format, path);
             records += stats.records;

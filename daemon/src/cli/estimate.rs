@@ -112,12 +112,7 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
     let progress = progress::over_files(&args.recordings);
     let mut bytes_done = 0u64;
     for (index, path) in args.recordings.iter().enumerate() {
-        let detected = match args.format {
-            Some(format) => Ok(Some(format)),
-            None => recording::file_start(path).map(|start| Format::detect(&start)),
-        };
-        let opened = detected.and_then(|format| Ok((format, std::fs::File::open(path)?)));
-        let (format, file) = match opened {
+        let (file, detection) = match recording::open(path, args.format) {
             Ok(opened) => opened,
             Err(error) => {
                 progress.suspend(|| eprintln!("{}: {error}", path.display()));
@@ -125,13 +120,7 @@ pub fn run(args: &EstimateArgs) -> ExitCode {
             }
         };
         readable += 1;
-        let format = format.unwrap_or_else(|| {
-            eprintln!(
-                "{}: format not recognised, reading it as raw data blocks (see --format)",
-                path.display()
-            );
-            Format::Raw
-        });
+        let format = super::format_to_read(path, args.format, detection.as_ref());
         let source = Source(index.min(usize::from(u16::MAX)) as u16);
         // In windows, so that memory does not grow with the recording (see recording::read_file).
         let file_len = recording::read_file(file, format, recording::WINDOW, |chunk| match chunk {

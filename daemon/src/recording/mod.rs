@@ -31,7 +31,7 @@ use std::fmt;
 use std::time::Duration;
 
 use self::stream::FramedStream;
-pub use self::windowed::{file_start, read_file, WINDOW};
+pub use self::windowed::{open, read_file, WINDOW};
 
 /// How a recording stores its ASTERIX data blocks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
@@ -62,7 +62,7 @@ impl Format {
 
     /// Recognises a recording and says why. Capture files are recognised by their magic number. For the
     /// recorder formats (FINAL, raw, GPS, ORADIS) each candidate framing reads all of `bytes` (the commands pass
-    /// a file's first [`WINDOW`], [`file_start`]: the whole of most files, ample evidence for the rest), and the one under
+    /// a file's first [`WINDOW`], [`open`]: the whole of most files, ample evidence for the rest), and the one under
     /// which the most bytes are well-formed ASTERIX wins: frames that chain to the end, whose payloads are data
     /// blocks of decoded categories whose records all decode. The first plausible frame is not enough: a GPS
     /// file's 2200-byte 0xCD header reads as one raw block of category 205, the rest as garbage. On a tie the

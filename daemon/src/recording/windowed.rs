@@ -19,21 +19,29 @@
 //! error message says whether the file ends first; a pcapng block's, anywhere in the search for a place to
 //! resume, whose closing copy of the length must be compared), up to what it claims or the end of the file.
 
+use std::fs::File;
 use std::io::{self, Read};
 use std::path::Path;
 
-use super::{read, Chunk, Format, RecordingError};
+use super::{read, Chunk, Detection, Format, RecordingError};
 
 /// The window `azbias estimate` and `azbias decode` read recordings in: large enough that refills are rare
 /// (a few per hundred megabytes), small next to the 128 MiB a day's estimate may take.
 pub const WINDOW: usize = 16 << 20;
 
-/// The beginning of a file that [`Format::detect`] needs: a capture is recognised by its magic number and first
+/// Opens a recording for [`read_file`]. Without a `given` format, its first [`WINDOW`] is read for
+/// [`Format::detect_explained`] (`None` when nothing fits): a capture is recognised by its magic number and first
 /// packet, a recorder file by what each framing makes of it, for which a window's worth is ample evidence.
-pub fn file_start(path: &Path) -> io::Result<Vec<u8>> {
-    let mut start = Vec::new();
-    std::fs::File::open(path)?.take(WINDOW as u64).read_to_end(&mut start)?;
-    Ok(start)
+pub fn open(path: &Path, given: Option<Format>) -> io::Result<(File, Option<Detection>)> {
+    let detection = match given {
+        Some(_) => None,
+        None => {
+            let mut start = Vec::new();
+            File::open(path)?.take(WINDOW as u64).read_to_end(&mut start)?;
+            Format::detect_explained(&start)
+        }
+    };
+    Ok((File::open(path)?, detection))
 }
 
 /// Reads the recording `file` in windows of `window` bytes, handing every payload and every damaged part to
