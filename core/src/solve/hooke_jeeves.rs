@@ -124,7 +124,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         let mut free = estimated;
         let (gauge, mut members) = time_gauge(problem, &free);
         let mut sweeps = 0;
-        let (termination, cost, covariance) = loop {
+        let (termination, cost, mut covariance) = loop {
             hold_at_zero(estimate, &free);
             let (termination, search_sweeps) = self.search(problem, estimate, config, &free, members.as_ref(), rng);
             sweeps += search_sweeps;
@@ -138,7 +138,6 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             free = hold_one_unobservable(&free, &covariance);
             drop_held_from_gauge(&mut members, &free);
         };
-        let mut covariance = covariance;
         consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
         finish(
             problem,

@@ -131,19 +131,20 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         self.normal.time_gauge = members;
         let mut iterations = 0;
         let mut rounds = 0;
-        let (termination, cost, covariance) = loop {
+        let (termination, cost, mut covariance) = loop {
             hold_at_zero(estimate, &free);
             self.normal.fixed = free.map(TermSet::complement);
             let phase = self.phases(problem, estimate, config, config.warm_start && rounds == 0);
             iterations += phase.iterations;
             // The last phase leaves the system assembled at the estimate under the final loss, unless its last
-            // solve eliminated it: with negligible damping that solve's term information serves.
-            let cost = if self.normal.is_consumed() && self.information.is_none() {
+            // solve eliminated it: with negligible damping that solve's term information serves (only a solve
+            // since the last assembly leaves any).
+            let information = self.information.take();
+            let cost = if self.normal.is_consumed() && information.is_none() {
                 self.assemble(problem, estimate, problem.final_loss())
             } else {
                 phase.cost
             };
-            let information = self.information.take().filter(|_| self.normal.is_consumed());
             let covariance = term_covariance(problem, &mut self.normal, information.as_ref(), &free);
             let done = phase.termination == Termination::Diverged || rounds == MAX_OBSERVABILITY_ROUNDS;
             if done || free == covariance.observable {
@@ -153,7 +154,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             drop_held_from_gauge(&mut self.normal.time_gauge, &free);
             rounds += 1;
         };
-        let mut covariance = covariance;
         consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
         finish(
             problem,

@@ -1,8 +1,6 @@
 //! The solve: a window's selected tracks as a core problem, warm-started, solved by LM or Hooke–Jeeves on a
 //! thread with a large stack; and what the station keeps of it ([`Solution`]).
 
-use std::collections::HashMap;
-
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, RadarGeometry};
 use azbias_core::radar::{Radar, RadarErrors, SensorKind};
@@ -221,16 +219,22 @@ fn solve_in(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOu
 
 fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result<SolveOutcome, ProblemError> {
     let problem = &mut parts.problem;
-    let earlier = warm_solution(input, input.radars.len()).map_or(&[][..], |warm| &warm.tracks[..]);
+    let warm = warm_solution(input, input.radars.len());
+    let earlier = warm.map_or(&[][..], |warm| &warm.tracks[..]);
     let mut keys = Vec::new();
+    // Per track of the problem, the earlier solve's track it continues.
+    let mut continuing = Vec::new();
     for (key, plots) in input.tracks {
         // Two tracks of this window never continue the same one.
         let continued = continued_track(earlier, *key, plots, problem.radars())
             .filter(|track| track.key == *key || !keys.contains(&track.key));
         let earlier_vertex_times = continued.map_or(&[][..], |track| &track.vertex_times_s[..]);
         match problem.add_continuing_track(plots, earlier_vertex_times) {
-            // A continuing Mode-3/A track keeps its earlier key, so that the warm start finds it again.
-            Ok(_) => keys.push(continued.map_or(*key, |track| track.key)),
+            // A continuing Mode-3/A track keeps its earlier key, so that the next solve finds it again.
+            Ok(_) => {
+                keys.push(continued.map_or(*key, |track| track.key));
+                continuing.push(continued);
+            }
             // A track that does not fit (or is degenerate) is left out; the others are still solved.
             Err(ProblemError::TrackTooShort | ProblemError::TooManyVertices | ProblemError::TooManyPlots) => {}
             Err(error) => return Err(error),
@@ -238,11 +242,17 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
     }
     let problem = &parts.problem;
     let estimate = &mut parts.estimate;
-    *estimate = warm_start(problem, &keys, input);
-    let warm = warm_solution(input, input.radars.len()).is_some();
+    *estimate = match warm {
+        Some(warm) => warm_start(problem, warm, &continuing),
+        None => cold_start(problem, input.initial_biases_rad),
+    };
     let report: SolveReport<R> = match input.solver {
         SolverKind::Lm => {
-            let config = if warm { LmConfig::warm() } else { LmConfig::default() };
+            let config = if warm.is_some() {
+                LmConfig::warm()
+            } else {
+                LmConfig::default()
+            };
             parts.lm.solve(problem, estimate, &config)
         }
         SolverKind::HookeJeeves => {
@@ -264,26 +274,29 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
     })
 }
 
-/// The start of a solve: what the last solution knew, and the plots for the rest. The window has usually slid by
-/// a period since: every radar starts from its last errors and each continuing track from its altitude offset;
-/// the vertices start on the least-squares polyline through the plots corrected by both, and those the old
-/// track spanned (its kept vertices, see `Problem::add_continuing_track`) at the old polyline's position. LM
-/// then needs only a few iterations. Without a last solution, the radars start from the configured initial
-/// azimuth biases.
+/// The start of a solve without an earlier one: from the plots, the radars at the configured initial azimuth
+/// biases.
+fn cold_start<const R: usize>(
+    problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
+    initial_biases_rad: &[f64],
+) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
+    let mut estimate = Estimate::from_plots(problem);
+    for (i, bias) in initial_biases_rad.iter().enumerate().take(R) {
+        estimate.radar_errors[i].azimuth_bias_rad = *bias;
+    }
+    estimate
+}
+
+/// The start of a solve from what the `warm` solution knew, and the plots for the rest. The window has usually
+/// slid by a period since: every radar starts from its last errors and each track that is `continuing` an
+/// earlier one from its altitude offset; the vertices start on the least-squares polyline through the plots
+/// corrected by both, and those the old track spanned (its kept vertices, see `Problem::add_continuing_track`)
+/// at the old polyline's position. LM then needs only a few iterations.
 fn warm_start<const R: usize>(
     problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
-    keys: &[TrackKey],
-    input: &SolveInput<'_>,
+    warm: &Solution,
+    continuing: &[Option<&SolvedTrack>],
 ) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
-    let Some(warm) = warm_solution(input, problem.radars().len()) else {
-        let mut estimate = Estimate::from_plots(problem);
-        for (i, bias) in input.initial_biases_rad.iter().enumerate().take(R) {
-            estimate.radar_errors[i].azimuth_bias_rad = *bias;
-        }
-        return estimate;
-    };
-    let old_tracks: HashMap<TrackKey, &SolvedTrack> = warm.tracks.iter().map(|track| (track.key, track)).collect();
-    let continuing: Vec<Option<&SolvedTrack>> = keys.iter().map(|key| old_tracks.get(key).copied()).collect();
     let mut errors = [RadarErrors::default(); R];
     errors[..warm.errors.len()].copy_from_slice(&warm.errors);
     // A new aircraft's Mode C starts at the mean offset of the others: most of it is the weather, common to all.
@@ -295,7 +308,7 @@ fn warm_start<const R: usize>(
         .collect();
     let typical_offset = measured.iter().sum::<f64>() / measured.len().max(1) as f64;
     let mut offsets = [0.0; MAX_AIRCRAFT];
-    for ((offset, old), track) in offsets.iter_mut().zip(&continuing).zip(problem.tracks()) {
+    for ((offset, old), track) in offsets.iter_mut().zip(continuing).zip(problem.tracks()) {
         *offset = match old {
             Some(old) => old.altitude_offset_m,
             None if track.has_pressure_altitude => typical_offset,
@@ -303,7 +316,7 @@ fn warm_start<const R: usize>(
         };
     }
     let mut estimate = Estimate::from_corrected_plots(problem, &errors, &offsets);
-    for (track, old) in problem.tracks().iter().zip(&continuing) {
+    for (track, old) in problem.tracks().iter().zip(continuing) {
         let Some(old) = old else {
             continue;
         };
