@@ -24,6 +24,11 @@ pub struct LmConfig {
     /// ... or when the accepted step moved no estimated radar term by more than this many of its standard
     /// deviations: what a report shows has stopped changing, whatever the vertices still do.
     pub term_step_tolerance_sigmas: f64,
+    /// After an accepted step, a nearly undamped step that moves no estimated term by more than this many of
+    /// its standard deviations is taken without a trial, and ends the phase. The Gauss–Newton model it was
+    /// solved from is then exact to second order over the move, so a trial would only confirm it, at the cost
+    /// of an assembly over every plot: a third of a warm solve.
+    pub untried_step_sigmas: f64,
     /// Initial Marquardt damping (relative to the normal matrix's diagonal).
     pub initial_damping: f64,
     /// The estimate starts at an earlier solution of nearly the same data (the daemon's sliding window), where
@@ -39,6 +44,7 @@ impl Default for LmConfig {
             relative_cost_tolerance: 1e-10,
             absolute_cost_tolerance: 1e-4,
             term_step_tolerance_sigmas: 0.01,
+            untried_step_sigmas: 0.1,
             initial_damping: 1e-4,
             warm_start: false,
         }
@@ -198,8 +204,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
     }
 
     /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`, unless
-    /// the damping ran away (the stall check solves it) or the last solved step promised nothing; after either,
-    /// `information` holds that solve's term matrix when its damping was negligible.
+    /// the damping ran away (the stall check solves it), the last solved step promised nothing, or it was taken
+    /// untried; after any of these, `information` holds that solve's term matrix when its damping was
+    /// negligible.
     fn minimise<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -215,6 +222,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         };
         let mut damping = config.initial_damping;
         let mut iterations = 0;
+        let mut accepted = false;
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
             iterations += 1;
             let information = self.normal.solve(problem, damping, &mut self.step);
@@ -223,11 +231,20 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             // At the minimum every step is lost to rounding and would be rejected until the damping ran away:
             // an undamped step that promises no decrease worth a trial ends the phase here.
             let unit = problem.sigma_unit();
-            if solved
-                && damping <= config.initial_damping
-                && self.normal.predicted_decrease(problem, &self.step)
+            let nearly_undamped = solved && damping <= config.initial_damping;
+            let predicted = self.normal.predicted_decrease(problem, &self.step);
+            if nearly_undamped
+                && predicted
                     <= (config.relative_cost_tolerance * cost).max(config.absolute_cost_tolerance * unit * unit)
             {
+                termination = Termination::Converged;
+                break;
+            }
+            if nearly_undamped && accepted && self.normal.term_step_sigmas() <= config.untried_step_sigmas {
+                add_step(&mut self.trial, estimate, &self.step);
+                core::mem::swap(estimate, &mut self.trial);
+                // The model's decrease, `2 step . (-J^T e) / 2` for a step this nearly undamped.
+                cost -= 2.0 * predicted;
                 termination = Termination::Converged;
                 break;
             }
@@ -243,6 +260,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 let term_step_sigmas = self.normal.term_step_sigmas();
                 core::mem::swap(estimate, &mut self.trial);
                 cost = trial_cost;
+                accepted = true;
                 damping = (damping / 3.0).max(1e-15);
                 if decrease <= config.relative_cost_tolerance * cost
                     || decrease <= config.absolute_cost_tolerance * unit * unit
