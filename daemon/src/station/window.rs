@@ -64,16 +64,16 @@ pub(super) fn select(
         .map(|track| (track, thin_references(&track.plots, plots, radar_count)))
         .collect();
     let total: usize = chosen.iter().map(|(_, kept)| kept.len()).sum();
-    // Every track keeps at least its share of the plot capacity; the step is the same for all so that no
-    // aircraft is favoured.
-    let step = total.div_ceil(MAX_SOLVE_PLOTS).max(1);
+    // Every track keeps the same fraction of its plots, so that no aircraft is favoured, and the fraction fills
+    // the capacity: a whole step (every second plot) would leave up to half of it empty.
+    let kept_fraction = (MAX_SOLVE_PLOTS as f64 / total.max(1) as f64).min(1.0);
     let mut tracks = Vec::with_capacity(chosen.len());
     let mut duration = 0.0;
     for (track, track_plots) in &chosen {
         let kept: Vec<Plot> = track_plots
             .iter()
             .enumerate()
-            .filter(|(k, _)| k % step == 0)
+            .filter(|(k, _)| is_kept(*k, kept_fraction))
             .map(|(_, &i)| {
                 let p = &plots[i];
                 Plot {
@@ -98,6 +98,14 @@ pub(super) fn select(
         vertex_spacing_s,
         over_capacity,
     }
+}
+
+/// Whether plot `k` of a track stays when a fraction `kept_fraction` of its plots is kept evenly spread: where
+/// the count `k kept_fraction` passes a whole number. A track of `n` plots keeps `floor(n kept_fraction)` of them,
+/// so the chosen tracks together keep at most the capacity.
+fn is_kept(k: usize, kept_fraction: f64) -> bool {
+    let count = |k: usize| (k as f64 * kept_fraction).floor();
+    count(k + 1) > count(k)
 }
 
 /// A track's plots (indices into `plots`, in time order) with its reference reports (sensors from `radar_count`
@@ -169,5 +177,20 @@ mod tests {
         let all = plots(10, allowed);
         let track: Vec<usize> = (0..all.len()).collect();
         assert_eq!(thin_references(&track, &all, 1), track);
+    }
+
+    #[test]
+    fn thinning_keeps_its_fraction_evenly_spread() {
+        for (plots, fraction) in [(1000, 0.7), (999, 0.5), (131, 1.0 / 3.0), (50, 1.0)] {
+            let kept: Vec<usize> = (0..plots).filter(|&k| is_kept(k, fraction)).collect();
+            let expected = (plots as f64 * fraction).floor() as usize;
+            assert_eq!(kept.len(), expected, "{plots} plots at {fraction}");
+            // Consecutive kept plots are as far apart as the fraction allows, to one plot.
+            let gap = 1.0 / fraction;
+            assert!(
+                kept.windows(2).all(|w| ((w[1] - w[0]) as f64 - gap).abs() < 1.0),
+                "{plots} plots at {fraction}: {kept:?}"
+            );
+        }
     }
 }
