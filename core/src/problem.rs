@@ -679,6 +679,35 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 }
 
+/// Longest chord (m) along which [`ChordHeights`] interpolates: there its height is within 2 mm of the exact one
+/// for any direction, climbs included (the error grows as the cube of the length: 0.03 mm at 5 km, 28 mm at
+/// 50 km), a thousandth of a Mode C or GNSS height's sigma.
+pub const MAX_INTERPOLATED_CHORD_M: f64 = 20_000.0;
+
+/// Heights above the ellipsoid along a straight chord between two track vertices (system frame), from the exact
+/// height and its gradient at both ends and the height at the middle: quadratic in the height, linear in the
+/// gradient. The chord is straight in space, so its height is a smooth curve of the position along it, and three
+/// heights fix it to the cube of the chord's length over the earth's radius squared. A segment's plots, tens of
+/// them, then cost the assembly no geodesy of their own.
+#[derive(Clone, Copy, Debug)]
+pub struct ChordHeights {
+    pub start: (f64, Vector3<f64>),
+    pub end: (f64, Vector3<f64>),
+    pub middle_height_m: f64,
+}
+
+impl ChordHeights {
+    /// The height and its gradient `weight` of the way from the start to the end.
+    pub fn at(&self, weight: f64) -> (f64, Vector3<f64>) {
+        let ((start, start_up), (end, end_up)) = (self.start, self.end);
+        let before = 1.0 - weight;
+        let height = start * before * (1.0 - 2.0 * weight)
+            + self.middle_height_m * 4.0 * weight * before
+            + end * weight * (2.0 * weight - 1.0);
+        (height, start_up * before + end_up * weight)
+    }
+}
+
 /// Least-squares straight line through points over time: its slope is the velocity.
 #[derive(Clone, Copy, Debug, Default)]
 struct LineFit {

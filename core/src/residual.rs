@@ -94,6 +94,22 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         errors: &RadarErrors,
         offset_m: f64,
     ) -> PlotResidual {
+        self.residual_with_height(tracked, point, velocity, errors, offset_m, || {
+            self.height_and_gradient(point)
+        })
+    }
+
+    /// [`Self::residual`], with the track point's height above the ellipsoid and its gradient from `height`,
+    /// called only for the plots that need it (Mode C, position references).
+    pub(crate) fn residual_with_height(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        errors: &RadarErrors,
+        offset_m: f64,
+        height: impl FnOnce() -> (f64, Vector3<f64>),
+    ) -> PlotResidual {
         match (
             self.radars()[usize::from(tracked.plot.radar)].radar.kind,
             self.config().weighting,
@@ -104,13 +120,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                     vertical_sigma_m,
                 },
                 Weighting::MaximumLikelihood,
-            ) => self.position_residual(tracked, point, velocity, horizontal_sigma_m, vertical_sigma_m),
+            ) => self.position_residual(tracked, point, velocity, horizontal_sigma_m, vertical_sigma_m, height),
             // The geometric weighting counts every plot in metres.
             (SensorKind::PositionReference { .. }, Weighting::Geometric) => {
-                self.position_residual(tracked, point, velocity, 1.0, 1.0)
+                self.position_residual(tracked, point, velocity, 1.0, 1.0, height)
             }
             (SensorKind::Radar, Weighting::MaximumLikelihood) => {
-                self.likelihood_residual(tracked, point, velocity, errors, offset_m)
+                self.likelihood_residual(tracked, point, velocity, errors, offset_m, height)
             }
             (SensorKind::Radar, Weighting::Geometric) => self.geometric_residual(tracked, point, velocity, errors),
         }
@@ -126,6 +142,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         velocity: &Vector3<f64>,
         horizontal_sigma: f64,
         vertical_sigma: f64,
+        height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
     ) -> PlotResidual {
         let plot = &tracked.plot;
         let reference = &self.radars()[usize::from(plot.radar)];
@@ -159,7 +176,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             );
         }
         let reported_height = plot.altitude.map_or(0.0, |altitude| altitude.metres());
-        let (height, d_height) = self.height_and_gradient(point);
+        let (height, d_height) = height_and_gradient();
         residual.push(
             (height - reported_height) / vertical_sigma,
             d_height / vertical_sigma,
@@ -177,6 +194,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         velocity: &Vector3<f64>,
         errors: &RadarErrors,
         offset_m: f64,
+        height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
     ) -> PlotResidual {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
@@ -220,7 +238,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
         if let Some(altitude) = plot.altitude {
             let sigma_h = self.config().altitude_sigma_m;
-            let (height, d_height) = self.height_and_gradient(point);
+            let (height, d_height) = height_and_gradient();
             let (target, d_offset) = match altitude {
                 Altitude::Pressure { metres } => (metres + offset_m, -1.0 / sigma_h),
                 Altitude::Geometric { metres } => (metres, 0.0),

@@ -1,6 +1,7 @@
 //! WGS-84 conversions against PROJ's (reference/geodesy_vectors.py) and round trips.
 
 use azbias_core::geo::{Geodetic, LocalFrame};
+use azbias_core::problem::{ChordHeights, MAX_INTERPOLATED_CHORD_M};
 use nalgebra::Vector3;
 
 const REFERENCE: &str = include_str!("reference/geodesy_vectors.txt");
@@ -120,4 +121,38 @@ fn up_is_the_gradient_of_height() {
         let minus = Geodetic::height_and_up_from_ecef(&(position - step)).0;
         assert!(((plus - minus) / 2.0 - up[axis]).abs() < 1e-6, "axis {axis}");
     }
+}
+
+#[test]
+fn heights_interpolated_along_a_chord_agree_with_the_exact_ones() {
+    let exact = |position: &Vector3<f64>| Geodetic::height_and_up_from_ecef(position);
+    let mut worst_height: f64 = 0.0;
+    let mut worst_up: f64 = 0.0;
+    for lat in (-80..=80).step_by(10) {
+        for height in [0.0, 3000.0, 12_000.0] {
+            let start = Geodetic::from_degrees(lat as f64 + 0.3, 60.8, height);
+            let frame = LocalFrame::at(start);
+            // Level, diagonal and steep chords (up to a climb of one in four), all of the longest length.
+            for (east, north, up) in [(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.0, 1.0, 0.1), (-0.7, 0.7, -0.25)] {
+                let direction = Vector3::new(east, north, up).normalize();
+                let end = frame.ecef_from_enu(&(direction * MAX_INTERPOLATED_CHORD_M));
+                let origin = start.to_ecef();
+                let chord = ChordHeights {
+                    start: exact(&origin),
+                    end: exact(&end),
+                    middle_height_m: exact(&((origin + end) / 2.0)).0,
+                };
+                for weight in [0.1, 0.25, 0.4, 0.6, 0.8, 0.95] {
+                    let (height, gradient) = chord.at(weight);
+                    let (expected, expected_up) = exact(&(origin * (1.0 - weight) + end * weight));
+                    worst_height = worst_height.max((height - expected).abs());
+                    worst_up = worst_up.max((gradient - expected_up).norm());
+                }
+            }
+        }
+    }
+    eprintln!("worst: {worst_height:.2e} m in height, {worst_up:.2e} in the gradient");
+    assert!(worst_height < 2e-3, "{worst_height} m");
+    // The gradient's linear interpolation is off by about (chord / earth radius)^2 / 8.
+    assert!(worst_up < 2e-6, "{worst_up}");
 }
