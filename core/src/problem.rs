@@ -402,6 +402,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             .copied()
             .filter(|t| *t > first_time && *t < last_time)
             .peekable();
+        // The spacing depends only on where the segment starts: measured once per segment.
+        let mut spacing_from: Option<(f64, f64)> = None;
         let result = (|| {
             push_time(&mut times, first_time)?;
             let mut in_segment = 0;
@@ -425,7 +427,14 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
                     };
                     passed.filter(|_| may_end && in_segment >= fewest)
                 } else {
-                    let spacing = self.spacing_at(stored, segment_start, chord_allowance_m);
+                    let spacing = match spacing_from {
+                        Some((start, spacing)) if start == segment_start => spacing,
+                        _ => {
+                            let spacing = self.spacing_at(stored, segment_start, chord_allowance_m);
+                            spacing_from = Some((segment_start, spacing));
+                            spacing
+                        }
+                    };
                     // In a manoeuvre a segment may hold fewer plots: its vertices are still pinned by the plots of
                     // the segments on either side, and a longer chord would miss the arc.
                     let fewest = if spacing < self.config.vertex_spacing_s {
