@@ -14,7 +14,9 @@ use heapless::Vec;
 use nalgebra::Vector3;
 
 use crate::plot::Altitude;
-use crate::problem::{Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M};
+use crate::problem::{
+    norm, ChordHeights, Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M, MAX_INTERPOLATED_CHORD_M,
+};
 use crate::radar::{RadarErrors, SensorKind, TermSet};
 
 pub use normal::stored_terms;
@@ -165,6 +167,45 @@ pub struct TrackPoint {
     pub position: Vector3<f64>,
     /// Velocity of the segment (m/s).
     pub velocity: Vector3<f64>,
+}
+
+/// Heights above the ellipsoid along the segment of the last track point asked for, as a [`ChordHeights`]: a
+/// pass over a track's plots in time order computes three exact heights per segment, where one per plot took
+/// 13 % of the daemon's schedule on the busy hour. Segments longer than [`MAX_INTERPOLATED_CHORD_M`] stay exact.
+pub(crate) struct SegmentHeights {
+    vertex: usize,
+    chord: Option<ChordHeights>,
+}
+
+impl SegmentHeights {
+    pub(crate) fn new() -> Self {
+        SegmentHeights {
+            vertex: usize::MAX,
+            chord: None,
+        }
+    }
+
+    /// The height of `point` of `estimate`'s tracks and its gradient (system frame).
+    pub(crate) fn at<const R: usize, const T: usize, const V: usize, const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        point: &TrackPoint,
+    ) -> (f64, Vector3<f64>) {
+        if self.vertex != point.vertex {
+            self.vertex = point.vertex;
+            let (start, end) = (&estimate.vertices[point.vertex], &estimate.vertices[point.vertex + 1]);
+            self.chord = (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| ChordHeights {
+                start: problem.height_and_gradient(start),
+                end: problem.height_and_gradient(end),
+                middle_height_m: problem.height_and_gradient(&((start + end) / 2.0)).0,
+            });
+        }
+        match &self.chord {
+            Some(chord) => chord.at(point.weight),
+            None => problem.height_and_gradient(&point.position),
+        }
+    }
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {

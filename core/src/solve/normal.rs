@@ -15,8 +15,8 @@
 
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
-use super::Estimate;
-use crate::problem::{norm, ChordHeights, Loss, Problem, MAX_INTERPOLATED_CHORD_M};
+use super::{Estimate, SegmentHeights};
+use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 use crate::residual::PlotResidual;
 
@@ -84,10 +84,6 @@ struct VertexBlock<const R: usize, const M: usize> {
     rhs: Vector3<f64>,
     /// `-J^T e` as assembled, kept through the elimination.
     gradient: Vector3<f64>,
-    /// Height above the ellipsoid and its gradient here, and at the middle of the segment to the next vertex
-    /// when the assembly interpolates along it (NaN where it does not).
-    height: (f64, Vector3<f64>),
-    middle_height_m: f64,
 }
 
 impl<const R: usize, const M: usize> VertexBlock<R, M> {
@@ -99,8 +95,6 @@ impl<const R: usize, const M: usize> VertexBlock<R, M> {
         offset: Vector3::new(0.0, 0.0, 0.0),
         rhs: Vector3::new(0.0, 0.0, 0.0),
         gradient: Vector3::new(0.0, 0.0, 0.0),
-        height: (0.0, Vector3::new(0.0, 0.0, 0.0)),
-        middle_height_m: f64::NAN,
     };
 }
 
@@ -347,49 +341,20 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         self.terms = TermMatrix::zeros();
         self.terms_rhs = [[0.0; TERMS]; R];
         let mut cost = 0.0;
-
-        // Heights at the vertices, for their priors and for the plots between them ([`ChordHeights`]).
-        for track in problem.tracks() {
-            for k in track.vertices() {
-                let position = &estimate.vertices[k];
-                let (height, up) = problem.height_and_gradient(position);
-                let block = &mut self.vertices[k];
-                block.height = (height, up);
-                if k + 1 < track.first_vertex + track.vertex_count {
-                    let next = &estimate.vertices[k + 1];
-                    if norm(&(next - position)) <= MAX_INTERPOLATED_CHORD_M {
-                        block.middle_height_m = problem.height_and_gradient(&((position + next) / 2.0)).0;
-                    }
-                }
-                let scale = problem.prior_scale();
-                let (e, g) = ((height - track.prior_height_m) * scale, up * scale);
-                cost += e * e;
-                block.diagonal += g * g.transpose();
-                block.rhs -= g * e;
-            }
-        }
+        let mut heights = SegmentHeights::new();
 
         for tracked in problem.plots() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
             let point = estimate.track_point(problem, tracked);
             let k = point.vertex;
-            let (start, end) = (&self.vertices[k], &self.vertices[k + 1]);
-            let chord = ChordHeights {
-                start: start.height,
-                end: end.height,
-                middle_height_m: start.middle_height_m,
-            };
             let residual = problem.residual_with_height(
                 tracked,
                 &point.position,
                 &point.velocity,
                 &estimate.radar_errors[radar],
                 estimate.altitude_offsets_m[track],
-                || match chord.middle_height_m.is_nan() {
-                    true => problem.height_and_gradient(&point.position),
-                    false => chord.at(point.weight),
-                },
+                || heights.at(problem, estimate, &point),
             );
             let (before, after) = (1.0 - point.weight, point.weight);
             let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(residual.squared_norm());
@@ -429,6 +394,14 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
                 for i in 0..TERMS {
                     block.offset_terms[radar][i] += plot.offset_terms[i];
                 }
+            }
+        }
+        for (t, track) in problem.tracks().iter().enumerate() {
+            for k in track.vertices() {
+                let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
+                cost += e * e;
+                self.vertices[k].diagonal += g * g.transpose();
+                self.vertices[k].rhs -= g * e;
             }
         }
         self.raw_diagonal =

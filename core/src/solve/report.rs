@@ -3,7 +3,7 @@
 use heapless::Vec;
 
 use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
-use super::Estimate;
+use super::{Estimate, SegmentHeights};
 use crate::math::{atan2, wrap_pi};
 use crate::problem::{norm, Problem};
 use crate::radar::{Term, TermSet, TERMS};
@@ -314,6 +314,7 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
     let mut outliers = [0; R];
     let mut range_squares = [0.0; R];
     let mut azimuth_squares = [0.0; R];
+    let mut heights = SegmentHeights::new();
     for tracked in problem.plots() {
         let radar_index = usize::from(tracked.plot.radar);
         let radar = &problem.radars()[radar_index];
@@ -321,7 +322,9 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         let point = estimate.track_point(problem, tracked);
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
         let squared = problem
-            .residual(tracked, &point.position, &point.velocity, errors, offset)
+            .residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {
+                heights.at(problem, estimate, &point)
+            })
             .squared_norm();
         if problem
             .final_loss()
