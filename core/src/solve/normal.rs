@@ -486,10 +486,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             // Forward block LDL^T sweep along the track.
             for k in track.vertices() {
                 if k > track.first_vertex {
-                    let previous = self.vertices[k - 1];
+                    let (eliminated, rest) = self.vertices.split_at_mut(k);
+                    let (previous, block) = (&eliminated[k - 1], &mut rest[0]);
                     // L_k = U_{k-1}^T D_{k-1}^-1; the previous block's diagonal already holds D_{k-1}^-1.
                     let lower = previous.upper.transpose() * previous.diagonal;
-                    let block = &mut self.vertices[k];
                     block.diagonal -= lower * previous.upper;
                     for r in (0..R).filter(|r| previous.radars[*r]) {
                         block.radars[r] = true;
