@@ -17,7 +17,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, Estimate};
+use super::{drop_held_from_gauge, hold_at_zero, Estimate, SegmentHeights};
 use crate::problem::Problem;
 use crate::radar::{Term, TermSet, TERMS};
 
@@ -218,8 +218,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     fn refresh(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
         self.plot_costs.clear();
         self.trial_costs.clear();
+        let mut heights = SegmentHeights::new();
         for j in 0..problem.plots().len() {
-            let _ = self.plot_costs.push(problem.plot_cost(estimate, j));
+            let _ = self.plot_costs.push(problem.plot_cost(estimate, j, &mut heights));
             let _ = self.trial_costs.push(0.0);
         }
         self.prior_costs.clear();
@@ -293,8 +294,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
         let mut change = 0.0;
         let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
+        let mut heights = SegmentHeights::new();
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
-            let new = problem.plot_cost(estimate, j);
+            let new = problem.plot_cost(estimate, j, &mut heights);
             trial_costs[j] = new;
             change += new - plot_costs[j];
         });

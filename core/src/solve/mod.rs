@@ -209,18 +209,20 @@ impl SegmentHeights {
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
-    /// Cost of plot `index` at `estimate` under the final loss ([`Self::final_loss`]).
-    pub fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
+    /// Cost of plot `index` at `estimate` under the final loss ([`Self::final_loss`]), its height taken from
+    /// `heights`, a pass's segment cache at this same estimate: the assembly's heights, so that every solver
+    /// minimises the same cost.
+    pub(crate) fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize, heights: &mut SegmentHeights) -> f64 {
         let tracked = &self.plots()[index];
-        self.final_loss()
-            .scaled(self.plot_scale(tracked))
-            .apply(self.plot_squared_residual(estimate, index))
-            .0
-    }
-
-    /// Squared residual norm of plot `index` at `estimate`.
-    pub fn plot_squared_residual(&self, estimate: &Estimate<R, T, V>, index: usize) -> f64 {
-        self.plot_residual(estimate, &self.plots()[index]).squared_norm()
+        let point = estimate.track_point(self, tracked);
+        let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
+        let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
+        let squared = self
+            .residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {
+                heights.at(self, estimate, &point)
+            })
+            .squared_norm();
+        self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
     }
 
     /// The residual of `tracked` at `estimate`.
@@ -304,7 +306,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// The whole cost at `estimate`.
     pub fn cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
-        let plots: f64 = (0..self.plots().len()).map(|j| self.plot_cost(estimate, j)).sum();
+        let mut heights = SegmentHeights::new();
+        let plots: f64 = (0..self.plots().len())
+            .map(|j| self.plot_cost(estimate, j, &mut heights))
+            .sum();
         let mut prior = 0.0;
         for (t, track) in self.tracks().iter().enumerate() {
             for k in track.vertices() {
