@@ -145,3 +145,46 @@ fn warm_start_at_the_solution_stops_at_once() {
         }
     }
 }
+
+/// Vertices known from an earlier solve hold the fit of the others: holding some of the least-squares
+/// polyline's vertices at its own values leaves the rest where the free fit put them (a least-squares
+/// minimum is also the minimum over any subset with the rest held at it), and known vertices come out as given.
+#[test]
+fn known_vertices_hold_the_fit_of_the_others() {
+    let problem = problem(52);
+    let free = Estimate::from_plots(&*problem);
+    let errors = free.radar_errors;
+    let offsets = free.altitude_offsets_m;
+    // Every other track keeps all its vertices but its last two, as a continuing track whose new minute has two
+    // new vertices; the others are new.
+    let mut known: Vec<Option<nalgebra::Vector3<f64>>> = vec![None; problem.vertex_count()];
+    let mut held = 0;
+    for (t, track) in problem.tracks().iter().enumerate().filter(|(t, _)| t % 2 == 0) {
+        for k in track.first_vertex..track.first_vertex + track.vertex_count - 2 {
+            known[k] = Some(free.vertices[k]);
+            held += 1;
+        }
+        assert!(track.vertex_count > 3, "track {t} too short for the test");
+    }
+    assert!(held > 20);
+    let start = Estimate::from_corrected_plots(&*problem, &errors, &offsets, &known);
+    let mut worst: f64 = 0.0;
+    for k in 0..problem.vertex_count() {
+        worst = worst.max((start.vertices[k] - free.vertices[k]).norm());
+    }
+    eprintln!("{held} vertices held; the others within {worst:.2e} m of the free fit");
+    assert!(worst < 1e-6, "{worst} m");
+    // Held elsewhere than at the free fit, a known vertex stays where it is put, and its neighbours follow it.
+    let track = problem.tracks()[0];
+    let moved = track.first_vertex + 1;
+    let shift = nalgebra::Vector3::new(500.0, 0.0, 0.0);
+    let mut known = vec![None; problem.vertex_count()];
+    known[moved] = Some(free.vertices[moved] + shift);
+    let start = Estimate::from_corrected_plots(&*problem, &errors, &offsets, &known);
+    assert_eq!(start.vertices[moved], free.vertices[moved] + shift);
+    let neighbour = (start.vertices[moved + 1] - free.vertices[moved + 1]).x;
+    assert!(
+        neighbour < -1.0,
+        "the next vertex leans back against the shift: {neighbour} m"
+    );
+}

@@ -36,18 +36,24 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
     /// times) nearest, in least squares, to the positions its plots give (Mode C, or the track's prior height,
     /// fixes their elevation).
     pub fn from_plots<const P: usize>(problem: &Problem<R, T, V, P>) -> Self {
-        Self::from_corrected_plots(problem, &[RadarErrors::default(); R], &[0.0; T])
+        Self::from_corrected_plots(problem, &[RadarErrors::default(); R], &[0.0; T], &[])
     }
 
     /// As [`Estimate::from_plots`], with each plot first corrected for its radar's range and azimuth errors
     /// (`radar_errors`) and each Mode C height for its track's altitude offset (`altitude_offsets_m`), both from
     /// an earlier solve: they start there too, and the vertices start where the corrected plots put them, so that
     /// a warm-started solve begins near its minimum on the segments the earlier one did not have.
+    ///
+    /// Vertex `k` with `known_vertices[k]` set takes that position (an earlier solution's), and the others are
+    /// fitted with it held: a plot between two known vertices is not even placed, so a warm start pays the
+    /// geometry of its new plots only.
     pub fn from_corrected_plots<const P: usize>(
         problem: &Problem<R, T, V, P>,
         radar_errors: &[RadarErrors; R],
         altitude_offsets_m: &[f64; T],
+        known_vertices: &[Option<Vector3<f64>>],
     ) -> Self {
+        let known = |k: usize| known_vertices.get(k).copied().flatten();
         // Per track, the normal equations of the polyline fit: tridiagonal in the vertices (a plot pulls the two
         // ends of its segment with weights 1 - w and w), one right-hand side per coordinate.
         let mut diagonal: Vec<f64, V> = Vec::new();
@@ -59,6 +65,11 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
             let _ = vertices.push(Vector3::zeros());
         }
         for tracked in problem.plots() {
+            let (k, weight) = problem.locate(tracked, 0.0);
+            let (start, end) = (known(k), known(k + 1));
+            if start.is_some() && end.is_some() {
+                continue;
+            }
             let plot = &tracked.plot;
             let radar = &problem.radars()[usize::from(plot.radar)];
             let offset = altitude_offsets_m[usize::from(tracked.track)];
@@ -78,13 +89,33 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
                 errors.corrected_azimuth_rad(plot.azimuth_rad),
                 elevation,
             );
-            let (k, weight) = problem.locate(tracked, 0.0);
             let before = 1.0 - weight;
-            diagonal[k] += before * before;
-            diagonal[k + 1] += weight * weight;
-            upper[k] += before * weight;
-            vertices[k] += position * before;
-            vertices[k + 1] += position * weight;
+            // A known end is no unknown: its part of the plot's position moves to the other end's right-hand
+            // side, and the coupling between the two goes with it.
+            match (start, end) {
+                (Some(start), _) => {
+                    diagonal[k + 1] += weight * weight;
+                    vertices[k + 1] += (position - start * before) * weight;
+                }
+                (_, Some(end)) => {
+                    diagonal[k] += before * before;
+                    vertices[k] += (position - end * weight) * before;
+                }
+                (None, None) => {
+                    diagonal[k] += before * before;
+                    diagonal[k + 1] += weight * weight;
+                    upper[k] += before * weight;
+                    vertices[k] += position * before;
+                    vertices[k + 1] += position * weight;
+                }
+            }
+        }
+        for (k, known) in known_vertices.iter().enumerate().take(problem.vertex_count()) {
+            if let Some(position) = known {
+                // The equation `x_k = position`, uncoupled: the sweep below carries it through unchanged.
+                diagonal[k] = 1.0;
+                vertices[k] = *position;
+            }
         }
         for track in problem.tracks() {
             // Thomas's algorithm: forward elimination (`upper` becomes the eliminated coupling to the next vertex,

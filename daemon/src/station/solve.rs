@@ -315,18 +315,16 @@ fn warm_start<const R: usize>(
             None => 0.0,
         };
     }
-    let mut estimate = Estimate::from_corrected_plots(problem, &errors, &offsets);
+    // Vertices within an earlier track's span take the earlier polyline's position there.
+    let mut known = vec![None; problem.vertex_count()];
     for (track, old) in problem.tracks().iter().zip(continuing) {
-        let Some(old) = old else {
-            continue;
-        };
-        for k in track.vertices() {
-            if let Some(position) = old.position_at(problem.vertex_times()[k]) {
-                estimate.vertices[k] = position;
+        if let Some(old) = old {
+            for k in track.vertices() {
+                known[k] = old.position_at(problem.vertex_times()[k]);
             }
         }
     }
-    estimate
+    Estimate::from_corrected_plots(problem, &errors, &offsets, &known)
 }
 
 /// How far (m, horizontally) a Mode-3/A-only track's plot may lie from an earlier track of the same code, at the
