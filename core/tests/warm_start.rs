@@ -160,8 +160,9 @@ fn known_vertices_hold_the_fit_of_the_others() {
     let mut known: Vec<Option<nalgebra::Vector3<f64>>> = vec![None; problem.vertex_count()];
     let mut held = 0;
     for (t, track) in problem.tracks().iter().enumerate().filter(|(t, _)| t % 2 == 0) {
-        for k in track.first_vertex..track.first_vertex + track.vertex_count - 2 {
-            known[k] = Some(free.vertices[k]);
+        let kept = track.first_vertex..track.first_vertex + track.vertex_count - 2;
+        for (slot, vertex) in known[kept.clone()].iter_mut().zip(&free.vertices[kept]) {
+            *slot = Some(*vertex);
             held += 1;
         }
         assert!(track.vertex_count > 3, "track {t} too short for the test");
