@@ -30,13 +30,14 @@
 //! Neither search visits every track: a plot's candidates come from a grid of the live tracks of its code, and a
 //! code-only track's successors from the tracks' sorted starts (`Indexed` says how, and why it misses nothing).
 
-use std::collections::HashMap;
+use std::collections::VecDeque;
 
 use azbias_core::geo::LocalFrame;
 use azbias_core::plot::Altitude;
 use azbias_core::problem::{RadarGeometry, ASSUMED_HEIGHT_M};
 use azbias_core::radar::{Radar, SensorKind};
 use nalgebra::Vector3;
+use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 
 /// Association gate around a track's predicted position when the file does not say (m): the azimuth biases
@@ -164,8 +165,9 @@ struct Building {
     /// one that has had the code longest wins.
     code_since: u64,
     plots: Vec<usize>,
-    /// Recent (time, horizontal position) for the prediction.
-    history: Vec<(f64, [f64; 2])>,
+    /// Recent (time, horizontal position) for the prediction, in time order (plots join in time order), at most
+    /// [`HISTORY`]: the oldest leaves as a plot joins.
+    history: VecDeque<(f64, [f64; 2])>,
     /// The line fitted to `history`, refitted when a plot joins: a track is asked for its prediction far more
     /// often than it takes a plot.
     fit: Option<Fit>,
@@ -187,28 +189,39 @@ struct Fit {
 impl Fit {
     /// The line fitted to the plots of `history` since `FIT_SPAN_S` before `last_time_s`, if they are enough and
     /// its speed is believable.
-    fn of(history: &[(f64, [f64; 2])], last_time_s: f64, config: &AssociationConfig) -> Option<Fit> {
-        let recent = || history.iter().filter(|(t, _)| *t >= last_time_s - FIT_SPAN_S);
-        let count = recent().count();
-        let span = recent().next_back().map_or(0.0, |l| l.0) - recent().next().map_or(0.0, |f| f.0);
+    ///
+    /// Those plots are the tail of `history` (it is in time order). The sums about the means take a second pass
+    /// over them: one pass's sums of squares of times of day would cancel most of the velocity's digits.
+    fn of(history: &VecDeque<(f64, [f64; 2])>, last_time_s: f64, config: &AssociationConfig) -> Option<Fit> {
+        // A linear search: most of a track's history is recent (a plot a second or more, HISTORY of them).
+        let first = history
+            .iter()
+            .position(|(t, _)| *t >= last_time_s - FIT_SPAN_S)
+            .unwrap_or(history.len());
+        let recent = history.range(first..);
+        let count = recent.len();
+        let span = recent.clone().next_back().map_or(0.0, |l| l.0) - recent.clone().next().map_or(0.0, |f| f.0);
         if count < FIT_MIN_PLOTS || span < FIT_SPAN_S / 2.0 {
             return None;
         }
         let n = count as f64;
-        let mean_t = recent().map(|(t, _)| t).sum::<f64>() / n;
+        let mut sum_t = 0.0;
         let mut mean_p = [0.0; 2];
-        for (_, p) in recent() {
+        for (t, p) in recent.clone() {
+            sum_t += t;
             mean_p[0] += p[0] / n;
             mean_p[1] += p[1] / n;
         }
-        let stt: f64 = recent().map(|(t, _)| (t - mean_t) * (t - mean_t)).sum();
-        let mut velocity = [0.0; 2];
-        for axis in 0..2 {
-            velocity[axis] = recent()
-                .map(|(t, p)| (t - mean_t) * (p[axis] - mean_p[axis]))
-                .sum::<f64>()
-                / stt;
+        let mean_t = sum_t / n;
+        let mut stt = 0.0;
+        let mut stp = [0.0; 2];
+        for (t, p) in recent {
+            let dt = t - mean_t;
+            stt += dt * dt;
+            stp[0] += dt * (p[0] - mean_p[0]);
+            stp[1] += dt * (p[1] - mean_p[1]);
         }
+        let velocity = [stp[0] / stt, stp[1] / stt];
         let speed = velocity[0].hypot(velocity[1]);
         (speed <= config.max_speed_mps * FITTED_SPEED_LIMIT_FACTOR).then_some(Fit {
             mean_time_s: mean_t,
@@ -240,7 +253,7 @@ impl Building {
             code: plot.mode3a,
             code_since,
             plots: vec![index],
-            history: vec![(plot.time_s, position)],
+            history: VecDeque::from([(plot.time_s, position)]),
             fit: None,
             first_time_s: plot.time_s,
             first_position: position,
@@ -253,9 +266,9 @@ impl Building {
     fn push(&mut self, index: usize, plot: &PlotInput, position: [f64; 2], config: &AssociationConfig) -> bool {
         self.plots.push(index);
         if self.history.len() == HISTORY {
-            self.history.remove(0);
+            self.history.pop_front();
         }
-        self.history.push((plot.time_s, position));
+        self.history.push_back((plot.time_s, position));
         self.last_time_s = self.last_time_s.max(plot.time_s);
         self.fit = Fit::of(&self.history, self.last_time_s, config);
         let changed = plot.mode3a.is_some() && plot.mode3a != self.code;
@@ -268,7 +281,7 @@ impl Building {
     /// The time and position of the plot the track took last.
     fn last_plot(&self) -> (f64, [f64; 2]) {
         self.history
-            .last()
+            .back()
             .copied()
             .unwrap_or((self.last_time_s, self.first_position))
     }
@@ -342,25 +355,25 @@ impl Associator {
 
     /// [`Self::associate`], with `candidates` narrowing the searches.
     fn associate_with(&self, plots: &[PlotInput], biases_rad: &[f64], mut candidates: impl Candidates) -> Association {
-        let mut order: Vec<usize> = (0..plots.len()).collect();
-        order.sort_by(|&a, &b| plots[a].time_s.total_cmp(&plots[b].time_s).then(a.cmp(&b)));
-        let positions: Vec<[f64; 2]> = plots
-            .iter()
-            .map(|plot| {
-                let p = self.position(plot, biases_rad.get(usize::from(plot.radar)).copied().unwrap_or(0.0));
-                [p.x, p.y]
-            })
-            .collect();
+        // Sorted beside their times, which the comparisons then read in place.
+        let mut timed: Vec<(f64, usize)> = plots.iter().enumerate().map(|(i, plot)| (plot.time_s, i)).collect();
+        timed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let order: Vec<usize> = timed.into_iter().map(|(_, i)| i).collect();
+        // Where each plot comes in that order: sorting a track's plots by it sorts them by time without reading
+        // the plots again.
+        let mut rank = vec![0; plots.len()];
+        for (r, &index) in order.iter().enumerate() {
+            rank[index] = r;
+        }
 
         let config = &self.config;
         let mut tracks: Vec<Building> = Vec::new();
-        let mut by_address: HashMap<u32, usize> = HashMap::new();
+        let mut by_address: FxHashMap<u32, usize> = FxHashMap::default();
         let mut codes_taken = 0;
         let mut unidentified = 0;
         let mut references = Vec::new();
         for &index in &order {
             let plot = &plots[index];
-            let position = positions[index];
             if self.is_reference(usize::from(plot.radar)) {
                 references.push(index);
                 continue;
@@ -369,6 +382,10 @@ impl Associator {
                 unidentified += 1;
                 continue;
             }
+            let position = {
+                let p = self.position(plot, biases_rad.get(usize::from(plot.radar)).copied().unwrap_or(0.0));
+                [p.x, p.y]
+            };
             let mut chosen = None;
             if let Some(address) = plot.mode_s {
                 if let Some(&t) = by_address.get(&address) {
@@ -422,7 +439,7 @@ impl Associator {
                 plots_per_radar[usize::from(plots[i].radar)] += 1;
             }
             let mut sorted = track.plots;
-            sorted.sort_by(|&a, &b| plots[a].time_s.total_cmp(&plots[b].time_s).then(a.cmp(&b)));
+            sorted.sort_unstable_by_key(|&i| rank[i]);
             let built = AssociatedTrack {
                 key: track.key,
                 plots: sorted,
@@ -549,7 +566,7 @@ type Cell = (u16, i64, i64);
 struct Indexed {
     cell_m: f64,
     max_gap_s: f64,
-    cells: HashMap<Cell, Vec<usize>>,
+    cells: FxHashMap<Cell, Vec<usize>>,
     /// The cell each track is filed in, by track (none: no code, or found dead).
     filed: Vec<Option<Cell>>,
 }
@@ -570,7 +587,7 @@ impl Indexed {
                 f64::INFINITY
             },
             max_gap_s: config.max_gap_s,
-            cells: HashMap::new(),
+            cells: FxHashMap::default(),
             filed: Vec::new(),
         }
     }
@@ -656,7 +673,7 @@ impl Candidates for Indexed {
 /// plots span its time; returns how many found none. Tracks are looked up by address once (a split address has a
 /// few tracks, each spanning its own time).
 fn attach_references(tracks: &mut [Building], plots: &[PlotInput], references: &[usize]) -> usize {
-    let mut by_address: HashMap<u32, Vec<usize>> = HashMap::new();
+    let mut by_address: FxHashMap<u32, Vec<usize>> = FxHashMap::default();
     for (t, track) in tracks.iter().enumerate().filter(|(_, track)| !track.merged) {
         if let Some(address) = track.mode_s {
             by_address.entry(address).or_default().push(t);

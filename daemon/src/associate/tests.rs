@@ -120,6 +120,33 @@ fn unidentified_and_single_radar_plots_are_left_out() {
     assert_eq!(association.single_radar, 10);
 }
 
+#[test]
+fn fit_is_the_line_through_the_recent_plots_only() {
+    let config = AssociationConfig::default();
+    // Older than FIT_SPAN_S before the last plot: far off the line, so a fit that used them would show it.
+    let mut history: VecDeque<(f64, [f64; 2])> = (0..4).map(|k| (36_000.0 + k as f64, [9e4, -9e4])).collect();
+    // At times of day (cancellation would show), on a line at (120, -50) m/s, and 10 km out.
+    let line = |t: f64| [10_000.0 + 120.0 * (t - 36_100.0), 10_000.0 - 50.0 * (t - 36_100.0)];
+    history.extend((0..11).map(|k| 36_100.0 + 2.0 * k as f64).map(|t| (t, line(t))));
+    let fit = Fit::of(&history, 36_120.0, &config).expect("eleven plots over 20 s");
+    assert!(
+        (fit.velocity[0] - 120.0).abs() < 1e-9 && (fit.velocity[1] + 50.0).abs() < 1e-9,
+        "{fit:?}"
+    );
+    assert!((fit.mean_time_s - 36_110.0).abs() < 1e-9, "{fit:?}");
+    for t in [36_100.0, 36_125.0] {
+        let (at, expected) = (fit.at(t), line(t));
+        assert!(
+            (at[0] - expected[0]).abs() < 1e-6 && (at[1] - expected[1]).abs() < 1e-6,
+            "{at:?} at {t}"
+        );
+    }
+    // Fewer than FIT_MIN_PLOTS recent plots, or too short a span: no line.
+    assert!(Fit::of(&history, 36_137.0, &config).is_none());
+    let short: VecDeque<_> = history.iter().copied().filter(|(t, _)| *t >= 36_114.0).collect();
+    assert!(Fit::of(&short, 36_120.0, &config).is_none());
+}
+
 /// A generated window of `aircraft` straight flights over 240 km by 240 km, seen by three radars (the third reads no
 /// Mode S): in every four aircraft, one with an address on 7000, one code-only on 7000, one code-only and one with
 /// an address changing code midway (each radar reads the new code within two of its scans). Some plots carry
