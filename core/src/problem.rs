@@ -27,6 +27,9 @@ pub const MAX_CHORD_ERROR_M: f64 = 15.0;
 /// placement: long enough that plot noise does not look like a turn.
 const ACCELERATION_WINDOW_S: f64 = 20.0;
 
+/// How many standard deviations of the fits' noise a change of velocity must exceed to count as a manoeuvre.
+const MANOEUVRE_SIGNIFICANCE: f64 = 3.0;
+
 /// Fewest plots a segment in a manoeuvre may hold (see [`Problem::add_track`]).
 pub const MIN_PLOTS_PER_MANOEUVRE_SEGMENT: usize = 2;
 
@@ -504,7 +507,12 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// configured spacing, shortened where the track manoeuvres so that the chord error stays within
     /// `chord_allowance_m` (the track's [`Self::chord_allowance_m`]).
     fn spacing_at(&self, plots: &[TrackedPlot], time_s: f64, chord_allowance_m: f64) -> f64 {
-        let acceleration = self.acceleration_at(plots, time_s);
+        // Measured at the start and at the middle of the longest segment, whose window reaches past its end: a
+        // segment that starts on a straight leg must not run into a turn.
+        let middle = time_s + 0.5 * self.config.vertex_spacing_s;
+        let acceleration = self
+            .acceleration_at(plots, time_s)
+            .max(self.acceleration_at(plots, middle));
         if acceleration <= 0.0 {
             return self.config.vertex_spacing_s;
         }
@@ -543,18 +551,35 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let Some(radar) = (0..R).filter(is_radar).max_by_key(|r| counts[*r]) else {
             return 0.0;
         };
+        let geometry = &self.radars[radar].radar;
         let velocity = |before: bool| {
             let mut fit = LineFit::default();
+            let mut noise_squares = 0.0;
             for tracked in window
                 .iter()
                 .filter(|p| usize::from(p.plot.radar) == radar && (p.plot.time_s < time_s) == before)
             {
                 fit.add(tracked.plot.time_s - time_s, self.rough_position(tracked));
+                let cross_range = tracked.plot.range_m * geometry.azimuth_sigma_rad;
+                noise_squares += geometry.range_sigma_m * geometry.range_sigma_m + cross_range * cross_range;
             }
+            // The fitted velocity's variance from the plots' own noise (summed over the horizontal axes):
+            // sigma^2 / sum (t - mean t)^2, with the plots' mean squared noise.
             fit.slope()
+                .map(|slope| (slope, noise_squares / fit.count / fit.time_spread()))
         };
         match (velocity(true), velocity(false)) {
-            (Some(before), Some(after)) => norm(&(after - before)) / ACCELERATION_WINDOW_S,
+            (Some((before, before_variance)), Some((after, after_variance))) => {
+                // A change of velocity within the fits' noise is no manoeuvre: plot noise alone would put an
+                // apparent acceleration of half a m/s^2 on every straight leg, and a vertex every 13 s.
+                let change_squared = (after - before).norm_squared();
+                let noise_squared = before_variance + after_variance;
+                if change_squared <= MANOEUVRE_SIGNIFICANCE * MANOEUVRE_SIGNIFICANCE * noise_squared {
+                    0.0
+                } else {
+                    sqrt(change_squared - noise_squared) / ACCELERATION_WINDOW_S
+                }
+            }
             _ => 0.0,
         }
     }
@@ -734,6 +759,11 @@ impl LineFit {
         self.time_squares += time_s * time_s;
         self.position_sum += position;
         self.product_sum += position * time_s;
+    }
+
+    /// `sum (t - mean t)^2`.
+    fn time_spread(&self) -> f64 {
+        self.time_squares - self.time_sum * self.time_sum / self.count
     }
 
     /// The fitted velocity, with at least three points spread in time.

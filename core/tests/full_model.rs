@@ -3,7 +3,7 @@
 //! draws, a reference radar, and a term the geometry cannot separate reported as such.
 
 use azbias_core::geo::Geodetic;
-use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::problem::{Problem, ProblemConfig, DEFAULT_VERTEX_SPACING_S};
 use azbias_core::radar::{RadarErrors, Term, TermSet, TERMS};
 use azbias_core::scenario::{build_problem, radars};
 use azbias_core::sim::{Flight, FlightState, Scenario, TestOptions};
@@ -193,47 +193,80 @@ fn a_gain_the_geometry_cannot_separate_is_reported_unobservable() {
     }
 }
 
-/// An aircraft flying straight, then a standard-rate (3 deg/s) turn through 180 degrees, then straight again: its
-/// turn plots fit the track as well as its straight ones (residual RMS within 10 %), since vertices are placed
-/// closer where the track turns; with the plain 20 s spacing the turn would miss the arc by hundreds of metres.
-#[test]
-fn turn_plots_fit_as_well_as_straight_ones() {
+/// Start and end (s) of the turn of [`turning_flight`].
+const TURN_S: (f64, f64) = (36_400.0, 36_460.0);
+
+/// An aircraft flying straight for 400 s from 10:00, then a standard-rate (3 deg/s) turn through 180 degrees
+/// ([`TURN_S`]), then straight again for 400 s, seen by three radars.
+fn turning_flight() -> Box<BusyProblem> {
     let options = TestOptions {
         radars: 3,
         ..TestOptions::default()
     };
     let mut scenario = Scenario::<4, 16, 8>::straight(&options, 0).unwrap();
-    let start_s = 36_000.0;
     let state = FlightState {
-        time_s: start_s,
+        time_s: 36_000.0,
         position: Geodetic::from_degrees(56.45, 60.35, 8000.0),
         heading_rad: 80f64.to_radians(),
         speed_mps: 230.0,
         vertical_rate_mps: 0.0,
     };
-    let (straight_s, turn_s) = (400.0, 60.0);
     let mut flight = Flight::new(state).with_identity(Some(0x155F0B), None);
     flight
-        .straight(straight_s)
+        .straight(TURN_S.0 - state.time_s)
         .unwrap()
         .turn(180f64.to_radians(), 3f64.to_radians())
         .unwrap()
-        .straight(straight_s)
+        .straight(400.0)
         .unwrap();
     scenario.add_flight(flight).unwrap();
-    let problem: Box<BusyProblem> = Box::new(
+    Box::new(
         build_problem(
             &scenario,
             &Xoshiro256PlusPlus::seed_from_u64(36),
             ProblemConfig::default(),
         )
         .unwrap(),
+    )
+}
+
+/// Vertices are placed closer where the track turns, and only there: on the straight legs the plots' noise,
+/// which alone gives an apparent acceleration of half a m/s^2 between 20 s velocity fits, does not shorten the
+/// segments (it did, to 13 s at the median, half again as many vertices as the track needs).
+#[test]
+fn vertices_are_closer_in_the_turn_only() {
+    let problem = turning_flight();
+    let times = problem.vertex_times();
+    let (mut straight, mut straight_full, mut in_turn) = (0, 0, Vec::new());
+    for k in 0..problem.vertex_count() - 1 {
+        let (start, end) = (times[k], times[k + 1]);
+        // Well away from the turn (the manoeuvre test looks 20 s beyond a segment's middle).
+        if end < TURN_S.0 - 60.0 || start > TURN_S.1 + 60.0 {
+            straight += 1;
+            straight_full += usize::from(end - start >= 0.9 * DEFAULT_VERTEX_SPACING_S);
+        } else if start >= TURN_S.0 && end <= TURN_S.1 {
+            in_turn.push(end - start);
+        }
+    }
+    eprintln!("{straight_full} of {straight} straight segments at full spacing; in the turn: {in_turn:.1?}");
+    assert!(straight_full * 10 >= straight * 9, "{straight_full} of {straight}");
+    assert!(
+        in_turn.len() >= 4 && in_turn.iter().all(|s| *s < 0.5 * DEFAULT_VERTEX_SPACING_S),
+        "{in_turn:?}"
     );
+}
+
+/// The turn's plots fit the track as well as its straight ones (residual RMS within 10 %), since vertices are
+/// placed closer where the track turns; with the plain 20 s spacing the turn would miss the arc by hundreds of
+/// metres.
+#[test]
+fn turn_plots_fit_as_well_as_straight_ones() {
+    let problem = turning_flight();
     let mut estimate = Estimate::from_plots(&*problem);
     let mut solver = Box::new(Solver::new());
     let report = solver.solve(&problem, &mut estimate, &LmConfig::default());
     assert!(report.termination.was_successful(), "{report:?}");
-    let (turn_from, turn_to) = (start_s + straight_s, start_s + straight_s + turn_s);
+    let (turn_from, turn_to) = TURN_S;
     let (mut turn, mut straight) = ((0.0, 0), (0.0, 0));
     for tracked in problem.plots() {
         let squared = problem.plot_residual(&estimate, tracked).squared_norm();
