@@ -93,9 +93,11 @@ pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, co
 }
 
 /// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
-/// pivot's own information, which moves no sigma by a visible digit and leaves the observability test (a term
-/// keeping 1e-3 of its information) untouched.
-const NEGLIGIBLE_DAMPING: f64 = 1e-6;
+/// pivot's own information, so a term keeping a fraction `f` of its information has its variance off by about
+/// `1e-5 / f`: 1e-4 for a term keeping a tenth, 1 % for the least determined one still called observable (the
+/// observability test's 1e-3), which an unobservable term (`f` near zero) cannot pass on the damping's 1e-5. A
+/// cold solve ends near this damping, and so skips one assembly and elimination for its covariance.
+const NEGLIGIBLE_DAMPING: f64 = 1e-5;
 
 impl<const R: usize, const T: usize, const V: usize, const M: usize> Default for LevenbergMarquardt<R, T, V, M> {
     fn default() -> Self {
@@ -184,6 +186,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         near_minimum: bool,
     ) -> Phase {
         let mut iterations = 0;
+        let mut final_config = *config;
         if let Some(loss) = problem.first_phase_loss().filter(|_| !near_minimum) {
             // The first phase only has to bring the estimate where the final loss tells outliers apart.
             let rough = LmConfig {
@@ -195,8 +198,11 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             if phase.termination == Termination::Diverged {
                 return Phase { iterations, ..phase };
             }
+            // The final phase starts where the first left off, at the damping its steps had earned: starting
+            // over at the initial damping would hold the least determined directions back again.
+            final_config.initial_damping = phase.damping.min(config.initial_damping);
         }
-        let phase = self.minimise(problem, estimate, config, problem.final_loss());
+        let phase = self.minimise(problem, estimate, &final_config, problem.final_loss());
         Phase {
             iterations: iterations + phase.iterations,
             ..phase
@@ -283,6 +289,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             termination,
             iterations,
             cost,
+            damping,
         }
     }
 }
@@ -328,6 +335,8 @@ struct Phase {
     iterations: usize,
     /// The cost at the estimate it ended at, under its loss.
     cost: f64,
+    /// The damping it ended with.
+    damping: f64,
 }
 
 /// `trial = base + step`, over every unknown.
