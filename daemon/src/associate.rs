@@ -304,7 +304,10 @@ impl Building {
 
     fn distance(&self, time_s: f64, position: [f64; 2], config: &AssociationConfig) -> (f64, f64) {
         let (predicted, allowance) = self.predict(time_s, config);
-        let distance = (position[0] - predicted[0]).hypot(position[1] - predicted[1]);
+        let (east, north) = (position[0] - predicted[0], position[1] - predicted[1]);
+        // Not `hypot`: distances of metres to hundreds of kilometres cannot overflow a square, and libm's
+        // careful `hypot` was a sixth of association's time.
+        let distance = (east * east + north * north).sqrt();
         (distance, config.gate_m + allowance)
     }
 }
