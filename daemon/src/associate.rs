@@ -222,8 +222,9 @@ impl Fit {
             stp[1] += dt * (p[1] - mean_p[1]);
         }
         let velocity = [stp[0] / stt, stp[1] / stt];
-        let speed = velocity[0].hypot(velocity[1]);
-        (speed <= config.max_speed_mps * FITTED_SPEED_LIMIT_FACTOR).then_some(Fit {
+        let limit = config.max_speed_mps * FITTED_SPEED_LIMIT_FACTOR;
+        let speed_squared = velocity[0] * velocity[0] + velocity[1] * velocity[1];
+        (speed_squared <= limit * limit).then_some(Fit {
             mean_time_s: mean_t,
             mean_position: mean_p,
             velocity,
