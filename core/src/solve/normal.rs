@@ -96,6 +96,22 @@ impl<const R: usize, const M: usize> VertexBlock<R, M> {
         rhs: Vector3::new(0.0, 0.0, 0.0),
         gradient: Vector3::new(0.0, 0.0, 0.0),
     };
+
+    /// Zeroes what assembly accumulates into. Only the flagged radars' term columns can be nonzero (assembly and
+    /// elimination flag a radar before writing its columns), and with every radar's capacity they are most of
+    /// the block: clearing the others too was most of an assembly's memory traffic. The gradient is overwritten.
+    fn clear(&mut self) {
+        self.diagonal = Matrix3::zeros();
+        self.upper = Matrix3::zeros();
+        for (columns, flagged) in self.terms.iter_mut().zip(&mut self.radars) {
+            if *flagged {
+                *columns = [Vector3::zeros(); M];
+                *flagged = false;
+            }
+        }
+        self.offset = Vector3::zeros();
+        self.rhs = Vector3::zeros();
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -113,15 +129,13 @@ impl<const R: usize> TrackBlock<R> {
     };
 }
 
-/// One plot's contribution `J^T W J`, `J^T W e` to the normal equations, by unknown kind: its track point (3), its
-/// radar's terms and its track's altitude offset.
+/// One plot's contribution `J^T W J`, `J^T W e` to the normal equations that its segment's two vertices share:
+/// the blocks of its track point (3) and of its track's altitude offset, and their coupling to its radar's terms.
 struct PlotBlocks {
     point: Matrix3<f64>,
     point_terms: [Vector3<f64>; TERMS],
     point_offset: Vector3<f64>,
     point_rhs: Vector3<f64>,
-    terms: [[f64; TERMS]; TERMS],
-    terms_rhs: [f64; TERMS],
     offset_terms: [f64; TERMS],
     offset: f64,
     offset_rhs: f64,
@@ -130,14 +144,23 @@ struct PlotBlocks {
 }
 
 impl PlotBlocks {
-    fn of(residual: &PlotResidual, weight: f64) -> Self {
+    /// The blocks of `residual` with robust weight `weight`, a plot of radar `radar`; the plot's term block and
+    /// term right-hand side go straight into `terms` and `terms_rhs`, which need no spreading over vertices.
+    /// Inlined into its one caller, assembly, so that the blocks are built where they are used rather than
+    /// copied out of a call (a `memcpy` per plot otherwise).
+    #[inline(always)]
+    fn of<const R: usize>(
+        residual: &PlotResidual,
+        weight: f64,
+        radar: usize,
+        terms: &mut TermMatrix<R>,
+        terms_rhs: &mut [f64; TERMS],
+    ) -> Self {
         let mut blocks = PlotBlocks {
             point: Matrix3::zeros(),
             point_terms: [Vector3::zeros(); TERMS],
             point_offset: Vector3::zeros(),
             point_rhs: Vector3::zeros(),
-            terms: [[0.0; TERMS]; TERMS],
-            terms_rhs: [0.0; TERMS],
             offset_terms: [0.0; TERMS],
             offset: 0.0,
             offset_rhs: 0.0,
@@ -157,8 +180,8 @@ impl PlotBlocks {
                 }
                 let weighted_b = b[i] * weight;
                 blocks.point_terms[i] += g * weighted_b;
-                blocks.terms_rhs[i] += b[i] * e;
-                for (product, b_j) in blocks.terms[i].iter_mut().zip(b) {
+                terms_rhs[i] -= b[i] * e;
+                for (product, b_j) in terms.0[radar][i][radar].iter_mut().zip(b) {
                     *product += weighted_b * b_j;
                 }
                 blocks.offset_terms[i] += o * weighted_b;
@@ -333,7 +356,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         loss: Loss,
     ) -> f64 {
         for block in self.vertices[..problem.vertex_count()].iter_mut() {
-            *block = VertexBlock::ZERO;
+            block.clear();
         }
         for block in self.tracks[..problem.tracks().len()].iter_mut() {
             *block = TrackBlock::ZERO;
@@ -367,7 +390,13 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             // The plot's own normal-equation blocks, summed over its components with the robust weight w (rows
             // scaled by sqrt(w)), then spread over its segment's two vertices: the point blocks once per plot
             // rather than once per component and vertex.
-            let plot = PlotBlocks::of(&residual, robust_weight);
+            let plot = PlotBlocks::of(
+                &residual,
+                robust_weight,
+                radar,
+                &mut self.terms,
+                &mut self.terms_rhs[radar],
+            );
             let (head, tail) = self.vertices.split_at_mut(k + 1);
             let (first, second) = (&mut head[k], &mut tail[0]);
             first.diagonal += plot.point * (before * before);
@@ -378,12 +407,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             for i in 0..M {
                 first.terms[radar][i] += plot.point_terms[i] * before;
                 second.terms[radar][i] += plot.point_terms[i] * after;
-            }
-            for i in 0..TERMS {
-                self.terms_rhs[radar][i] -= plot.terms_rhs[i];
-                for j in 0..TERMS {
-                    self.terms.add(radar * TERMS + i, radar * TERMS + j, plot.terms[i][j]);
-                }
             }
             if plot.has_offset {
                 first.offset += plot.point_offset * before;
