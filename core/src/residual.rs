@@ -100,7 +100,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 
     /// [`Self::residual`], with the track point's height above the ellipsoid and its gradient from `height`,
-    /// called only for the plots that need it (Mode C, position references).
+    /// called only for the plots that need it (Mode C, position references). Inlined, with the maximum-likelihood
+    /// residual (the usual weighting), into each of its few callers: the calls that returned the whole residual
+    /// cost more than the code they save (1.4 % of a busy hour's instructions).
+    #[inline(always)]
     pub(crate) fn residual_with_height(
         &self,
         tracked: &TrackedPlot,
@@ -187,6 +190,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         residual
     }
 
+    /// Inlined: see [`Self::residual_with_height`].
+    #[inline(always)]
     fn likelihood_residual(
         &self,
         tracked: &TrackedPlot,
