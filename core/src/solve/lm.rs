@@ -249,7 +249,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             if nearly_undamped && accepted && self.normal.term_step_sigmas() <= config.untried_step_sigmas {
                 add_step(&mut self.trial, estimate, &self.step);
                 core::mem::swap(estimate, &mut self.trial);
-                // The model's decrease, `2 step . (-J^T e) / 2` for a step this nearly undamped.
+                // The model's decrease, twice `predicted` (see `predicted_decrease`) for a step this nearly
+                // undamped.
                 cost -= 2.0 * predicted;
                 termination = Termination::Converged;
                 break;

@@ -444,8 +444,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         self.consumed
     }
 
-    /// The decrease of the cost's Gauss–Newton model along `step` solved from this system: `step . (-J^T e) / 2`
-    /// for an undamped step. Valid after [`Self::solve`], which keeps the assembled gradient.
+    /// Half the decrease of the cost's Gauss–Newton model along `step` solved from this system, `step . (-J^T e)
+    /// / 2`: the cost is a sum of squares, whose model falls by `step . (-J^T e)` along an undamped step; the
+    /// tolerances this is compared with were set on the half. Valid after [`Self::solve`], which keeps the
+    /// assembled gradient.
     pub fn predicted_decrease<const P: usize>(&self, problem: &Problem<R, T, V, P>, step: &Step<R, T, V>) -> f64 {
         let vertices: f64 = (0..problem.vertex_count())
             .map(|k| self.vertices[k].gradient.dot(&step.vertices[k]))
