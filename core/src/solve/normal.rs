@@ -369,16 +369,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         for tracked in problem.plots() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
-            let point = estimate.track_point(problem, tracked);
+            let (point, residual) = problem.chord_residual(estimate, tracked, &mut heights);
             let k = point.vertex;
-            let residual = problem.residual_with_height(
-                tracked,
-                &point.position,
-                &point.velocity,
-                &estimate.radar_errors[radar],
-                estimate.altitude_offsets_m[track],
-                || heights.at(problem, estimate, &point),
-            );
             let (before, after) = (1.0 - point.weight, point.weight);
             let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(residual.squared_norm());
             cost += plot_cost;

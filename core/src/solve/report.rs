@@ -319,13 +319,8 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         let radar_index = usize::from(tracked.plot.radar);
         let radar = &problem.radars()[radar_index];
         let errors = &estimate.radar_errors[radar_index];
-        let point = estimate.track_point(problem, tracked);
-        let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        let squared = problem
-            .residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {
-                heights.at(problem, estimate, &point)
-            })
-            .squared_norm();
+        let (point, residual) = problem.chord_residual(estimate, tracked, &mut heights);
+        let squared = residual.squared_norm();
         if problem
             .final_loss()
             .scaled(problem.plot_scale(tracked))
