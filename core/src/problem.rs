@@ -761,14 +761,19 @@ impl LineFit {
         self.product_sum += position * time_s;
     }
 
+    /// `n sum (t - mean t)^2`, `n` the count.
+    fn scaled_time_spread(&self) -> f64 {
+        self.count * self.time_squares - self.time_sum * self.time_sum
+    }
+
     /// `sum (t - mean t)^2`.
     fn time_spread(&self) -> f64 {
-        self.time_squares - self.time_sum * self.time_sum / self.count
+        self.scaled_time_spread() / self.count
     }
 
     /// The fitted velocity, with at least three points spread in time.
     fn slope(&self) -> Option<Vector3<f64>> {
-        let spread = self.count * self.time_squares - self.time_sum * self.time_sum;
+        let spread = self.scaled_time_spread();
         (self.count >= MIN_PLOTS_PER_SEGMENT as f64 && spread > 0.0)
             .then(|| (self.product_sum * self.count - self.position_sum * self.time_sum) / spread)
     }
