@@ -245,27 +245,28 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// minimises the same cost.
     pub(crate) fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize, heights: &mut SegmentHeights) -> f64 {
         let tracked = &self.plots()[index];
-        let squared = self.chord_residual(estimate, tracked, heights).1.squared_norm();
+        let point = estimate.track_point(self, tracked);
+        let squared = self.chord_residual(estimate, tracked, &point, heights).squared_norm();
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
     }
 
-    /// The track point of `tracked` at `estimate` and the plot's residual there, its height taken from
-    /// `heights` (a pass's segment cache at this same estimate): what every solver's pass over the plots
-    /// evaluates. Inlined into those few passes, as the residual is.
+    /// The residual of `tracked` at its track point `point` of `estimate`, its height taken from `heights` (a
+    /// pass's segment cache at this same estimate): what every solver's pass over the plots evaluates. Inlined
+    /// into those few passes, as the residual is; the caller keeps the track point, since returning it with the
+    /// residual copied the residual out (3 % more instructions on the busy hour).
     #[inline(always)]
     pub(crate) fn chord_residual(
         &self,
         estimate: &Estimate<R, T, V>,
         tracked: &TrackedPlot,
+        point: &TrackPoint,
         heights: &mut SegmentHeights,
-    ) -> (TrackPoint, crate::residual::PlotResidual) {
-        let point = estimate.track_point(self, tracked);
+    ) -> crate::residual::PlotResidual {
         let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        let residual = self.residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {
-            heights.at(self, estimate, &point)
-        });
-        (point, residual)
+        self.residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {
+            heights.at(self, estimate, point)
+        })
     }
 
     /// The residual of `tracked` at `estimate`.

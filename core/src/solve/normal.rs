@@ -369,7 +369,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         for tracked in problem.plots() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
-            let (point, residual) = problem.chord_residual(estimate, tracked, &mut heights);
+            let point = estimate.track_point(problem, tracked);
+            let residual = problem.chord_residual(estimate, tracked, &point, &mut heights);
             let k = point.vertex;
             let (before, after) = (1.0 - point.weight, point.weight);
             let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(residual.squared_norm());

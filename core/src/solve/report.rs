@@ -319,8 +319,10 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         let radar_index = usize::from(tracked.plot.radar);
         let radar = &problem.radars()[radar_index];
         let errors = &estimate.radar_errors[radar_index];
-        let (point, residual) = problem.chord_residual(estimate, tracked, &mut heights);
-        let squared = residual.squared_norm();
+        let point = estimate.track_point(problem, tracked);
+        let squared = problem
+            .chord_residual(estimate, tracked, &point, &mut heights)
+            .squared_norm();
         if problem
             .final_loss()
             .scaled(problem.plot_scale(tracked))
