@@ -143,6 +143,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             problem,
             estimate,
             covariance,
+            self.normal.statistics(),
             &estimated,
             gauge,
             cost,

@@ -167,6 +167,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             problem,
             estimate,
             covariance,
+            self.normal.statistics(),
             &estimated,
             gauge,
             cost,

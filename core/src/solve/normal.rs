@@ -15,6 +15,7 @@
 
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
+use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
@@ -315,6 +316,8 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     /// The largest step of a free term in the last [`Self::solve`], in that term's standard deviations under the
     /// damped system; infinite when no term is free.
     term_step_sigmas: f64,
+    /// The residuals at the last assembly's estimate, for the report.
+    statistics: ResidualStatistics<R>,
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
@@ -345,6 +348,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             time_gauge: None,
             consumed: true,
             term_step_sigmas: f64::INFINITY,
+            statistics: ResidualStatistics::ZERO,
         }
     }
 
@@ -365,6 +369,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         self.terms_rhs = [[0.0; TERMS]; R];
         let mut cost = 0.0;
         let mut heights = SegmentHeights::new();
+        self.statistics = ResidualStatistics::ZERO;
 
         for tracked in problem.plots() {
             let radar = usize::from(tracked.plot.radar);
@@ -373,8 +378,11 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let residual = problem.chord_residual(estimate, tracked, &point, &mut heights);
             let k = point.vertex;
             let (before, after) = (1.0 - point.weight, point.weight);
-            let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(residual.squared_norm());
+            let squared = residual.squared_norm();
+            let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(squared);
             cost += plot_cost;
+            self.statistics
+                .add_plot(problem, estimate, tracked, &point, &residual, squared);
             if robust_weight == 0.0 {
                 continue;
             }
@@ -416,6 +424,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             for k in track.vertices() {
                 let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
                 cost += e * e;
+                self.statistics.add_prior(e * e);
                 self.vertices[k].diagonal += g * g.transpose();
                 self.vertices[k].rhs -= g * e;
             }
@@ -430,6 +439,11 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         }
         self.consumed = false;
         cost
+    }
+
+    /// The residuals at the estimate of the last assembly.
+    pub(crate) fn statistics(&self) -> &ResidualStatistics<R> {
+        &self.statistics
     }
 
     /// Whether the system is no longer as assembled: [`Self::reduce`] (and so [`Self::solve`]) eliminates in place.

@@ -3,10 +3,12 @@
 use heapless::Vec;
 
 use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
-use super::{Estimate, SegmentHeights};
+use super::{Estimate, TrackPoint};
 use crate::math::{atan2, wrap_pi};
-use crate::problem::{norm, Problem};
+use crate::problem::{norm, Problem, TrackedPlot, Weighting};
+use crate::radar::SensorKind;
 use crate::radar::{Term, TermSet, TERMS};
+use crate::residual::PlotResidual;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -286,15 +288,97 @@ pub(crate) fn consider_held_terms<const R: usize, const T: usize, const V: usize
     }
 }
 
+/// What the report says of the residuals at an estimate, gathered by each assembly of the normal equations
+/// (the report takes its last one's): statistics over the inliers, the plots within the final loss's outlier
+/// threshold (all of them without a robust loss). Outliers, which do not pull in the solve, would otherwise
+/// inflate the residual variance and so every sigma.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ResidualStatistics<const R: usize> {
+    /// Residual components of the inliers.
+    residual_count: usize,
+    /// Their sum of squares.
+    inlier_squares: f64,
+    /// The vertices' height priors' cost.
+    prior_cost: f64,
+    outliers: [usize; R],
+    /// Per radar, the inliers' squared range errors (m^2) and azimuth errors (rad^2).
+    range_squares: [f64; R],
+    azimuth_squares: [f64; R],
+}
+
+impl<const R: usize> ResidualStatistics<R> {
+    pub(crate) const ZERO: Self = ResidualStatistics {
+        residual_count: 0,
+        inlier_squares: 0.0,
+        prior_cost: 0.0,
+        outliers: [0; R],
+        range_squares: [0.0; R],
+        azimuth_squares: [0.0; R],
+    };
+
+    /// Counts one plot, whose `residual` at track point `point` has the squared norm `squared`.
+    #[inline(always)]
+    pub(crate) fn add_plot<const T: usize, const V: usize, const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        tracked: &TrackedPlot,
+        point: &TrackPoint,
+        residual: &PlotResidual,
+        squared: f64,
+    ) {
+        let radar_index = usize::from(tracked.plot.radar);
+        if problem
+            .final_loss()
+            .scaled(problem.plot_scale(tracked))
+            .apply(squared)
+            .1
+            < 1.0
+        {
+            self.outliers[radar_index] += 1;
+            return;
+        }
+        let radar = &problem.radars()[radar_index];
+        let (range_error, azimuth_error) = match (radar.radar.kind, problem.config().weighting) {
+            // The residual's first two components are these errors over their sigmas.
+            (SensorKind::Radar, Weighting::MaximumLikelihood) => (
+                residual.values[0] * radar.radar.range_sigma_m,
+                residual.values[1] * radar.radar.azimuth_sigma_rad,
+            ),
+            _ => {
+                let errors = &estimate.radar_errors[radar_index];
+                let local = radar.local(&point.position);
+                let theta = atan2(local.x, local.y);
+                (
+                    errors.measured_range_m(norm(&local)) - tracked.plot.range_m,
+                    wrap_pi(theta + errors.azimuth_error_rad(theta) - tracked.plot.azimuth_rad),
+                )
+            }
+        };
+        self.range_squares[radar_index] += range_error * range_error;
+        self.azimuth_squares[radar_index] += azimuth_error * azimuth_error;
+        self.inlier_squares += squared;
+        self.residual_count += 2 + usize::from(tracked.plot.altitude.is_some());
+    }
+
+    pub(crate) fn add_prior(&mut self, cost: f64) {
+        self.prior_cost += cost;
+    }
+}
+
 /// Builds the report at the solver's final estimate from `covariance` ([`term_covariance`] of the system
-/// assembled there) and the `cost` there: covariance from the normal matrix, scaled by the residual variance where that exceeds 1,
-/// and residual statistics per radar. `estimated` are the terms that were to be estimated (those the
-/// covariance does not find observable were held at zero), `gauge` the time gauge.
+/// assembled there), the `statistics` of its last assembly and the `cost` there: covariance from the normal
+/// matrix, scaled by the residual variance where that exceeds 1, and residual statistics per radar. The last
+/// assembly is at the final estimate, or one untried step before it (a step of at most
+/// [`super::lm::LmConfig::untried_step_sigmas`]), whose effect on the residuals is of second order: a pass of its
+/// own over every plot cost as much as an assembly. `estimated` are the terms that were to be estimated (those
+/// the covariance does not find observable were held at zero), `gauge` the time gauge.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: usize>(
     problem: &Problem<R, T, V, P>,
     estimate: &Estimate<R, T, V>,
     covariance: TermCovariance<R>,
+    statistics: &ResidualStatistics<R>,
     estimated: &[TermSet; R],
     gauge: TimeBiasGauge,
     cost: f64,
@@ -307,47 +391,14 @@ pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: us
         covariance, observable, ..
     } = covariance;
 
-    // Statistics over the inliers: plots within the outlier threshold (all of them without a robust loss).
-    // Outliers, which do not pull in the solve, would otherwise inflate the residual variance and so every sigma.
-    let mut residual_count = 0;
-    let mut inlier_squares = 0.0;
-    let mut outliers = [0; R];
-    let mut range_squares = [0.0; R];
-    let mut azimuth_squares = [0.0; R];
-    let mut heights = SegmentHeights::new();
-    for tracked in problem.plots() {
-        let radar_index = usize::from(tracked.plot.radar);
-        let radar = &problem.radars()[radar_index];
-        let errors = &estimate.radar_errors[radar_index];
-        let point = estimate.track_point(problem, tracked);
-        let squared = problem
-            .chord_residual(estimate, tracked, &point, &mut heights)
-            .squared_norm();
-        if problem
-            .final_loss()
-            .scaled(problem.plot_scale(tracked))
-            .apply(squared)
-            .1
-            < 1.0
-        {
-            outliers[radar_index] += 1;
-            continue;
-        }
-        let local = radar.local(&point.position);
-        let range_error = errors.measured_range_m(norm(&local)) - tracked.plot.range_m;
-        let theta = atan2(local.x, local.y);
-        let azimuth_error = wrap_pi(theta + errors.azimuth_error_rad(theta) - tracked.plot.azimuth_rad);
-        range_squares[radar_index] += range_error * range_error;
-        azimuth_squares[radar_index] += azimuth_error * azimuth_error;
-        inlier_squares += squared;
-        residual_count += 2 + usize::from(tracked.plot.altitude.is_some());
-    }
-    let mut prior_cost = 0.0;
-    for (t, track) in problem.tracks().iter().enumerate() {
-        for k in track.vertices() {
-            prior_cost += problem.vertex_prior_cost(t, &estimate.vertices[k]);
-        }
-    }
+    let ResidualStatistics {
+        residual_count,
+        inlier_squares,
+        prior_cost,
+        outliers,
+        range_squares,
+        azimuth_squares,
+    } = *statistics;
     let offsets = problem.tracks().iter().filter(|t| t.has_pressure_altitude).count();
     let observable_terms: usize = observable.iter().map(|set| set.iter().count()).sum();
     let gauge_constraints = usize::from(gauge == TimeBiasGauge::MeanZero);
