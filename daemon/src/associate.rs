@@ -1,8 +1,9 @@
 //! Association across radars: which plots of different radars are the same aircraft.
 //!
-//! Association runs over one window's plots at a time, in time order, so that the same plots always give the
-//! same tracks (a recording replayed fast gives the tracks it gave live). Every plot is placed in the *system
-//! frame* (the ENU frame at the radar sites' centroid, as the core's problem uses), with the current bias
+//! Association takes plots in time order and carries its tracks from one window to the next ([`Tracking`]):
+//! each solve period associates only the plots new since the last, and a window's association is the tracks'
+//! plots within it. The order is the plots' own time (each period's new plots up to the period's end, sorted), so
+//! a recording replayed fast gives the tracks it gave live. Every plot is placed in the *system frame* (the ENU frame at the radar sites' centroid, as the core's problem uses), with the current bias
 //! estimate taken off its azimuth and its Mode C altitude (or an assumed height) fixing its elevation; gating uses
 //! the horizontal distance there.
 //!
@@ -156,6 +157,74 @@ pub struct Associator {
     radars: Vec<RadarGeometry>,
 }
 
+/// Association carried from one window to the next ([`Associator::extend`], [`Associator::window`]): the tracks
+/// built so far, each with the ids of its plots, and the searches' index. [`Tracking::forget`] keeps it to the
+/// plots still buffered.
+#[derive(Debug)]
+pub struct Tracking(Tracks<Indexed>);
+
+impl Tracking {
+    /// Forgets the plots whose ids are below `first_id` (no longer buffered), and the tracks left without plots
+    /// that can take none at `latest_s` either.
+    pub fn forget(&mut self, first_id: usize, latest_s: f64, config: &AssociationConfig) {
+        let Tracks {
+            tracks,
+            by_address,
+            candidates,
+            ..
+        } = &mut self.0;
+        for track in tracks.iter_mut() {
+            track.plots.retain(|&id| id >= first_id);
+        }
+        let before = tracks.len();
+        tracks.retain(|track| !track.plots.is_empty() || latest_s - track.last_time_s <= config.max_gap_s);
+        if tracks.len() == before {
+            return;
+        }
+        // The index and the address map hold track numbers: file the tracks left again. The address map
+        // points at each address's latest track, the last of that address in creation order.
+        *candidates = Indexed::new(config);
+        by_address.clear();
+        for t in 0..tracks.len() {
+            if let Some(address) = tracks[t].mode_s {
+                by_address.insert(address, t);
+            }
+            candidates.update(tracks, t, tracks[t].last_time_s);
+        }
+    }
+
+    /// Tracks held.
+    pub fn len(&self) -> usize {
+        self.0.tracks.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.tracks.is_empty()
+    }
+}
+
+/// What association builds on, with the searches `C`.
+#[derive(Debug)]
+struct Tracks<C> {
+    tracks: Vec<Building>,
+    /// Each address's latest track.
+    by_address: FxHashMap<u32, usize>,
+    candidates: C,
+    /// Codes taken by tracks so far (for [`Building::code_since`]).
+    codes_taken: u64,
+}
+
+impl<C> Tracks<C> {
+    fn new(candidates: C) -> Self {
+        Tracks {
+            tracks: Vec::new(),
+            by_address: FxHashMap::default(),
+            candidates,
+            codes_taken: 0,
+        }
+    }
+}
+
 #[derive(Debug)]
 struct Building {
     key: TrackKey,
@@ -164,9 +233,10 @@ struct Building {
     /// When (in the order tracks took codes) the track took its current code: of tracks equally near a plot, the
     /// one that has had the code longest wins.
     code_since: u64,
+    /// Its plots: their ids in a [`Tracking`], their indices in the window in [`Associator::window`].
     plots: Vec<usize>,
-    /// Recent (time, horizontal position) for the prediction, in time order (plots join in time order), at most
-    /// [`HISTORY`]: the oldest leaves as a plot joins.
+    /// Recent (time, horizontal position) for the prediction, in time order, at most [`HISTORY`]: the oldest
+    /// leaves as a plot joins.
     history: VecDeque<(f64, [f64; 2])>,
     /// The line fitted to `history`, refitted when a plot joins: a track is asked for its prediction far more
     /// often than it takes a plot.
@@ -240,7 +310,7 @@ impl Fit {
 }
 
 impl Building {
-    fn new(index: usize, plot: &PlotInput, position: [f64; 2], code_since: u64) -> Self {
+    fn new(id: usize, plot: &PlotInput, position: [f64; 2], code_since: u64) -> Self {
         let key = match (plot.mode_s, plot.mode3a) {
             (Some(address), _) => TrackKey::ModeS(address),
             (None, code) => TrackKey::Mode3A {
@@ -253,7 +323,7 @@ impl Building {
             mode_s: plot.mode_s,
             code: plot.mode3a,
             code_since,
-            plots: vec![index],
+            plots: vec![id],
             history: VecDeque::from([(plot.time_s, position)]),
             fit: None,
             first_time_s: plot.time_s,
@@ -263,13 +333,15 @@ impl Building {
         }
     }
 
-    /// Adds a plot; true if it changed the track's code.
-    fn push(&mut self, index: usize, plot: &PlotInput, position: [f64; 2], config: &AssociationConfig) -> bool {
-        self.plots.push(index);
+    /// Adds a plot (by its id); true if it changed the track's code.
+    fn push(&mut self, id: usize, plot: &PlotInput, position: [f64; 2], config: &AssociationConfig) -> bool {
+        self.plots.push(id);
         if self.history.len() == HISTORY {
             self.history.pop_front();
         }
-        self.history.push_back((plot.time_s, position));
+        // In time order, which a late plot (older than the track's last) would break at the back.
+        let at = self.history.len() - self.history.iter().rev().take_while(|(t, _)| *t > plot.time_s).count();
+        self.history.insert(at, (plot.time_s, position));
         self.last_time_s = self.last_time_s.max(plot.time_s);
         self.fit = Fit::of(&self.history, self.last_time_s, config);
         let changed = plot.mode3a.is_some() && plot.mode3a != self.code;
@@ -352,40 +424,63 @@ impl Associator {
     }
 
     /// Associates `plots` (any order; radar indices must be below the radar count), with the current bias
-    /// estimate of each radar (rad, by radar index; missing ones count as zero).
+    /// estimate of each radar (rad, by radar index; missing ones count as zero): [`Self::extend`] from nothing,
+    /// then [`Self::window`] over all of them.
     pub fn associate(&self, plots: &[PlotInput], biases_rad: &[f64]) -> Association {
         self.associate_with(plots, biases_rad, Indexed::new(&self.config))
     }
 
     /// [`Self::associate`], with `candidates` narrowing the searches.
-    fn associate_with(&self, plots: &[PlotInput], biases_rad: &[f64], mut candidates: impl Candidates) -> Association {
-        // Sorted beside their times, which the comparisons then read in place.
-        let mut timed: Vec<(f64, usize)> = plots.iter().enumerate().map(|(i, plot)| (plot.time_s, i)).collect();
-        timed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let order: Vec<usize> = timed.into_iter().map(|(_, i)| i).collect();
-        // Where each plot comes in that order: sorting a track's plots by it sorts them by time without reading
-        // the plots again.
-        let mut rank = vec![0; plots.len()];
-        for (r, &index) in order.iter().enumerate() {
-            rank[index] = r;
-        }
+    fn associate_with(&self, plots: &[PlotInput], biases_rad: &[f64], candidates: impl Candidates) -> Association {
+        let mut tracks = Tracks::new(candidates);
+        self.extend_tracks(&mut tracks, plots.iter().enumerate(), biases_rad);
+        let ids: Vec<usize> = (0..plots.len()).collect();
+        self.window_of(&tracks, plots, &ids)
+    }
 
+    /// No tracks yet.
+    pub fn tracking(&self) -> Tracking {
+        Tracking(Tracks::new(Indexed::new(&self.config)))
+    }
+
+    /// Takes `plots` (each with its id: a number no other plot of `tracking` has, the same in every later
+    /// window) into `tracking`, in time order (ties by id), with the current bias estimates. Position
+    /// references' plots and plots with neither address nor code are left for [`Self::window`].
+    ///
+    /// Taking a later batch after an earlier one whose plots are all older is taking both at once: the daemon
+    /// takes each period's new plots, not the whole window again. A plot older than what its track already has
+    /// (a late one) joins its history in time order.
+    pub fn extend<'a>(
+        &self,
+        tracking: &mut Tracking,
+        plots: impl IntoIterator<Item = (usize, &'a PlotInput)>,
+        biases_rad: &[f64],
+    ) {
+        self.extend_tracks(&mut tracking.0, plots, biases_rad);
+    }
+
+    fn extend_tracks<'a>(
+        &self,
+        tracking: &mut Tracks<impl Candidates>,
+        plots: impl IntoIterator<Item = (usize, &'a PlotInput)>,
+        biases_rad: &[f64],
+    ) {
+        let mut timed: Vec<(f64, usize, &PlotInput)> = plots
+            .into_iter()
+            .filter(|(_, plot)| {
+                !self.is_reference(usize::from(plot.radar)) && (plot.mode_s.is_some() || plot.mode3a.is_some())
+            })
+            .map(|(id, plot)| (plot.time_s, id, plot))
+            .collect();
+        timed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let config = &self.config;
-        let mut tracks: Vec<Building> = Vec::new();
-        let mut by_address: FxHashMap<u32, usize> = FxHashMap::default();
-        let mut codes_taken = 0;
-        let mut unidentified = 0;
-        let mut references = Vec::new();
-        for &index in &order {
-            let plot = &plots[index];
-            if self.is_reference(usize::from(plot.radar)) {
-                references.push(index);
-                continue;
-            }
-            if plot.mode_s.is_none() && plot.mode3a.is_none() {
-                unidentified += 1;
-                continue;
-            }
+        let Tracks {
+            tracks,
+            by_address,
+            candidates,
+            codes_taken,
+        } = tracking;
+        for (_, id, plot) in timed {
             let position = {
                 let p = self.position(plot, biases_rad.get(usize::from(plot.radar)).copied().unwrap_or(0.0));
                 [p.x, p.y]
@@ -399,36 +494,79 @@ impl Associator {
                     }
                 } else if let Some(code) = plot.mode3a {
                     // A code-only track of this code, begun by a radar that does not read Mode S.
-                    chosen = self.nearest(&tracks, &candidates, code, plot, position, |t| t.mode_s.is_none());
+                    chosen = self.nearest(tracks, candidates, code, plot, position, |t| t.mode_s.is_none());
                     if let Some(t) = chosen {
                         tracks[t].mode_s = Some(address);
                         tracks[t].key = TrackKey::ModeS(address);
                     }
                 }
             } else if let Some(code) = plot.mode3a {
-                chosen = self.nearest(&tracks, &candidates, code, plot, position, |_| true);
+                chosen = self.nearest(tracks, candidates, code, plot, position, |_| true);
             }
             let t = match chosen {
                 Some(t) => {
-                    if tracks[t].push(index, plot, position, config) {
-                        tracks[t].code_since = codes_taken;
-                        codes_taken += 1;
+                    if tracks[t].push(id, plot, position, config) {
+                        tracks[t].code_since = *codes_taken;
+                        *codes_taken += 1;
                     }
                     t
                 }
                 None => {
-                    tracks.push(Building::new(index, plot, position, codes_taken));
-                    codes_taken += 1;
+                    tracks.push(Building::new(id, plot, position, *codes_taken));
+                    *codes_taken += 1;
                     tracks.len() - 1
                 }
             };
             if let Some(address) = tracks[t].mode_s {
                 by_address.insert(address, t);
             }
-            candidates.update(&tracks, t, plot.time_s);
+            candidates.update(tracks, t, plot.time_s);
         }
+    }
 
-        self.join_code_changes(&mut tracks, &candidates);
+    /// The association of one window: `plots` and their `ids` (ascending, as [`Self::extend`] took them), whose
+    /// radar plots `tracking` has taken. Each track of `tracking` counts with its plots in the window; code
+    /// changes are joined and references attached over those.
+    pub fn window(&self, tracking: &Tracking, plots: &[PlotInput], ids: &[usize]) -> Association {
+        self.window_of(&tracking.0, plots, ids)
+    }
+
+    fn window_of(&self, tracking: &Tracks<impl Candidates>, plots: &[PlotInput], ids: &[usize]) -> Association {
+        let first_id = ids.first().copied().unwrap_or(0);
+        let span = ids.last().map_or(0, |last| last - first_id + 1);
+        // Window index by id - first_id.
+        let mut index_of = vec![usize::MAX; span];
+        for (index, id) in ids.iter().enumerate() {
+            index_of[id - first_id] = index;
+        }
+        let in_window = |id: usize| {
+            id.checked_sub(first_id)
+                .and_then(|offset| index_of.get(offset))
+                .copied()
+                .filter(|&index| index != usize::MAX)
+        };
+        let mut tracks: Vec<Building> = tracking
+            .tracks
+            .iter()
+            .filter_map(|track| {
+                let plots: Vec<usize> = track.plots.iter().filter_map(|&id| in_window(id)).collect();
+                (!plots.is_empty()).then(|| Building {
+                    plots,
+                    history: track.history.clone(),
+                    ..*track
+                })
+            })
+            .collect();
+        let mut unidentified = 0;
+        let mut references = Vec::new();
+        for (index, plot) in plots.iter().enumerate() {
+            if self.is_reference(usize::from(plot.radar)) {
+                references.push(index);
+            } else if plot.mode_s.is_none() && plot.mode3a.is_none() {
+                unidentified += 1;
+            }
+        }
+        self.join_code_changes(&mut tracks, &tracking.candidates);
         let reference_unmatched = attach_references(&mut tracks, plots, &references);
 
         let mut association = Association {
@@ -443,7 +581,7 @@ impl Associator {
                 plots_per_radar[usize::from(plots[i].radar)] += 1;
             }
             let mut sorted = track.plots;
-            sorted.sort_unstable_by_key(|&i| rank[i]);
+            sorted.sort_unstable_by(|&a, &b| plots[a].time_s.total_cmp(&plots[b].time_s).then(a.cmp(&b)));
             let built = AssociatedTrack {
                 key: track.key,
                 plots: sorted,
@@ -567,6 +705,7 @@ type Cell = (u16, i64, i64);
 ///
 /// Code changes: a code-only track's successor must begin within a short time of its end; the tracks' starts,
 /// sorted once, give those by two binary searches.
+#[derive(Debug)]
 struct Indexed {
     cell_m: f64,
     max_gap_s: f64,

@@ -287,3 +287,67 @@ fn indexed_search_associates_as_the_exhaustive_one() {
             .any(|t| !code_only(&t) && t.plots.iter().any(|&i| plots[i].mode_s.is_none())));
     }
 }
+
+/// `plots`' ids (their indices) whose times are in `(after_s, until_s]`, with the plots.
+fn batch(plots: &[PlotInput], after_s: f64, until_s: f64) -> impl Iterator<Item = (usize, &PlotInput)> {
+    plots
+        .iter()
+        .enumerate()
+        .filter(move |(_, plot)| plot.time_s > after_s && plot.time_s <= until_s)
+}
+
+#[test]
+fn tracks_carried_minute_by_minute_are_the_whole_windows() {
+    let associator = Associator::new(&three_radars(), AssociationConfig::default());
+    let plots = crowded_window(&associator, 120, 11);
+    let biases = [0.001, -0.002, 0.0];
+    let mut tracking = associator.tracking();
+    let mut end_s = f64::NEG_INFINITY;
+    for minute in 1..=40 {
+        let until_s = 60.0 * f64::from(minute);
+        associator.extend(&mut tracking, batch(&plots, end_s, until_s), &biases);
+        end_s = until_s;
+    }
+    assert!(plots.iter().all(|plot| plot.time_s <= end_s));
+    let ids: Vec<usize> = (0..plots.len()).collect();
+    let carried = associator.window(&tracking, &plots, &ids);
+    assert_eq!(carried, associator.associate(&plots, &biases));
+    assert!(carried.shared.len() >= 60, "{}", carried.shared.len());
+}
+
+#[test]
+fn forgotten_plots_leave_the_windows_and_the_later_tracks_unchanged() {
+    let associator = Associator::new(&three_radars(), AssociationConfig::default());
+    let config = AssociationConfig::default();
+    let plots = crowded_window(&associator, 120, 7);
+    let biases = [0.0; 3];
+    // Ids in time order, as the station buffers them, so that forgetting the first ids forgets the oldest plots.
+    let mut sorted = plots.clone();
+    sorted.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    let (split_s, forget_s) = (1200.0, 900.0);
+    let first_kept = sorted.partition_point(|plot| plot.time_s < forget_s);
+
+    let mut kept = associator.tracking();
+    associator.extend(&mut kept, batch(&sorted, f64::NEG_INFINITY, split_s), &biases);
+    let mut forgetting = associator.tracking();
+    associator.extend(&mut forgetting, batch(&sorted, f64::NEG_INFINITY, split_s), &biases);
+    let before = forgetting.len();
+    forgetting.forget(first_kept, split_s, &config);
+    assert!(
+        forgetting.len() < before,
+        "tracks that ended before {forget_s} s are gone"
+    );
+    for tracking in [&mut kept, &mut forgetting] {
+        associator.extend(tracking, batch(&sorted, split_s, f64::INFINITY), &biases);
+    }
+    // The index and address map filed again after forgetting give the later plots the same tracks.
+    let ids: Vec<usize> = (first_kept..sorted.len()).collect();
+    let window = &sorted[first_kept..];
+    let from_forgetting = associator.window(&forgetting, window, &ids);
+    assert_eq!(from_forgetting, associator.window(&kept, window, &ids));
+    assert!(from_forgetting
+        .shared
+        .iter()
+        .all(|track| track.plots.iter().all(|&i| i < window.len())));
+    assert!(from_forgetting.shared.len() >= 40, "{}", from_forgetting.shared.len());
+}

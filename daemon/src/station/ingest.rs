@@ -245,6 +245,7 @@ impl Station {
         self.duplicate_order.push_back(key);
         if self.plots.len() >= self.config.estimator.max_plots {
             self.plots.pop_front();
+            self.first_id += 1;
             self.counters.dropped_full += 1;
         }
         if self.latest_s.is_none_or(|latest| plot.time_s > latest) {
@@ -264,6 +265,7 @@ impl Station {
         let oldest = end_s - self.config.estimator.window_s;
         while self.plots.front().is_some_and(|plot| plot.time_s < oldest) {
             self.plots.pop_front();
+            self.first_id += 1;
         }
     }
 }

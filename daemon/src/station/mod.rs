@@ -14,7 +14,8 @@
 //!   window that moves on with the wall clock (so plots age out and radars end as `no_data`).
 //! - [`Station::solve_now`] solves the current window at once (`azbias estimate`, shutdown).
 //!
-//! Each solve associates the window's plots ([`crate::associate`]), chooses up to [`MAX_AIRCRAFT`] aircraft seen
+//! Each solve associates the plots new since the last one into the tracks carried over and takes the window's
+//! tracks ([`crate::associate`]), chooses up to [`MAX_AIRCRAFT`] aircraft seen
 //! by two or more radars, or by one radar and a reference, (greedy on the information they add per radar, so that every radar's overlaps are
 //! represented), builds a core problem (boxed: megabytes), warm-starts it from the last solution, solves, and
 //! combines each radar's window estimate with the combined estimate as of the window's first plot, a scalar
@@ -40,7 +41,7 @@ use azbias_core::geo::{Geodetic, LocalFrame};
 use azbias_core::plot::Plot;
 use azbias_core::radar::Radar;
 
-use crate::associate::{Associator, PlotInput};
+use crate::associate::{Associator, PlotInput, Tracking};
 use crate::decode::PayloadWalk;
 use crate::report::{
     AssociationSummary, Counters, RadarReport, ReferenceReport, Report, ReportParts, SolveSummary, Window,
@@ -117,7 +118,15 @@ pub struct Station {
     /// radar's site, the site of every reference of the problem.
     reference_frame: LocalFrame,
     associator: Associator,
+    /// The tracks association has built, carried from one solve to the next.
+    tracking: Tracking,
     plots: VecDeque<PlotInput>,
+    /// The id of the buffer's first plot: plots are numbered in the order they were buffered.
+    first_id: usize,
+    /// Plots from this id on have not been looked at by association yet...
+    unassociated_from: usize,
+    /// ... and these were, but were later than that solve's end (ids ascending).
+    deferred: Vec<usize>,
     duplicates: HashSet<PlotKey>,
     duplicate_order: VecDeque<PlotKey>,
     /// Latest plot time seen (continuous s), and the wall instant it was seen at.
@@ -162,8 +171,12 @@ impl Station {
             config,
             radars,
             reference_frame: LocalFrame::at(site),
+            tracking: associator.tracking(),
             associator,
             plots: VecDeque::new(),
+            first_id: 0,
+            unassociated_from: 0,
+            deferred: Vec::new(),
             duplicates: HashSet::new(),
             duplicate_order: VecDeque::new(),
             latest_s: None,
@@ -251,6 +264,32 @@ impl Station {
         None
     }
 
+    /// Association takes the plots buffered since the last solve up to `end_s` (the later ones wait for the next
+    /// solve), with the current bias estimates, and forgets what is no longer buffered.
+    fn associate_new(&mut self, end_s: f64, biases: &[f64]) {
+        let first_id = self.first_id;
+        let next_id = first_id + self.plots.len();
+        let looked_at: Vec<usize> = self
+            .deferred
+            .iter()
+            .copied()
+            .chain(self.unassociated_from.max(first_id)..next_id)
+            .filter(|&id| id >= first_id)
+            .collect();
+        let (now, later): (Vec<usize>, Vec<usize>) = looked_at
+            .into_iter()
+            .partition(|&id| self.plots[id - first_id].time_s <= end_s);
+        let plots = &self.plots;
+        self.associator.extend(
+            &mut self.tracking,
+            now.iter().map(|&id| (id, &plots[id - first_id])),
+            biases,
+        );
+        self.deferred = later;
+        self.unassociated_from = next_id;
+        self.tracking.forget(first_id, end_s, &self.config.association);
+    }
+
     /// Solves the window ending at the latest plot now, whatever the schedule.
     pub fn solve_now(&mut self, now: Now) -> Report {
         let end = self.latest_s.unwrap_or(0.0);
@@ -265,14 +304,14 @@ impl Station {
         self.trim(end_s);
         let window_s = self.config.estimator.window_s;
         let start_s = end_s - window_s;
-        let window: Vec<PlotInput> = self
-            .plots
-            .iter()
-            .filter(|plot| plot.time_s >= start_s && plot.time_s <= end_s)
-            .copied()
-            .collect();
         let biases: Vec<f64> = self.filters.iter().map(|f| f.map_or(0.0, |f| f.bias_rad)).collect();
-        let association = self.associator.associate(&window, &biases);
+        self.associate_new(end_s, &biases);
+        let (window, ids): (Vec<PlotInput>, Vec<usize>) = (self.first_id..)
+            .zip(&self.plots)
+            .filter(|(_, plot)| plot.time_s >= start_s && plot.time_s <= end_s)
+            .map(|(id, plot)| (*plot, id))
+            .unzip();
+        let association = self.associator.window(&self.tracking, &window, &ids);
         let selection = window::select(
             &association,
             &window,
