@@ -309,12 +309,7 @@ fn absolute_stopping_rule_stops_at_the_same_estimate() {
         .unwrap(),
     );
     let mut solver = Box::new(Solver::new());
-    let tight = LmConfig {
-        absolute_cost_tolerance: 0.0,
-        term_step_tolerance_sigmas: 0.0,
-        untried_step_sigmas: 0.0,
-        ..LmConfig::default()
-    };
+    let tight = LmConfig::strict();
     let mut estimate = Estimate::from_plots(&*problem);
     let exact = solver.solve(&problem, &mut estimate, &tight);
     let mut estimate = Estimate::from_plots(&*problem);

@@ -146,6 +146,37 @@ fn warm_start_at_the_solution_stops_at_once() {
     }
 }
 
+/// A warm start a step from the minimum (every term moved by half its sigma) takes the
+/// Gauss–Newton step on its cost alone, which matches the model there, and so ends in one iteration, at the
+/// minimum a fully converged solve finds.
+#[test]
+fn warm_start_near_the_solution_takes_its_first_step_on_the_cost_alone() {
+    let problem = problem(54);
+    let mut solver = Box::new(Solver::new());
+    let tight = LmConfig::strict();
+    let mut estimate = Estimate::from_plots(&*problem);
+    let exact = solver.solve(&problem, &mut estimate, &tight);
+    assert!(exact.termination.was_successful(), "{exact:?}");
+    for (r, (errors, radar)) in estimate.radar_errors.iter_mut().zip(&exact.radars).enumerate() {
+        for (i, term) in Term::ALL.into_iter().enumerate() {
+            if let Some(sigma) = radar.sigma(term) {
+                let sign = if (r + i) % 2 == 0 { 1.0 } else { -1.0 };
+                *errors.get_mut(term) += 0.5 * sign * sigma;
+            }
+        }
+    }
+    let warm = solver.solve(&problem, &mut estimate, &LmConfig::warm());
+    assert!(warm.termination.was_successful(), "{warm:?}");
+    assert_eq!(warm.iterations, 1, "the first step was assembled at its end");
+    for (a, b) in exact.radars.iter().zip(&warm.radars) {
+        for term in Term::ALL {
+            if let (Some(x), Some(y), Some(sigma)) = (a.term(term), b.term(term), a.sigma(term)) {
+                assert!(((x - y) / sigma).abs() < 0.05, "{term:?}: {x} vs {y} (sigma {sigma})");
+            }
+        }
+    }
+}
+
 /// Vertices known from an earlier solve hold the fit of the others: holding some of the least-squares
 /// polyline's vertices at its own values leaves the rest where the free fit put them (a least-squares
 /// minimum is also the minimum over any subset with the rest held at it), and known vertices come out as given.

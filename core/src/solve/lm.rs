@@ -3,8 +3,8 @@
 
 use super::normal::{stored_terms, NormalEquations, TermMatrix};
 use super::report::{
-    consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
-    Termination,
+    consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, ResidualStatistics,
+    SolveReport, Solver, Termination,
 };
 use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::{Loss, Problem};
@@ -52,6 +52,17 @@ impl Default for LmConfig {
 }
 
 impl LmConfig {
+    /// The settings that stop on the relative cost tolerance alone: no absolute rule, no term-step rule, no
+    /// untried step. Slower, and where the default's rules are checked against.
+    pub fn strict() -> Self {
+        LmConfig {
+            absolute_cost_tolerance: 0.0,
+            term_step_tolerance_sigmas: 0.0,
+            untried_step_sigmas: 0.0,
+            ..LmConfig::default()
+        }
+    }
+
     /// The settings for a start at an earlier solution of nearly the same data: no first phase, and little
     /// damping. Damping that starts at the cold start's 1e-4 of the diagonal and falls by a third per accepted
     /// step holds back the directions the data determine least, so a start already at the minimum would take a
@@ -67,6 +78,14 @@ impl LmConfig {
 
 /// Relative cost tolerance of the first (Huber) phase of a solve.
 const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
+
+/// How closely a warm start's first step must lower the cost as the Gauss–Newton model predicts, in units of
+/// chi-square (squared plot sigmas), to be taken without an assembly at its end. Set on the day benchmark: half
+/// the warm periods' first steps agree to within this, and taking them moved no term by more than 0.056 sigma
+/// from where assembling and stepping on would have ended, no more than the solves' own differences carried
+/// over from earlier windows (0.058). Where the two disagree by more, plots have typically crossed the outlier
+/// cap, and the model missed it.
+const MODEL_AGREEMENT: f64 = 0.1;
 
 /// Damping beyond which no step can lower the cost: the estimate is at the minimum to rounding, or stalled.
 const MAX_DAMPING: f64 = 1e14;
@@ -194,7 +213,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 relative_cost_tolerance: FIRST_PHASE_TOLERANCE.max(config.relative_cost_tolerance),
                 ..*config
             };
-            let phase = self.minimise(problem, estimate, &rough, loss);
+            let phase = self.minimise(problem, estimate, &rough, loss, false);
             iterations += phase.iterations;
             if phase.termination == Termination::Diverged {
                 return Phase { iterations, ..phase };
@@ -203,7 +222,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             // over at the initial damping would hold the least determined directions back again.
             final_config.initial_damping = phase.damping.min(config.initial_damping);
         }
-        let phase = self.minimise(problem, estimate, &final_config, problem.final_loss());
+        let phase = self.minimise(problem, estimate, &final_config, problem.final_loss(), near_minimum);
         Phase {
             iterations: iterations + phase.iterations,
             ..phase
@@ -212,14 +231,21 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
 
     /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`, unless
     /// the damping ran away (the stall check solves it), the last solved step promised nothing, or it was taken
-    /// untried; after any of these, `information` holds that solve's term matrix when its damping was
-    /// negligible.
+    /// untried or on its cost alone; after any of these, `information` holds that solve's term matrix when its
+    /// damping was negligible.
+    ///
+    /// From a start `near_minimum` (a warm start, under the final loss), the first step is tried on its cost
+    /// alone, a pass over the plots without an assembly, and taken, ending the phase, when that cost is what the
+    /// Gauss–Newton model predicted to within [`MODEL_AGREEMENT`]: the model is then exact over the step, and
+    /// the step's end the minimum. Otherwise (typically plots that crossed the outlier cap) the trial is
+    /// assembled as any other.
     fn minimise<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
         estimate: &mut Estimate<R, T, V>,
         config: &LmConfig,
         loss: Loss,
+        near_minimum: bool,
     ) -> Phase {
         let mut cost = self.assemble(problem, estimate, loss);
         let mut termination = if cost.is_finite() {
@@ -255,6 +281,20 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 cost -= 2.0 * predicted;
                 termination = Termination::Converged;
                 break;
+            }
+            if near_minimum && nearly_undamped && !accepted {
+                add_step(&mut self.trial, estimate, &self.step);
+                let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial);
+                let trial_cost = plots_cost + self.normal.gauge_cost(&self.trial);
+                let model_decrease = 2.0 * predicted;
+                if trial_cost < cost && libm::fabs(cost - trial_cost - model_decrease) <= MODEL_AGREEMENT * unit * unit
+                {
+                    core::mem::swap(estimate, &mut self.trial);
+                    self.normal.take_statistics(statistics);
+                    cost = trial_cost;
+                    termination = Termination::Converged;
+                    break;
+                }
             }
             let trial_cost = if solved {
                 add_step(&mut self.trial, estimate, &self.step);

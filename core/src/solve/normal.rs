@@ -318,6 +318,8 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     term_step_sigmas: f64,
     /// The residuals at the last assembly's estimate, for the report.
     statistics: ResidualStatistics<R>,
+    /// The weight of the time gauge's pseudo-observation in the last assembly (zero without the gauge).
+    gauge_weight: f64,
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
@@ -349,6 +351,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             consumed: true,
             term_step_sigmas: f64::INFINITY,
             statistics: ResidualStatistics::ZERO,
+            gauge_weight: 0.0,
         }
     }
 
@@ -431,6 +434,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         }
         self.raw_diagonal =
             core::array::from_fn(|r| core::array::from_fn(|i| self.terms.get(r * TERMS + i, r * TERMS + i)));
+        self.gauge_weight = 0.0;
         if let Some(members) = self.time_gauge {
             cost += self.add_time_gauge(&members, estimate);
         }
@@ -441,9 +445,26 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         cost
     }
 
-    /// The residuals at the estimate of the last assembly.
+    /// The residuals at the estimate of the last assembly, or those [`Self::take_statistics`] took since.
     pub(crate) fn statistics(&self) -> &ResidualStatistics<R> {
         &self.statistics
+    }
+
+    /// Takes `statistics` (of the estimate a solve moved to without assembling there) for the report.
+    pub(crate) fn take_statistics(&mut self, statistics: ResidualStatistics<R>) {
+        self.statistics = statistics;
+    }
+
+    /// The cost of the time gauge's pseudo-observation at `estimate`, with the last assembly's weight.
+    pub(crate) fn gauge_cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
+        let Some(members) = self.time_gauge else {
+            return 0.0;
+        };
+        let sum: f64 = (0..R)
+            .filter(|r| members[*r])
+            .map(|r| estimate.radar_errors[r].time_bias_s)
+            .sum();
+        self.gauge_weight * sum * sum
     }
 
     /// Whether the system is no longer as assembled: [`Self::reduce`] (and so [`Self::solve`]) eliminates in place.
@@ -477,6 +498,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         }
         let information: f64 = indices().map(|i| self.terms.get(i, i)).sum::<f64>() / count as f64;
         let weight = GAUGE_WEIGHT * information.max(f64::MIN_POSITIVE);
+        self.gauge_weight = weight;
         let sum: f64 = (0..R)
             .filter(|r| members[*r])
             .map(|r| estimate.radar_errors[r].time_bias_s)

@@ -3,7 +3,7 @@
 use heapless::Vec;
 
 use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
-use super::{Estimate, TrackPoint};
+use super::{Estimate, SegmentHeights, TrackPoint};
 use crate::math::{atan2, wrap_pi};
 use crate::problem::{norm, Problem, TrackedPlot, Weighting};
 use crate::radar::SensorKind;
@@ -363,6 +363,36 @@ impl<const R: usize> ResidualStatistics<R> {
 
     pub(crate) fn add_prior(&mut self, cost: f64) {
         self.prior_cost += cost;
+    }
+
+    /// The cost at `estimate` under the final loss, with the height priors (without the time gauge's
+    /// pseudo-observation), and the statistics there: one pass over the plots, without derivatives.
+    pub(crate) fn at<const T: usize, const V: usize, const P: usize>(
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+    ) -> (f64, Self) {
+        let mut statistics = Self::ZERO;
+        let mut cost = 0.0;
+        let mut heights = SegmentHeights::new();
+        for tracked in problem.plots() {
+            let point = estimate.track_point(problem, tracked);
+            let residual = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let squared = residual.squared_norm();
+            cost += problem
+                .final_loss()
+                .scaled(problem.plot_scale(tracked))
+                .apply(squared)
+                .0;
+            statistics.add_plot(problem, estimate, tracked, &point, &residual, squared);
+        }
+        for (t, track) in problem.tracks().iter().enumerate() {
+            for k in track.vertices() {
+                let prior = problem.vertex_prior_cost(t, &estimate.vertices[k]);
+                cost += prior;
+                statistics.add_prior(prior);
+            }
+        }
+        (cost, statistics)
     }
 }
 
