@@ -25,6 +25,30 @@ use crate::plot::Altitude;
 use crate::problem::{norm, Problem, TrackedPlot, Weighting};
 use crate::radar::{RadarErrors, SensorKind, Term, TERMS};
 
+/// Where a plot's residual components go as they are computed: with their derivatives ([`PlotResidual`], for
+/// the normal equations) or as values alone ([`ResidualValues`], for the passes that need only the cost, where
+/// the derivatives would be computed and copied for nothing). Inlined, so that the values' sink leaves the
+/// derivatives' arithmetic dead.
+pub trait Components {
+    fn empty() -> Self;
+    /// Appends a component, with its gradient with respect to the track point (system frame), its derivatives
+    /// with respect to the radar's terms and the track's altitude offset, and the track's velocity there.
+    fn push(
+        &mut self,
+        value: f64,
+        d_point: Vector3<f64>,
+        d_terms: [f64; TERMS],
+        d_offset: f64,
+        velocity: &Vector3<f64>,
+    );
+    /// The components' values.
+    fn values(&self) -> &[f64];
+
+    fn squared_norm(&self) -> f64 {
+        self.values().iter().map(|v| v * v).sum()
+    }
+}
+
 /// Up to three residual components of one plot and their derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlotResidual {
@@ -38,8 +62,9 @@ pub struct PlotResidual {
     pub d_offset: [f64; 3],
 }
 
-impl PlotResidual {
-    fn new() -> Self {
+impl Components for PlotResidual {
+    #[inline(always)]
+    fn empty() -> Self {
         PlotResidual {
             len: 0,
             values: [0.0; 3],
@@ -49,8 +74,7 @@ impl PlotResidual {
         }
     }
 
-    /// Appends a component; its time-bias derivative follows from its point gradient and the track velocity.
-    /// Inlined so that where only the values are used (the cost, Hooke–Jeeves) the derivatives are not computed.
+    /// The time-bias derivative follows from the point gradient and the track velocity.
     #[inline(always)]
     fn push(
         &mut self,
@@ -69,8 +93,36 @@ impl PlotResidual {
         self.len += 1;
     }
 
-    pub fn squared_norm(&self) -> f64 {
-        self.values[..self.len].iter().map(|v| v * v).sum()
+    fn values(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
+/// Up to three residual components of one plot, without derivatives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResidualValues {
+    pub len: usize,
+    /// Unused components are zero.
+    pub values: [f64; 3],
+}
+
+impl Components for ResidualValues {
+    #[inline(always)]
+    fn empty() -> Self {
+        ResidualValues {
+            len: 0,
+            values: [0.0; 3],
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, value: f64, _: Vector3<f64>, _: [f64; TERMS], _: f64, _: &Vector3<f64>) {
+        self.values[self.len] = value;
+        self.len += 1;
+    }
+
+    fn values(&self) -> &[f64] {
+        &self.values[..self.len]
     }
 }
 
@@ -104,7 +156,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// residual (the usual weighting), into each of its few callers: the calls that returned the whole residual
     /// cost more than the code they save (1.4 % of a busy hour's instructions).
     #[inline(always)]
-    pub(crate) fn residual_with_height(
+    pub(crate) fn residual_with_height<C: Components>(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
@@ -112,7 +164,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         errors: &RadarErrors,
         offset_m: f64,
         height: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> PlotResidual {
+    ) -> C {
         match (
             self.radars()[usize::from(tracked.plot.radar)].radar.kind,
             self.config().weighting,
@@ -138,7 +190,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// The residual of a position reference's plot: the track point less the reported position, along two
     /// horizontal axes and the height at the reported point, over `horizontal_sigma` and `vertical_sigma`. No
     /// radar term enters; the reference's own time bias is zero by construction.
-    fn position_residual(
+    fn position_residual<C: Components>(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
@@ -146,7 +198,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         horizontal_sigma: f64,
         vertical_sigma: f64,
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> PlotResidual {
+    ) -> C {
         let plot = &tracked.plot;
         let reference = &self.radars()[usize::from(plot.radar)];
         let to_system = reference.rotation.transpose();
@@ -168,7 +220,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let (sin_c, cos_c) = (sin(central), cos(central));
         let outward = Vector3::new(cos_c * sin_a, cos_c * cos_a, -sin_c);
         let across = Vector3::new(cos_a, -sin_a, 0.0);
-        let mut residual = PlotResidual::new();
+        let mut residual = C::empty();
         for axis in [outward, across] {
             residual.push(
                 difference.dot(&axis) / horizontal_sigma,
@@ -192,7 +244,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// Inlined: see [`Self::residual_with_height`].
     #[inline(always)]
-    fn likelihood_residual(
+    fn likelihood_residual<C: Components>(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
@@ -200,12 +252,12 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         errors: &RadarErrors,
         offset_m: f64,
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> PlotResidual {
+    ) -> C {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
         let local = radar.local(point);
-        let mut residual = PlotResidual::new();
+        let mut residual = C::empty();
 
         let range = norm(&local);
         let sigma_r = radar.radar.range_sigma_m;
@@ -259,13 +311,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         residual
     }
 
-    fn geometric_residual(
+    fn geometric_residual<C: Components>(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
         velocity: &Vector3<f64>,
         errors: &RadarErrors,
-    ) -> PlotResidual {
+    ) -> C {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
@@ -289,7 +341,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         let normal = Vector3::new(cos_a, -sin_a, 0.0);
         let along = l.dot(&direction);
         let across = l.dot(&normal);
-        let mut residual = PlotResidual::new();
+        let mut residual = C::empty();
 
         if plot.altitude.is_some() {
             let (sin_e, cos_e) = {

@@ -5,6 +5,7 @@
 use azbias_core::geo::Geodetic;
 use azbias_core::problem::{Problem, ProblemConfig, DEFAULT_VERTEX_SPACING_S};
 use azbias_core::radar::{RadarErrors, Term, TermSet, TERMS};
+use azbias_core::residual::Components;
 use azbias_core::scenario::{build_problem, radars};
 use azbias_core::sim::{Flight, FlightState, Scenario, TestOptions};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};

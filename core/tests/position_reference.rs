@@ -6,6 +6,7 @@ use azbias_core::geo::{Geodetic, LocalFrame};
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, Weighting};
 use azbias_core::radar::{Radar, RadarErrors, Term, TermSet};
+use azbias_core::residual::Components;
 use azbias_core::scenario::build_problem_referenced;
 use azbias_core::sim::adsb::AdsbStation;
 use azbias_core::sim::{Scenario, TestOptions};

@@ -5,6 +5,7 @@ use azbias_core::geo::Geodetic;
 use azbias_core::plot::{Altitude, Plot};
 use azbias_core::problem::{Problem, ProblemConfig, Weighting};
 use azbias_core::radar::{Radar, RadarErrors, Term};
+use azbias_core::residual::Components;
 use azbias_core::solve::Estimate;
 use nalgebra::Vector3;
 

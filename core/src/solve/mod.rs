@@ -10,6 +10,7 @@ pub mod lm;
 mod normal;
 pub mod report;
 
+use crate::residual::{Components, ResidualValues};
 use heapless::Vec;
 use nalgebra::Vector3;
 
@@ -246,7 +247,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     pub(crate) fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize, heights: &mut SegmentHeights) -> f64 {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
-        let squared = self.chord_residual(estimate, tracked, &point, heights).squared_norm();
+        let squared = self
+            .chord_residual::<ResidualValues>(estimate, tracked, &point, heights)
+            .squared_norm();
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
     }
 
@@ -255,13 +258,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// into those few passes, as the residual is; the caller keeps the track point, since returning it with the
     /// residual copied the residual out (3 % more instructions on the busy hour).
     #[inline(always)]
-    pub(crate) fn chord_residual(
+    pub(crate) fn chord_residual<C: Components>(
         &self,
         estimate: &Estimate<R, T, V>,
         tracked: &TrackedPlot,
         point: &TrackPoint,
         heights: &mut SegmentHeights,
-    ) -> crate::residual::PlotResidual {
+    ) -> C {
         let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
         self.residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {

@@ -19,7 +19,7 @@ use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
-use crate::residual::PlotResidual;
+use crate::residual::{Components, PlotResidual};
 
 /// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
 /// own, below which it is reported unobservable: the geometry cannot tell it from the tracks and the other terms
@@ -378,14 +378,14 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
             let point = estimate.track_point(problem, tracked);
-            let residual = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let residual: PlotResidual = problem.chord_residual(estimate, tracked, &point, &mut heights);
             let k = point.vertex;
             let (before, after) = (1.0 - point.weight, point.weight);
             let squared = residual.squared_norm();
             let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(squared);
             cost += plot_cost;
             self.statistics
-                .add_plot(problem, estimate, tracked, &point, &residual, squared);
+                .add_plot(problem, estimate, tracked, &point, &residual.values, squared);
             if robust_weight == 0.0 {
                 continue;
             }

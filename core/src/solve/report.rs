@@ -8,7 +8,7 @@ use crate::math::{atan2, wrap_pi};
 use crate::problem::{norm, Problem, TrackedPlot, Weighting};
 use crate::radar::SensorKind;
 use crate::radar::{Term, TermSet, TERMS};
-use crate::residual::PlotResidual;
+use crate::residual::{Components, ResidualValues};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -316,7 +316,8 @@ impl<const R: usize> ResidualStatistics<R> {
         azimuth_squares: [0.0; R],
     };
 
-    /// Counts one plot, whose `residual` at track point `point` has the squared norm `squared`.
+    /// Counts one plot, whose residual at track point `point` has the component `values` and the squared norm
+    /// `squared`.
     #[inline(always)]
     pub(crate) fn add_plot<const T: usize, const V: usize, const P: usize>(
         &mut self,
@@ -324,7 +325,7 @@ impl<const R: usize> ResidualStatistics<R> {
         estimate: &Estimate<R, T, V>,
         tracked: &TrackedPlot,
         point: &TrackPoint,
-        residual: &PlotResidual,
+        values: &[f64; 3],
         squared: f64,
     ) {
         let radar_index = usize::from(tracked.plot.radar);
@@ -342,8 +343,8 @@ impl<const R: usize> ResidualStatistics<R> {
         let (range_error, azimuth_error) = match (radar.radar.kind, problem.config().weighting) {
             // The residual's first two components are these errors over their sigmas.
             (SensorKind::Radar, Weighting::MaximumLikelihood) => (
-                residual.values[0] * radar.radar.range_sigma_m,
-                residual.values[1] * radar.radar.azimuth_sigma_rad,
+                values[0] * radar.radar.range_sigma_m,
+                values[1] * radar.radar.azimuth_sigma_rad,
             ),
             _ => {
                 let errors = &estimate.radar_errors[radar_index];
@@ -376,14 +377,14 @@ impl<const R: usize> ResidualStatistics<R> {
         let mut heights = SegmentHeights::new();
         for tracked in problem.plots() {
             let point = estimate.track_point(problem, tracked);
-            let residual = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
             let squared = residual.squared_norm();
             cost += problem
                 .final_loss()
                 .scaled(problem.plot_scale(tracked))
                 .apply(squared)
                 .0;
-            statistics.add_plot(problem, estimate, tracked, &point, &residual, squared);
+            statistics.add_plot(problem, estimate, tracked, &point, &residual.values, squared);
         }
         for (t, track) in problem.tracks().iter().enumerate() {
             for k in track.vertices() {
