@@ -284,16 +284,19 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             }
             if near_minimum && nearly_undamped && !accepted {
                 add_step(&mut self.trial, estimate, &self.step);
-                let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial);
-                let trial_cost = plots_cost + self.normal.gauge_cost(&self.trial);
-                let model_decrease = 2.0 * predicted;
-                if trial_cost < cost && libm::fabs(cost - trial_cost - model_decrease) <= MODEL_AGREEMENT * unit * unit
-                {
-                    core::mem::swap(estimate, &mut self.trial);
-                    self.normal.take_statistics(statistics);
-                    cost = trial_cost;
-                    termination = Termination::Converged;
-                    break;
+                // A plot carried across the outlier cap is what makes the cost differ from the model's: then the
+                // pass would only say so.
+                if !self.normal.cap_crossed(problem, &self.trial) {
+                    let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial);
+                    let trial_cost = plots_cost + self.normal.gauge_cost(&self.trial);
+                    let model_error = libm::fabs(cost - trial_cost - 2.0 * predicted);
+                    if trial_cost < cost && model_error <= MODEL_AGREEMENT * unit * unit {
+                        core::mem::swap(estimate, &mut self.trial);
+                        self.normal.take_statistics(statistics);
+                        cost = trial_cost;
+                        termination = Termination::Converged;
+                        break;
+                    }
                 }
             }
             let trial_cost = if solved {

@@ -19,7 +19,7 @@ use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
-use crate::residual::{Components, PlotResidual};
+use crate::residual::{Components, PlotResidual, ResidualValues};
 
 /// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
 /// own, below which it is reported unobservable: the geometry cannot tell it from the tracks and the other terms
@@ -320,7 +320,28 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     statistics: ResidualStatistics<R>,
     /// The weight of the time gauge's pseudo-observation in the last assembly (zero without the gauge).
     gauge_weight: f64,
+    /// The plots of the last assembly near the outlier cap, the ones a step can carry across it.
+    near_cap: NearCap,
 }
+
+/// The plots whose residual norm at an assembly was within [`NEAR_CAP_MARGIN`] sigmas of the capped loss's
+/// threshold, with which side they were on: a step that carries one across changes its pull from all to none
+/// (or back), which the Gauss–Newton model of that assembly cannot foresee.
+#[derive(Clone, Debug)]
+struct NearCap {
+    /// Plot index, with the top bit set for a plot beyond the threshold.
+    plots: heapless::Vec<u32, NEAR_CAP_CAPACITY>,
+    /// More plots were near than fit: which ones crossed cannot be told.
+    overflowed: bool,
+}
+
+/// Sigmas either side of the outlier threshold within which an assembly notes a plot. A warm start's first step
+/// moves the residuals of the new minute's plots by up to a sigma or two; a plot it carries across from farther
+/// is still caught, by its cost (the screen only saves that pass when it would fail).
+const NEAR_CAP_MARGIN: f64 = 2.0;
+/// Plots noted near the cap, at most: a busy window of 131 000 plots has about a hundred within two sigmas.
+const NEAR_CAP_CAPACITY: usize = 1024;
+const BEYOND_CAP: u32 = 1 << 31;
 
 /// The step solved for, in the layout of an [`Estimate`].
 pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
@@ -352,6 +373,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             term_step_sigmas: f64::INFINITY,
             statistics: ResidualStatistics::ZERO,
             gauge_weight: 0.0,
+            near_cap: NearCap {
+                plots: heapless::Vec::new(),
+                overflowed: false,
+            },
         }
     }
 
@@ -373,8 +398,16 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         let mut cost = 0.0;
         let mut heights = SegmentHeights::new();
         self.statistics = ResidualStatistics::ZERO;
+        self.near_cap.plots.clear();
+        // Without a cap (or P beyond what the indices hold) no plot is noted, and none can be said to cross.
+        let cap = match loss {
+            Loss::Capped { threshold } if P < BEYOND_CAP as usize => Some(threshold),
+            _ => None,
+        };
+        self.near_cap.overflowed = cap.is_none();
+        let margin = NEAR_CAP_MARGIN * problem.sigma_unit();
 
-        for tracked in problem.plots() {
+        for (index, tracked) in problem.plots().iter().enumerate() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
             let point = estimate.track_point(problem, tracked);
@@ -382,7 +415,17 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let k = point.vertex;
             let (before, after) = (1.0 - point.weight, point.weight);
             let squared = residual.squared_norm();
-            let (plot_cost, robust_weight) = loss.scaled(problem.plot_scale(tracked)).apply(squared);
+            let scale = problem.plot_scale(tracked);
+            let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
+            if let Some(threshold) = cap {
+                let (low, high) = (((threshold - margin) * scale).max(0.0), (threshold + margin) * scale);
+                if squared > low * low && squared < high * high {
+                    let side = if robust_weight == 0.0 { BEYOND_CAP } else { 0 };
+                    if self.near_cap.plots.push(index as u32 | side).is_err() {
+                        self.near_cap.overflowed = true;
+                    }
+                }
+            }
             cost += plot_cost;
             self.statistics
                 .add_plot(problem, estimate, tracked, &point, &residual.values, squared);
@@ -453,6 +496,31 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     /// Takes `statistics` (of the estimate a solve moved to without assembling there) for the report.
     pub(crate) fn take_statistics(&mut self, statistics: ResidualStatistics<R>) {
         self.statistics = statistics;
+    }
+
+    /// Whether `estimate` puts a plot on the other side of the outlier cap than the last assembly's estimate had
+    /// it, as far as its notes tell: true too when they cannot tell.
+    pub(crate) fn cap_crossed<const P: usize>(
+        &self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+    ) -> bool {
+        if self.near_cap.overflowed {
+            return true;
+        }
+        let loss = problem.final_loss();
+        let mut heights = SegmentHeights::new();
+        self.near_cap.plots.iter().any(|&noted| {
+            let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
+            let point = estimate.track_point(problem, tracked);
+            let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let beyond = loss
+                .scaled(problem.plot_scale(tracked))
+                .apply(residual.squared_norm())
+                .1
+                == 0.0;
+            beyond != (noted & BEYOND_CAP != 0)
+        })
     }
 
     /// The cost of the time gauge's pseudo-observation at `estimate`, with the last assembly's weight.
@@ -930,5 +998,58 @@ mod tests {
         for (x, e) in rhs.iter().zip(&expected) {
             assert!((x - e).abs() < 1e-12);
         }
+    }
+
+    /// A plot that an assembly saw near the outlier cap is noticed when an estimate carries it across, and not
+    /// when it stays on its side.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_plot_carried_across_the_cap_is_noticed() {
+        use crate::scenario::build_problem;
+        use crate::sim::{Scenario, TestOptions};
+        use rand_core::SeedableRng;
+
+        let scenario = Scenario::<4, 1, 4>::straight(&TestOptions::default(), 1).expect("scenario");
+        let problem: Problem<4, 1, 256, 2048> = build_problem(
+            &scenario,
+            &rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5),
+            crate::problem::ProblemConfig::default(),
+        )
+        .expect("problem");
+        let solved = Estimate::from_plots(&problem);
+        // Plot 0's segment moved east by `shift_m`, and the plot's residual norm (sigmas) there.
+        let tracked = &problem.plots()[0];
+        let moved = |shift_m: f64| {
+            let mut estimate = solved.clone();
+            let (k, _) = problem.locate(tracked, 0.0);
+            estimate.vertices[k].x += shift_m;
+            estimate.vertices[k + 1].x += shift_m;
+            estimate
+        };
+        let norm_at = |shift_m: f64| libm::sqrt(problem.plot_residual(&moved(shift_m), tracked).squared_norm());
+        let shift_for = |norm: f64| {
+            let (mut low, mut high) = (0.0, 50_000.0);
+            for _ in 0..60 {
+                let middle = 0.5 * (low + high);
+                if norm_at(middle) < norm {
+                    low = middle;
+                } else {
+                    high = middle;
+                }
+            }
+            low
+        };
+        let threshold = crate::problem::DEFAULT_OUTLIER_THRESHOLD_SIGMA;
+        let (inside, outside) = (shift_for(threshold - 1.0), shift_for(threshold + 1.0));
+        assert!(norm_at(0.0) < threshold - NEAR_CAP_MARGIN && inside < outside);
+
+        let mut normal = NormalEquations::<4, 1, 256>::new();
+        normal.assemble(&problem, &moved(inside), problem.final_loss());
+        assert!(!normal.cap_crossed(&problem, &moved(inside)));
+        assert!(!normal.cap_crossed(&problem, &moved(0.5 * (inside + shift_for(threshold)))));
+        assert!(normal.cap_crossed(&problem, &moved(outside)));
+        // Noted from the other side, going back inside is the crossing.
+        normal.assemble(&problem, &moved(outside), problem.final_loss());
+        assert!(normal.cap_crossed(&problem, &moved(inside)));
     }
 }
