@@ -549,7 +549,8 @@ impl Associator {
             .tracks
             .iter()
             .filter_map(|track| {
-                let plots: Vec<usize> = track.plots.iter().filter_map(|&id| in_window(id)).collect();
+                let mut plots = Vec::with_capacity(track.plots.len());
+                plots.extend(track.plots.iter().filter_map(|&id| in_window(id)));
                 (!plots.is_empty()).then(|| Building {
                     plots,
                     history: track.history.clone(),

@@ -127,6 +127,8 @@ pub struct Station {
     unassociated_from: usize,
     /// ... and these were, but were later than that solve's end (ids ascending).
     deferred: Vec<usize>,
+    /// A solve's window: its plots and their ids.
+    window_buffers: (Vec<PlotInput>, Vec<usize>),
     duplicates: HashSet<PlotKey>,
     duplicate_order: VecDeque<PlotKey>,
     /// Latest plot time seen (continuous s), and the wall instant it was seen at.
@@ -177,6 +179,7 @@ impl Station {
             first_id: 0,
             unassociated_from: 0,
             deferred: Vec::new(),
+            window_buffers: Default::default(),
             duplicates: HashSet::new(),
             duplicate_order: VecDeque::new(),
             latest_s: None,
@@ -306,11 +309,17 @@ impl Station {
         let start_s = end_s - window_s;
         let biases: Vec<f64> = self.filters.iter().map(|f| f.map_or(0.0, |f| f.bias_rad)).collect();
         self.associate_new(end_s, &biases);
-        let (window, ids): (Vec<PlotInput>, Vec<usize>) = (self.first_id..)
-            .zip(&self.plots)
-            .filter(|(_, plot)| plot.time_s >= start_s && plot.time_s <= end_s)
-            .map(|(id, plot)| (*plot, id))
-            .unzip();
+        // The window's plots and their ids, in buffers kept from one solve to the next: a busy window's are
+        // megabytes, and allocating them afresh each period left the heap's peak to chance.
+        let (mut window, mut ids) = std::mem::take(&mut self.window_buffers);
+        window.clear();
+        ids.clear();
+        for (id, plot) in (self.first_id..).zip(&self.plots) {
+            if plot.time_s >= start_s && plot.time_s <= end_s {
+                window.push(*plot);
+                ids.push(id);
+            }
+        }
         let association = self.associator.window(&self.tracking, &window, &ids);
         let selection = window::select(
             &association,
@@ -351,6 +360,7 @@ impl Station {
 
         // Where the window's plots really start (later than the window's start just after start-up).
         let covered_s = window.iter().map(|plot| plot.time_s).fold(end_s, f64::min);
+        self.window_buffers = (window, ids);
         let drift = self.config.estimator.bias_drift_deg_per_sqrt_h.to_radians();
         let drift_rad2_per_s = drift * drift / 3600.0;
         let configured = self.config.radars.clone();

@@ -70,21 +70,24 @@ pub(super) fn select(
     let mut tracks = Vec::with_capacity(chosen.len());
     let mut duration = 0.0;
     for (track, track_plots) in &chosen {
-        let kept: Vec<Plot> = track_plots
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| is_kept(*k, kept_fraction))
-            .map(|(_, &i)| {
-                let p = &plots[i];
-                Plot {
-                    radar: p.radar,
-                    time_s: p.time_s,
-                    range_m: p.range_m,
-                    azimuth_rad: p.azimuth_rad,
-                    altitude: p.altitude,
-                }
-            })
-            .collect();
+        // Sized at once: grown by doubling, the copies of a busy window's plots were copied again and again.
+        let mut kept: Vec<Plot> = Vec::with_capacity(track_plots.len());
+        kept.extend(
+            track_plots
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| is_kept(*k, kept_fraction))
+                .map(|(_, &i)| {
+                    let p = &plots[i];
+                    Plot {
+                        radar: p.radar,
+                        time_s: p.time_s,
+                        range_m: p.range_m,
+                        azimuth_rad: p.azimuth_rad,
+                        altitude: p.altitude,
+                    }
+                }),
+        );
         over_capacity += track_plots.len() - kept.len();
         if kept.len() >= 2 * MIN_PLOTS_PER_SEGMENT {
             duration += kept[kept.len() - 1].time_s - kept[0].time_s;
