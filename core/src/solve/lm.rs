@@ -1,7 +1,7 @@
 //! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
 //! O(plots + vertices), without allocation.
 
-use super::normal::{stored_terms, NormalEquations, TermMatrix};
+use super::normal::{stored_terms, NearCap, NormalEquations, TermMatrix};
 use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, ResidualStatistics,
     SolveReport, Solver, Termination,
@@ -109,6 +109,8 @@ pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, co
     /// [`NEGLIGIBLE_DAMPING`]: the covariance's information at the estimate, without assembling and eliminating
     /// the same system again.
     information: Option<TermMatrix<R>>,
+    /// The plots near the outlier cap at the last assembly.
+    near_cap: NearCap,
 }
 
 /// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
@@ -136,6 +138,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             step: empty.clone(),
             trial: empty,
             information: None,
+            near_cap: NearCap::new(),
         }
     }
 
@@ -286,7 +289,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 add_step(&mut self.trial, estimate, &self.step);
                 // A plot carried across the outlier cap is what makes the cost differ from the model's: then the
                 // pass would only say so.
-                if !self.normal.cap_crossed(problem, &self.trial) {
+                if !self.near_cap.crossed(problem, &self.trial) {
                     let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial);
                     let trial_cost = plots_cost + self.normal.gauge_cost(&self.trial);
                     let model_error = libm::fabs(cost - trial_cost - 2.0 * predicted);
@@ -302,7 +305,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             let trial_cost = if solved {
                 add_step(&mut self.trial, estimate, &self.step);
                 self.information = None;
-                self.normal.assemble(problem, &self.trial, loss)
+                self.normal
+                    .assemble_noting(problem, &self.trial, loss, &mut self.near_cap)
             } else {
                 f64::INFINITY
             };
@@ -348,7 +352,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         loss: Loss,
     ) -> f64 {
         self.information = None;
-        self.normal.assemble(problem, estimate, loss)
+        self.normal.assemble_noting(problem, estimate, loss, &mut self.near_cap)
     }
 
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton

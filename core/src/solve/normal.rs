@@ -320,19 +320,22 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     statistics: ResidualStatistics<R>,
     /// The weight of the time gauge's pseudo-observation in the last assembly (zero without the gauge).
     gauge_weight: f64,
-    /// The plots of the last assembly near the outlier cap, the ones a step can carry across it.
-    near_cap: NearCap,
 }
 
 /// The plots whose residual norm at an assembly was within [`NEAR_CAP_MARGIN`] sigmas of the capped loss's
 /// threshold, with which side they were on: a step that carries one across changes its pull from all to none
-/// (or back), which the Gauss–Newton model of that assembly cannot foresee.
+/// (or back), which the Gauss–Newton model of that assembly cannot foresee. Kept by the solver that uses it
+/// (LM), not by the normal equations Hooke–Jeeves shares: on the Cortex-M its 4 KiB would take Hooke–Jeeves's
+/// path over the RAM budget.
 #[derive(Clone, Debug)]
-struct NearCap {
+pub(crate) struct NearCap {
     /// Plot index, with the top bit set for a plot beyond the threshold.
     plots: heapless::Vec<u32, NEAR_CAP_CAPACITY>,
-    /// More plots were near than fit: which ones crossed cannot be told.
+    /// More plots were near than fit, or the loss has no cap: which ones crossed cannot be told.
     overflowed: bool,
+    /// The capped loss's threshold and the margin either side (in residual units, before a plot's scale).
+    threshold: f64,
+    margin: f64,
 }
 
 /// Sigmas either side of the outlier threshold within which an assembly notes a plot. A warm start's first step
@@ -342,6 +345,72 @@ const NEAR_CAP_MARGIN: f64 = 2.0;
 /// Plots noted near the cap, at most: a busy window of 131 000 plots has about a hundred within two sigmas.
 const NEAR_CAP_CAPACITY: usize = 1024;
 const BEYOND_CAP: u32 = 1 << 31;
+
+impl NearCap {
+    pub(crate) const fn new() -> Self {
+        NearCap {
+            plots: heapless::Vec::new(),
+            overflowed: true,
+            threshold: 0.0,
+            margin: 0.0,
+        }
+    }
+
+    /// Forgets the last assembly's notes, for one under `loss`.
+    fn start<const R: usize, const T: usize, const V: usize, const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        loss: Loss,
+    ) {
+        self.plots.clear();
+        // Without a cap (or with more plots than the indices hold) none can be said to cross.
+        (self.overflowed, self.threshold) = match loss {
+            Loss::Capped { threshold } if P < BEYOND_CAP as usize => (false, threshold),
+            _ => (true, 0.0),
+        };
+        self.margin = NEAR_CAP_MARGIN * problem.sigma_unit();
+    }
+
+    /// Notes plot `index` if its squared norm `squared` (its loss scaled by `scale`, `beyond` the cap or not) is
+    /// near the cap.
+    #[inline(always)]
+    fn note(&mut self, index: usize, squared: f64, scale: f64, beyond: bool) {
+        if self.overflowed {
+            return;
+        }
+        let low = ((self.threshold - self.margin) * scale).max(0.0);
+        let high = (self.threshold + self.margin) * scale;
+        if squared > low * low && squared < high * high {
+            let side = if beyond { BEYOND_CAP } else { 0 };
+            self.overflowed = self.plots.push(index as u32 | side).is_err();
+        }
+    }
+
+    /// Whether `estimate` puts a noted plot on the other side of the outlier cap than the assembly had it: true
+    /// too when the notes cannot tell.
+    pub(crate) fn crossed<const R: usize, const T: usize, const V: usize, const P: usize>(
+        &self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+    ) -> bool {
+        if self.overflowed {
+            return true;
+        }
+        let loss = problem.final_loss();
+        let mut heights = SegmentHeights::new();
+        self.plots.iter().any(|&noted| {
+            let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
+            let point = estimate.track_point(problem, tracked);
+            let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let beyond = loss
+                .scaled(problem.plot_scale(tracked))
+                .apply(residual.squared_norm())
+                .1
+                == 0.0;
+            beyond != (noted & BEYOND_CAP != 0)
+        })
+    }
+}
 
 /// The step solved for, in the layout of an [`Estimate`].
 pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
@@ -373,10 +442,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             term_step_sigmas: f64::INFINITY,
             statistics: ResidualStatistics::ZERO,
             gauge_weight: 0.0,
-            near_cap: NearCap {
-                plots: heapless::Vec::new(),
-                overflowed: false,
-            },
         }
     }
 
@@ -386,6 +451,27 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         problem: &Problem<R, T, V, P>,
         estimate: &Estimate<R, T, V>,
         loss: Loss,
+    ) -> f64 {
+        self.assemble_into(problem, estimate, loss, None)
+    }
+
+    /// [`Self::assemble`], noting in `near_cap` the plots near the outlier cap.
+    pub(crate) fn assemble_noting<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        loss: Loss,
+        near_cap: &mut NearCap,
+    ) -> f64 {
+        self.assemble_into(problem, estimate, loss, Some(near_cap))
+    }
+
+    fn assemble_into<const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        loss: Loss,
+        mut near_cap: Option<&mut NearCap>,
     ) -> f64 {
         for block in self.vertices[..problem.vertex_count()].iter_mut() {
             block.clear();
@@ -398,14 +484,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         let mut cost = 0.0;
         let mut heights = SegmentHeights::new();
         self.statistics = ResidualStatistics::ZERO;
-        self.near_cap.plots.clear();
-        // Without a cap (or P beyond what the indices hold) no plot is noted, and none can be said to cross.
-        let cap = match loss {
-            Loss::Capped { threshold } if P < BEYOND_CAP as usize => Some(threshold),
-            _ => None,
-        };
-        self.near_cap.overflowed = cap.is_none();
-        let margin = NEAR_CAP_MARGIN * problem.sigma_unit();
+        if let Some(near_cap) = near_cap.as_deref_mut() {
+            near_cap.start(problem, loss);
+        }
 
         for (index, tracked) in problem.plots().iter().enumerate() {
             let radar = usize::from(tracked.plot.radar);
@@ -417,14 +498,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let squared = residual.squared_norm();
             let scale = problem.plot_scale(tracked);
             let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
-            if let Some(threshold) = cap {
-                let (low, high) = (((threshold - margin) * scale).max(0.0), (threshold + margin) * scale);
-                if squared > low * low && squared < high * high {
-                    let side = if robust_weight == 0.0 { BEYOND_CAP } else { 0 };
-                    if self.near_cap.plots.push(index as u32 | side).is_err() {
-                        self.near_cap.overflowed = true;
-                    }
-                }
+            if let Some(near_cap) = near_cap.as_deref_mut() {
+                near_cap.note(index, squared, scale, robust_weight == 0.0);
             }
             cost += plot_cost;
             self.statistics
@@ -496,31 +571,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     /// Takes `statistics` (of the estimate a solve moved to without assembling there) for the report.
     pub(crate) fn take_statistics(&mut self, statistics: ResidualStatistics<R>) {
         self.statistics = statistics;
-    }
-
-    /// Whether `estimate` puts a plot on the other side of the outlier cap than the last assembly's estimate had
-    /// it, as far as its notes tell: true too when they cannot tell.
-    pub(crate) fn cap_crossed<const P: usize>(
-        &self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
-    ) -> bool {
-        if self.near_cap.overflowed {
-            return true;
-        }
-        let loss = problem.final_loss();
-        let mut heights = SegmentHeights::new();
-        self.near_cap.plots.iter().any(|&noted| {
-            let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
-            let point = estimate.track_point(problem, tracked);
-            let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
-            let beyond = loss
-                .scaled(problem.plot_scale(tracked))
-                .apply(residual.squared_norm())
-                .1
-                == 0.0;
-            beyond != (noted & BEYOND_CAP != 0)
-        })
     }
 
     /// The cost of the time gauge's pseudo-observation at `estimate`, with the last assembly's weight.
@@ -1044,12 +1094,13 @@ mod tests {
         assert!(norm_at(0.0) < threshold - NEAR_CAP_MARGIN && inside < outside);
 
         let mut normal = NormalEquations::<4, 1, 256>::new();
-        normal.assemble(&problem, &moved(inside), problem.final_loss());
-        assert!(!normal.cap_crossed(&problem, &moved(inside)));
-        assert!(!normal.cap_crossed(&problem, &moved(0.5 * (inside + shift_for(threshold)))));
-        assert!(normal.cap_crossed(&problem, &moved(outside)));
+        let mut near_cap = NearCap::new();
+        normal.assemble_noting(&problem, &moved(inside), problem.final_loss(), &mut near_cap);
+        assert!(!near_cap.crossed(&problem, &moved(inside)));
+        assert!(!near_cap.crossed(&problem, &moved(0.5 * (inside + shift_for(threshold)))));
+        assert!(near_cap.crossed(&problem, &moved(outside)));
         // Noted from the other side, going back inside is the crossing.
-        normal.assemble(&problem, &moved(outside), problem.final_loss());
-        assert!(normal.cap_crossed(&problem, &moved(inside)));
+        normal.assemble_noting(&problem, &moved(outside), problem.final_loss(), &mut near_cap);
+        assert!(near_cap.crossed(&problem, &moved(inside)));
     }
 }
