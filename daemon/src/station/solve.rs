@@ -150,15 +150,24 @@ impl<const R: usize> Parts<R> {
         }))
     }
 
+    /// Whether these parts' problem is over `radars` and `config`.
+    fn fits(&self, radars: &[Radar], config: ProblemConfig) -> bool {
+        *self.problem.config() == config && self.problem.radars().iter().map(|geometry| &geometry.radar).eq(radars)
+    }
+
+    /// Whether these parts can solve `input` as they are: of its radars and configuration, with its solver.
+    fn are_ready_for(&self, input: &SolveInput<'_>) -> bool {
+        let solver_built = match input.solver {
+            SolverKind::Lm => true,
+            SolverKind::HookeJeeves => self.hooke_jeeves.is_some(),
+        };
+        solver_built && self.fits(input.radars, problem_config(input))
+    }
+
     /// These parts with an empty problem over `radars` and `config`: the kept one if it is of the same.
     fn reset(parts: &mut Option<Box<Self>>, radars: &[Radar], config: ProblemConfig) -> Result<(), ProblemError> {
         match parts {
-            Some(kept)
-                if *kept.problem.config() == config
-                    && kept.problem.radars().iter().map(|geometry| &geometry.radar).eq(radars) =>
-            {
-                kept.problem.clear();
-            }
+            Some(kept) if kept.fits(radars, config) => kept.problem.clear(),
             _ => *parts = Some(Parts::new(radars, config)?),
         }
         Ok(())
@@ -174,6 +183,11 @@ fn new_hooke_jeeves<const R: usize>() -> Box<HookeJeeves<R, MAX_AIRCRAFT, MAX_VE
 /// Runs the solve in `workspace` on a thread with a stack large enough for the core's fixed-size values (which
 /// unoptimised builds move through the stack on their way into their boxes).
 pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
+    // Optimised, once the workspace is built, the solve keeps its values in their boxes: it runs in place. A
+    // thread a period cost a fresh stack's page faults at every solve.
+    if !cfg!(debug_assertions) && workspace.is_built_for(input) {
+        return solve_in(input, workspace);
+    }
     // Shared with the thread only until it is joined; the lock is never contended.
     let workspace = std::sync::Mutex::new(workspace);
     let solve_locked = || match workspace.lock() {
@@ -193,11 +207,28 @@ pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) 
     })
 }
 
-fn solve_in(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
-    let config = ProblemConfig {
+/// The configuration of the problem `input` is solved in.
+fn problem_config(input: &SolveInput<'_>) -> ProblemConfig {
+    ProblemConfig {
         vertex_spacing_s: input.vertex_spacing_s,
         ..ProblemConfig::default()
-    };
+    }
+}
+
+impl Workspace {
+    /// Whether the parts `input` needs are built already.
+    fn is_built_for(&self, input: &SolveInput<'_>) -> bool {
+        match (input.radars.len(), &self.0) {
+            (0..=4, Some(Capacity::Four(parts))) => parts.are_ready_for(input),
+            (5..=8, Some(Capacity::Eight(parts))) => parts.are_ready_for(input),
+            (9.., Some(Capacity::Sixteen(parts))) => parts.are_ready_for(input),
+            _ => false,
+        }
+    }
+}
+
+fn solve_in(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
+    let config = problem_config(input);
     macro_rules! in_capacity {
         ($variant:ident, $radars:expr) => {{
             let mut parts = match workspace.0.take() {
