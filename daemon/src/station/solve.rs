@@ -1,5 +1,6 @@
-//! The solve: a window's selected tracks as a core problem, warm-started, solved by LM or Hooke–Jeeves on a
-//! thread with a large stack; and what the station keeps of it ([`Solution`]).
+//! The solve: a window's selected tracks as a core problem, warm-started, solved by LM or Hooke–Jeeves (on a
+//! thread with a large stack while the workspace is built, and in unoptimised builds); and what the station
+//! keeps of it ([`Solution`]).
 
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, RadarGeometry};
@@ -13,8 +14,9 @@ use super::SolverKind;
 use super::{MAX_AIRCRAFT, MAX_RADARS, MAX_SOLVE_PLOTS, MAX_VERTICES};
 use crate::associate::TrackKey;
 
-/// Stack for a solve: the core's problem and solver workspaces are fixed-size values of a few megabytes, which
-/// unoptimised builds move through the stack on their way into their boxes.
+/// Stack for a solve that builds its workspace: the core's problem and solver workspaces are fixed-size values of
+/// a few megabytes, built on the stack before they move into their boxes (and unoptimised builds move them
+/// through it at every solve).
 const SOLVE_STACK_BYTES: usize = 256 << 20;
 /// Seed of the Hooke–Jeeves perturbations (fixed: the same plots give the same report).
 const HOOKE_JEEVES_SEED: u64 = 0x5eed_a2b1;
