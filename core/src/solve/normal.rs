@@ -144,15 +144,20 @@ struct PlotBlocks {
     has_offset: bool,
 }
 
+/// Index of the time bias among a radar's terms: the last, so that the other terms are `0..TIME`.
+const TIME: usize = Term::TimeBias.index();
+const _: () = assert!(TIME == TERMS - 1);
+
 impl PlotBlocks {
-    /// The blocks of `residual` with robust weight `weight`, a plot of radar `radar`; the plot's term block and
-    /// term right-hand side go straight into `terms` and `terms_rhs`, which need no spreading over vertices.
-    /// Inlined into its one caller, assembly, so that the blocks are built where they are used rather than
-    /// copied out of a call (a `memcpy` per plot otherwise).
+    /// The blocks of `residual` with robust weight `weight`, a plot of radar `radar` whose track point moves at
+    /// `velocity`; the plot's term block (its upper triangle) and term right-hand side go straight into `terms`
+    /// and `terms_rhs`, which need no spreading over vertices. Inlined into its one caller, assembly, so that the
+    /// blocks are built where they are used rather than copied out of a call (a `memcpy` per plot otherwise).
     #[inline(always)]
     fn of<const R: usize>(
         residual: &PlotResidual,
         weight: f64,
+        velocity: &Vector3<f64>,
         radar: usize,
         terms: &mut TermMatrix<R>,
         terms_rhs: &mut [f64; TERMS],
@@ -167,6 +172,7 @@ impl PlotBlocks {
             offset_rhs: 0.0,
             has_offset: false,
         };
+        let product = &mut terms.0[radar];
         for c in 0..residual.len {
             let e = residual.values[c] * weight;
             let g = residual.d_point[c];
@@ -175,17 +181,16 @@ impl PlotBlocks {
             let weighted = g * weight;
             blocks.point += weighted * g.transpose();
             blocks.point_rhs += g * e;
-            for i in 0..TERMS {
-                if b[i] == 0.0 {
-                    continue;
-                }
+            // The time bias is left to the end. Of the other terms a component has two (range) or three
+            // (azimuth) or none (height): the zeros are skipped.
+            for i in (0..TIME).filter(|i| b[*i] != 0.0) {
                 let weighted_b = b[i] * weight;
                 blocks.point_terms[i] += g * weighted_b;
                 terms_rhs[i] -= b[i] * e;
-                for (product, b_j) in terms.0[radar][i][radar].iter_mut().zip(b) {
-                    *product += weighted_b * b_j;
-                }
                 blocks.offset_terms[i] += o * weighted_b;
+                for j in (i..TIME).filter(|j| b[*j] != 0.0) {
+                    product[i][radar][j] += weighted_b * b[j];
+                }
             }
             if o != 0.0 {
                 blocks.has_offset = true;
@@ -194,6 +199,16 @@ impl PlotBlocks {
                 blocks.offset_rhs += o * e;
             }
         }
+        // Every component's time-bias derivative is `-g . velocity` ([`PlotResidual::push`]), so the time bias's
+        // blocks are the point blocks times the velocity, once per plot rather than a dense column per component.
+        let time_column = -(blocks.point * velocity);
+        blocks.point_terms[TIME] = time_column;
+        for (row, column) in product.iter_mut().zip(&blocks.point_terms).take(TIME) {
+            row[radar][TIME] -= column.dot(velocity);
+        }
+        product[TIME][radar][TIME] -= time_column.dot(velocity);
+        terms_rhs[TIME] += blocks.point_rhs.dot(velocity);
+        blocks.offset_terms[TIME] = -blocks.point_offset.dot(velocity);
         blocks
     }
 }
@@ -440,6 +455,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let plot = PlotBlocks::of(
                 &residual,
                 robust_weight,
+                &point.velocity,
                 radar,
                 &mut self.terms,
                 &mut self.terms_rhs[radar],
@@ -473,6 +489,16 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
                 self.statistics.add_prior(e * e);
                 self.vertices[k].diagonal += g * g.transpose();
                 self.vertices[k].rhs -= g * e;
+            }
+        }
+        // The plots filled the upper triangle of each radar's own block.
+        let size = TermMatrix::<R>::SIZE;
+        let flat = self.terms.flat_mut();
+        for first in (0..R).map(|r| r * TERMS) {
+            for i in first..first + TERMS {
+                for j in i + 1..first + TERMS {
+                    flat[j * size + i] = flat[i * size + j];
+                }
             }
         }
         self.raw_diagonal =
