@@ -93,6 +93,7 @@ impl Components for PlotResidual {
         self.len += 1;
     }
 
+    #[inline(always)]
     fn values(&self) -> &[f64] {
         &self.values[..self.len]
     }
@@ -121,6 +122,7 @@ impl Components for ResidualValues {
         self.len += 1;
     }
 
+    #[inline(always)]
     fn values(&self) -> &[f64] {
         &self.values[..self.len]
     }

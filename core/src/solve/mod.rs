@@ -154,7 +154,9 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
         }
     }
 
-    /// The track point at a plot's time, corrected by its radar's time bias in this estimate.
+    /// The track point at a plot's time, corrected by its radar's time bias in this estimate. Inlined into the
+    /// passes over the plots, which call it once a plot: the call returned the point through memory.
+    #[inline(always)]
     pub fn track_point<const P: usize>(&self, problem: &Problem<R, T, V, P>, tracked: &TrackedPlot) -> TrackPoint {
         let time_bias = self.radar_errors[usize::from(tracked.plot.radar)].time_bias_s;
         let (vertex, weight) = problem.locate(tracked, time_bias);
