@@ -19,7 +19,7 @@ use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
-use crate::residual::{Components, PlotResidual, ResidualValues};
+use crate::residual::{Components, ResidualValues};
 
 /// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
 /// own, below which it is reported unobservable: the geometry cannot tell it from the tracks and the other terms
@@ -130,13 +130,27 @@ impl<const R: usize> TrackBlock<R> {
     };
 }
 
-/// One plot's contribution `J^T W J`, `J^T W e` to the normal equations that its segment's two vertices share:
-/// the blocks of its track point (3) and of its track's altitude offset, and their coupling to its radar's terms.
+/// Index of the time bias among a radar's terms: the last, so that the other terms are `0..TIME`.
+const TIME: usize = Term::TimeBias.index();
+const _: () = assert!(TIME == TERMS - 1);
+
+/// One plot's contribution `J^T J`, `J^T e` to the normal equations before its robust weight (which needs the
+/// whole residual), gathered as the residual computes its components: the blocks of its track point (3) and of
+/// its track's altitude offset, and their coupling to its radar's terms. Pushed inline, a component's zero term
+/// derivatives are constants, so no product with them is formed (a range component has two terms, an azimuth
+/// component three, a height none), and no component is stored to be read back.
 struct PlotBlocks {
+    len: usize,
+    values: [f64; 3],
     point: Matrix3<f64>,
-    point_terms: [Vector3<f64>; TERMS],
-    point_offset: Vector3<f64>,
     point_rhs: Vector3<f64>,
+    /// The time bias's column is formed by [`Self::add_terms`].
+    point_terms: [Vector3<f64>; TERMS],
+    /// Products of the terms before the time bias, upper triangle.
+    terms: [[f64; TIME]; TIME],
+    terms_rhs: [f64; TIME],
+    point_offset: Vector3<f64>,
+    /// The time bias's entry is formed by [`Self::add_terms`].
     offset_terms: [f64; TERMS],
     offset: f64,
     offset_rhs: f64,
@@ -144,72 +158,84 @@ struct PlotBlocks {
     has_offset: bool,
 }
 
-/// Index of the time bias among a radar's terms: the last, so that the other terms are `0..TIME`.
-const TIME: usize = Term::TimeBias.index();
-const _: () = assert!(TIME == TERMS - 1);
-
-impl PlotBlocks {
-    /// The blocks of `residual` with robust weight `weight`, a plot of radar `radar` whose track point moves at
-    /// `velocity`; the plot's term block (its upper triangle) and term right-hand side go straight into `terms`
-    /// and `terms_rhs`, which need no spreading over vertices. Inlined into its one caller, assembly, so that the
-    /// blocks are built where they are used rather than copied out of a call (a `memcpy` per plot otherwise).
+impl Components for PlotBlocks {
     #[inline(always)]
-    fn of<const R: usize>(
-        residual: &PlotResidual,
-        weight: f64,
-        velocity: &Vector3<f64>,
-        radar: usize,
-        terms: &mut TermMatrix<R>,
-        terms_rhs: &mut [f64; TERMS],
-    ) -> Self {
-        let mut blocks = PlotBlocks {
+    fn empty() -> Self {
+        PlotBlocks {
+            len: 0,
+            values: [0.0; 3],
             point: Matrix3::zeros(),
-            point_terms: [Vector3::zeros(); TERMS],
-            point_offset: Vector3::zeros(),
             point_rhs: Vector3::zeros(),
+            point_terms: [Vector3::zeros(); TERMS],
+            terms: [[0.0; TIME]; TIME],
+            terms_rhs: [0.0; TIME],
+            point_offset: Vector3::zeros(),
             offset_terms: [0.0; TERMS],
             offset: 0.0,
             offset_rhs: 0.0,
             has_offset: false,
-        };
-        let product = &mut terms.0[radar];
-        for c in 0..residual.len {
-            let e = residual.values[c] * weight;
-            let g = residual.d_point[c];
-            let o = residual.d_offset[c];
-            let b = &residual.d_terms[c];
-            let weighted = g * weight;
-            blocks.point += weighted * g.transpose();
-            blocks.point_rhs += g * e;
-            // The time bias is left to the end. Of the other terms a component has two (range) or three
-            // (azimuth) or none (height): the zeros are skipped.
-            for i in (0..TIME).filter(|i| b[*i] != 0.0) {
-                let weighted_b = b[i] * weight;
-                blocks.point_terms[i] += g * weighted_b;
-                terms_rhs[i] -= b[i] * e;
-                blocks.offset_terms[i] += o * weighted_b;
-                for j in (i..TIME).filter(|j| b[*j] != 0.0) {
-                    product[i][radar][j] += weighted_b * b[j];
-                }
+        }
+    }
+
+    /// The time-bias derivative is left out: it is `-d_point . velocity` in every component.
+    #[inline(always)]
+    fn push(&mut self, value: f64, d_point: Vector3<f64>, d_terms: [f64; TERMS], d_offset: f64, _: &Vector3<f64>) {
+        self.values[self.len] = value;
+        self.len += 1;
+        self.point += d_point * d_point.transpose();
+        self.point_rhs += d_point * value;
+        for i in 0..TIME {
+            if d_terms[i] == 0.0 {
+                continue;
             }
-            if o != 0.0 {
-                blocks.has_offset = true;
-                blocks.point_offset += weighted * o;
-                blocks.offset += o * o * weight;
-                blocks.offset_rhs += o * e;
+            self.point_terms[i] += d_point * d_terms[i];
+            self.terms_rhs[i] += d_terms[i] * value;
+            self.offset_terms[i] += d_offset * d_terms[i];
+            for j in (i..TIME).filter(|j| d_terms[*j] != 0.0) {
+                self.terms[i][j] += d_terms[i] * d_terms[j];
             }
         }
-        // Every component's time-bias derivative is `-g . velocity` ([`PlotResidual::push`]), so the time bias's
-        // blocks are the point blocks times the velocity, once per plot rather than a dense column per component.
-        let time_column = -(blocks.point * velocity);
-        blocks.point_terms[TIME] = time_column;
-        for (row, column) in product.iter_mut().zip(&blocks.point_terms).take(TIME) {
-            row[radar][TIME] -= column.dot(velocity);
+        if d_offset != 0.0 {
+            self.has_offset = true;
+            self.point_offset += d_point * d_offset;
+            self.offset += d_offset * d_offset;
+            self.offset_rhs += d_offset * value;
         }
-        product[TIME][radar][TIME] -= time_column.dot(velocity);
-        terms_rhs[TIME] += blocks.point_rhs.dot(velocity);
-        blocks.offset_terms[TIME] = -blocks.point_offset.dot(velocity);
-        blocks
+    }
+
+    #[inline(always)]
+    fn values(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
+impl PlotBlocks {
+    /// Adds the plot's term block with robust weight `weight` to `product` (its radar's rows of the term matrix,
+    /// whose columns `radar` are its own; the upper triangle only) and its term right-hand side to `rhs`, and
+    /// forms the time bias's columns: every component's time-bias derivative is `-g . velocity`
+    /// ([`crate::residual::PlotResidual`]), `velocity` the track point's, so they are the point blocks times the
+    /// velocity, once per plot rather than a dense column per component.
+    #[inline(always)]
+    fn add_terms<const R: usize>(
+        &mut self,
+        weight: f64,
+        velocity: &Vector3<f64>,
+        product: &mut [TermValues<f64, R>; TERMS],
+        radar: usize,
+        rhs: &mut [f64; TERMS],
+    ) {
+        self.point_terms[TIME] = -(self.point * velocity);
+        self.offset_terms[TIME] = -self.point_offset.dot(velocity);
+        for i in 0..TIME {
+            let row = &mut product[i][radar];
+            for (value, product) in row[i..TIME].iter_mut().zip(&self.terms[i][i..]) {
+                *value += weight * product;
+            }
+            row[TIME] -= weight * self.point_terms[i].dot(velocity);
+            rhs[i] -= weight * self.terms_rhs[i];
+        }
+        product[TIME][radar][TIME] -= weight * self.point_terms[TIME].dot(velocity);
+        rhs[TIME] += weight * self.point_rhs.dot(velocity);
     }
 }
 
@@ -426,10 +452,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
             let point = estimate.track_point(problem, tracked);
-            let residual: PlotResidual = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let mut plot: PlotBlocks = problem.chord_residual(estimate, tracked, &point, &mut heights);
             let k = point.vertex;
-            let (before, after) = (1.0 - point.weight, point.weight);
-            let squared = residual.squared_norm();
+            let squared = plot.squared_norm();
             let scale = problem.plot_scale(tracked);
             let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
             if let Some(threshold) = cap {
@@ -443,42 +468,43 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             }
             cost += plot_cost;
             self.statistics
-                .add_plot(problem, estimate, tracked, &point, &residual.values, squared);
+                .add_plot(problem, estimate, tracked, &point, &plot.values, squared);
             if robust_weight == 0.0 {
                 continue;
             }
             self.vertices[k].radars[radar] = true;
             self.vertices[k + 1].radars[radar] = true;
-            // The plot's own normal-equation blocks, summed over its components with the robust weight w (rows
-            // scaled by sqrt(w)), then spread over its segment's two vertices: the point blocks once per plot
-            // rather than once per component and vertex.
-            let plot = PlotBlocks::of(
-                &residual,
+            // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
+            // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
+            // per component and vertex.
+            plot.add_terms(
                 robust_weight,
                 &point.velocity,
+                &mut self.terms.0[radar],
                 radar,
-                &mut self.terms,
                 &mut self.terms_rhs[radar],
             );
+            let (before, after) = (1.0 - point.weight, point.weight);
+            let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
             let (head, tail) = self.vertices.split_at_mut(k + 1);
             let (first, second) = (&mut head[k], &mut tail[0]);
-            first.diagonal += plot.point * (before * before);
-            second.diagonal += plot.point * (after * after);
-            first.upper += plot.point * (before * after);
-            first.rhs -= plot.point_rhs * before;
-            second.rhs -= plot.point_rhs * after;
+            first.diagonal += plot.point * (weighted_before * before);
+            second.diagonal += plot.point * (weighted_after * after);
+            first.upper += plot.point * (weighted_before * after);
+            first.rhs -= plot.point_rhs * weighted_before;
+            second.rhs -= plot.point_rhs * weighted_after;
             for i in 0..M {
-                first.terms[radar][i] += plot.point_terms[i] * before;
-                second.terms[radar][i] += plot.point_terms[i] * after;
+                first.terms[radar][i] += plot.point_terms[i] * weighted_before;
+                second.terms[radar][i] += plot.point_terms[i] * weighted_after;
             }
             if plot.has_offset {
-                first.offset += plot.point_offset * before;
-                second.offset += plot.point_offset * after;
+                first.offset += plot.point_offset * weighted_before;
+                second.offset += plot.point_offset * weighted_after;
                 let block = &mut self.tracks[track];
-                block.offset_diagonal += plot.offset;
-                block.offset_rhs -= plot.offset_rhs;
+                block.offset_diagonal += plot.offset * robust_weight;
+                block.offset_rhs -= plot.offset_rhs * robust_weight;
                 for i in 0..TERMS {
-                    block.offset_terms[radar][i] += plot.offset_terms[i];
+                    block.offset_terms[radar][i] += plot.offset_terms[i] * robust_weight;
                 }
             }
         }
