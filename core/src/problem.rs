@@ -659,6 +659,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// segment's first vertex `k` and the fraction `w` of the way to `k + 1` (the track point is
     /// `(1 - w) p[k] + w p[k + 1]`). Before the track's first vertex or after its last, `w` extrapolates the end
     /// segment, so the point moves on smoothly with the bias.
+    #[inline]
     pub fn locate(&self, tracked: &TrackedPlot, time_bias_s: f64) -> (usize, f64) {
         let track = &self.tracks[usize::from(tracked.track)];
         let time = tracked.plot.time_s - time_bias_s;
@@ -732,6 +733,7 @@ pub struct ChordHeights {
 
 impl ChordHeights {
     /// The height and its gradient `weight` of the way from the start to the end.
+    #[inline]
     pub fn at(&self, weight: f64) -> (f64, Vector3<f64>) {
         let ((start, start_up), (end, end_up)) = (self.start, self.end);
         let before = 1.0 - weight;

@@ -219,7 +219,10 @@ impl SegmentHeights {
         }
     }
 
-    /// The height of `point` of `estimate`'s tracks and its gradient (system frame).
+    /// The height of `point` of `estimate`'s tracks and its gradient (system frame). Inlined into the passes
+    /// over the plots, where most plots fall on the segment of the one before: that path is a few multiplications,
+    /// less than the call was.
+    #[inline(always)]
     pub(crate) fn at<const R: usize, const T: usize, const V: usize, const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -227,18 +230,29 @@ impl SegmentHeights {
         point: &TrackPoint,
     ) -> (f64, Vector3<f64>) {
         if self.vertex != point.vertex {
-            self.vertex = point.vertex;
-            let (start, end) = (&estimate.vertices[point.vertex], &estimate.vertices[point.vertex + 1]);
-            self.chord = (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| ChordHeights {
-                start: problem.height_and_gradient(start),
-                end: problem.height_and_gradient(end),
-                middle_height_m: problem.height_and_gradient(&((start + end) / 2.0)).0,
-            });
+            self.start_segment(problem, estimate, point.vertex);
         }
         match &self.chord {
             Some(chord) => chord.at(point.weight),
             None => problem.height_and_gradient(&point.position),
         }
+    }
+
+    /// Takes the segment from vertex `vertex` to the next.
+    #[inline(never)]
+    fn start_segment<const R: usize, const T: usize, const V: usize, const P: usize>(
+        &mut self,
+        problem: &Problem<R, T, V, P>,
+        estimate: &Estimate<R, T, V>,
+        vertex: usize,
+    ) {
+        self.vertex = vertex;
+        let (start, end) = (&estimate.vertices[vertex], &estimate.vertices[vertex + 1]);
+        self.chord = (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| ChordHeights {
+            start: problem.height_and_gradient(start),
+            end: problem.height_and_gradient(end),
+            middle_height_m: problem.height_and_gradient(&((start + end) / 2.0)).0,
+        });
     }
 }
 
