@@ -2,9 +2,10 @@
 //!
 //! Association takes plots in time order and carries its tracks from one window to the next ([`Tracking`]):
 //! each solve period associates only the plots new since the last, and a window's association is the tracks'
-//! plots within it. The order is the plots' own time (each period's new plots up to the period's end, sorted), so
-//! a recording replayed fast gives the tracks it gave live. Every plot is placed in the *system frame* (the ENU frame at the radar sites' centroid, as the core's problem uses), with the current bias
-//! estimate taken off its azimuth and its Mode C altitude (or an assumed height) fixing its elevation; gating uses
+//! plots within it. The order is the plots' own time (each period's new plots up to the period's end, sorted),
+//! so a recording replayed fast gives the tracks it gave live. Every plot is placed in the *system frame* (the
+//! ENU frame at the radar sites' centroid, as the core's problem uses), with the current bias estimate taken off
+//! its azimuth and its Mode C altitude (or an assumed height) fixing its elevation; gating uses
 //! the horizontal distance there.
 //!
 //! - A plot with a Mode S address joins the track of that address (addresses are unique) if it is within a wide

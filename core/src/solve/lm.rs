@@ -276,8 +276,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 termination = Termination::Converged;
                 break;
             }
-            if nearly_undamped && accepted && self.normal.term_step_sigmas() <= config.untried_step_sigmas {
+            if solved {
                 add_step(&mut self.trial, estimate, &self.step);
+            }
+            if nearly_undamped && accepted && self.normal.term_step_sigmas() <= config.untried_step_sigmas {
                 core::mem::swap(estimate, &mut self.trial);
                 // The model's decrease, twice `predicted` (see `predicted_decrease`) for a step this nearly
                 // undamped.
@@ -286,7 +288,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 break;
             }
             if near_minimum && nearly_undamped && !accepted {
-                add_step(&mut self.trial, estimate, &self.step);
                 // A plot carried across the outlier cap is what makes the cost differ from the model's: then the
                 // pass would only say so.
                 if !self.near_cap.crossed(problem, &self.trial) {
@@ -303,7 +304,6 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 }
             }
             let trial_cost = if solved {
-                add_step(&mut self.trial, estimate, &self.step);
                 self.information = None;
                 self.normal
                     .assemble_noting(problem, &self.trial, loss, &mut self.near_cap)

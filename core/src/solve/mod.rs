@@ -367,19 +367,24 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         residual * residual
     }
 
-    /// The whole cost at `estimate`.
-    pub fn cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
-        let mut heights = SegmentHeights::new();
-        let plots: f64 = (0..self.plots().len())
-            .map(|j| self.plot_cost(estimate, j, &mut heights))
-            .sum();
+    /// The height priors' cost at `estimate`, over every vertex.
+    pub fn height_prior_cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
         let mut prior = 0.0;
         for (t, track) in self.tracks().iter().enumerate() {
             for k in track.vertices() {
                 prior += self.vertex_prior_cost(t, &estimate.vertices[k]);
             }
         }
-        plots + prior
+        prior
+    }
+
+    /// The whole cost at `estimate`.
+    pub fn cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
+        let mut heights = SegmentHeights::new();
+        let plots: f64 = (0..self.plots().len())
+            .map(|j| self.plot_cost(estimate, j, &mut heights))
+            .sum();
+        plots + self.height_prior_cost(estimate)
     }
 
     /// Converts a height error into the units of the plot residuals: per sigma for maximum likelihood, and in

@@ -542,8 +542,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
                 near_cap.note(index, squared, scale, robust_weight == 0.0);
             }
             cost += plot_cost;
+            let outlier = problem.final_loss().scaled(scale).apply(squared).1 < 1.0;
             self.statistics
-                .add_plot(problem, estimate, tracked, &point, &plot.values, squared);
+                .add_plot(problem, estimate, tracked, &point, &plot.values, squared, outlier);
             if robust_weight == 0.0 {
                 continue;
             }

@@ -317,8 +317,9 @@ impl<const R: usize> ResidualStatistics<R> {
     };
 
     /// Counts one plot, whose residual at track point `point` has the component `values` and the squared norm
-    /// `squared`.
+    /// `squared`, and is an `outlier` under the final loss (its weight there below one) or not.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn add_plot<const T: usize, const V: usize, const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -327,15 +328,10 @@ impl<const R: usize> ResidualStatistics<R> {
         point: &TrackPoint,
         values: &[f64; 3],
         squared: f64,
+        outlier: bool,
     ) {
         let radar_index = usize::from(tracked.plot.radar);
-        if problem
-            .final_loss()
-            .scaled(problem.plot_scale(tracked))
-            .apply(squared)
-            .1
-            < 1.0
-        {
+        if outlier {
             self.outliers[radar_index] += 1;
             return;
         }
@@ -379,21 +375,21 @@ impl<const R: usize> ResidualStatistics<R> {
             let point = estimate.track_point(problem, tracked);
             let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
             let squared = residual.squared_norm();
-            cost += problem
-                .final_loss()
-                .scaled(problem.plot_scale(tracked))
-                .apply(squared)
-                .0;
-            statistics.add_plot(problem, estimate, tracked, &point, &residual.values, squared);
+            let (plot_cost, weight) = problem.final_loss().scaled(problem.plot_scale(tracked)).apply(squared);
+            cost += plot_cost;
+            statistics.add_plot(
+                problem,
+                estimate,
+                tracked,
+                &point,
+                &residual.values,
+                squared,
+                weight < 1.0,
+            );
         }
-        for (t, track) in problem.tracks().iter().enumerate() {
-            for k in track.vertices() {
-                let prior = problem.vertex_prior_cost(t, &estimate.vertices[k]);
-                cost += prior;
-                statistics.add_prior(prior);
-            }
-        }
-        (cost, statistics)
+        let prior = problem.height_prior_cost(estimate);
+        statistics.add_prior(prior);
+        (cost + prior, statistics)
     }
 }
 

@@ -182,11 +182,11 @@ fn new_hooke_jeeves<const R: usize>() -> Box<HookeJeeves<R, MAX_AIRCRAFT, MAX_VE
     Box::new(HookeJeeves::new())
 }
 
-/// Runs the solve in `workspace` on a thread with a stack large enough for the core's fixed-size values (which
-/// unoptimised builds move through the stack on their way into their boxes).
+/// Runs the solve in `workspace`: in place when an optimised build has its parts built, otherwise on a thread
+/// with a stack large enough for the core's fixed-size values (built on the stack before they move into their
+/// boxes, and moved through it at every solve by unoptimised builds).
 pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
-    // Optimised, once the workspace is built, the solve keeps its values in their boxes: it runs in place. A
-    // thread a period cost a fresh stack's page faults at every solve.
+    // A thread a period cost a fresh stack's page faults at every solve.
     if !cfg!(debug_assertions) && workspace.is_built_for(input) {
         return solve_in(input, workspace);
     }
@@ -218,13 +218,13 @@ fn problem_config(input: &SolveInput<'_>) -> ProblemConfig {
 }
 
 impl Workspace {
-    /// Whether the parts `input` needs are built already.
+    /// Whether the parts `input` needs are built already (parts over its radars are of its capacity).
     fn is_built_for(&self, input: &SolveInput<'_>) -> bool {
-        match (input.radars.len(), &self.0) {
-            (0..=4, Some(Capacity::Four(parts))) => parts.are_ready_for(input),
-            (5..=8, Some(Capacity::Eight(parts))) => parts.are_ready_for(input),
-            (9.., Some(Capacity::Sixteen(parts))) => parts.are_ready_for(input),
-            _ => false,
+        match &self.0 {
+            Some(Capacity::Four(parts)) => parts.are_ready_for(input),
+            Some(Capacity::Eight(parts)) => parts.are_ready_for(input),
+            Some(Capacity::Sixteen(parts)) => parts.are_ready_for(input),
+            None => false,
         }
     }
 }
