@@ -1,7 +1,7 @@
 //! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
 //! O(plots + vertices), without allocation.
 
-use super::normal::{stored_terms, NearCap, NormalEquations, TermMatrix};
+use super::normal::{stored_terms, CapSides, NormalEquations, TermMatrix};
 use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, ResidualStatistics,
     SolveReport, Solver, Termination,
@@ -80,11 +80,13 @@ impl LmConfig {
 const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
 
 /// How closely a warm start's first step must lower the cost as the Gauss–Newton model predicts, in units of
-/// chi-square (squared plot sigmas), to be taken without an assembly at its end. Set on the day benchmark: half
-/// the warm periods' first steps agree to within this, and taking them moved no term by more than 0.056 sigma
-/// from where assembling and stepping on would have ended, no more than the solves' own differences carried
-/// over from earlier windows (0.058). Where the two disagree by more, plots have typically crossed the outlier
-/// cap, and the model missed it.
+/// chi-square (squared plot sigmas), to be taken without an assembly at its end, the plots it carried across the
+/// outlier cap counted on the side the model kept them ([`CapSides`]). Set on the day benchmark before crossings
+/// were counted so: steps taken on it moved no term by more than 0.056 sigma from where assembling and stepping
+/// on would have ended, no more than the solves' own differences carried over from earlier windows (0.058).
+/// With crossings counted, the steps that still disagree are few and barely beyond it (0.1 to 0.4 over the rush
+/// hours), while a step that sorted plots differently can end a few tenths of a sigma from where sorting them
+/// again would have, as far from the truth on average (docs/algorithm.md has the figures).
 const MODEL_AGREEMENT: f64 = 0.1;
 
 /// Damping beyond which no step can lower the cost: the estimate is at the minimum to rounding, or stalled.
@@ -110,7 +112,7 @@ pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, co
     /// the same system again.
     information: Option<TermMatrix<R>>,
     /// The plots near the outlier cap at the last assembly.
-    near_cap: NearCap,
+    cap_sides: CapSides,
 }
 
 /// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
@@ -138,7 +140,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             step: empty.clone(),
             trial: empty,
             information: None,
-            near_cap: NearCap::new(),
+            cap_sides: CapSides::new(),
         }
     }
 
@@ -239,9 +241,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
     ///
     /// From a start `near_minimum` (a warm start, under the final loss), the first step is tried on its cost
     /// alone, a pass over the plots without an assembly, and taken, ending the phase, when that cost is what the
-    /// Gauss–Newton model predicted to within [`MODEL_AGREEMENT`]: the model is then exact over the step, and
-    /// the step's end the minimum. Otherwise (typically plots that crossed the outlier cap) the trial is
-    /// assembled as any other.
+    /// Gauss–Newton model predicted to within [`MODEL_AGREEMENT`], with the plots it carried across the outlier
+    /// cap counted on the side the model kept them: the model is then exact over the step, and the step's end
+    /// the minimum of the cost with the plots sorted into inliers and outliers as at its start. Otherwise the
+    /// trial is assembled as any other.
     fn minimise<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
@@ -288,12 +291,12 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
                 break;
             }
             if near_minimum && nearly_undamped && !accepted {
-                // A plot carried across the outlier cap is what makes the cost differ from the model's: then the
-                // pass would only say so.
-                if !self.near_cap.crossed(problem, &self.trial) {
+                // The model kept every plot on its side of the outlier cap, so the cost it is compared with is
+                // the one with those sides kept; the next period sorts the plots again at its start.
+                if let Some(excess) = self.cap_sides.excess_of_kept_sides(problem, &self.trial) {
                     let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial);
                     let trial_cost = plots_cost + self.normal.gauge_cost(&self.trial);
-                    let model_error = libm::fabs(cost - trial_cost - 2.0 * predicted);
+                    let model_error = libm::fabs(cost - (trial_cost + excess) - 2.0 * predicted);
                     if trial_cost < cost && model_error <= MODEL_AGREEMENT * unit * unit {
                         core::mem::swap(estimate, &mut self.trial);
                         self.normal.take_statistics(statistics);
@@ -306,7 +309,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
             let trial_cost = if solved {
                 self.information = None;
                 self.normal
-                    .assemble_noting(problem, &self.trial, loss, &mut self.near_cap)
+                    .assemble_noting(problem, &self.trial, loss, &mut self.cap_sides)
             } else {
                 f64::INFINITY
             };
@@ -352,7 +355,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
         loss: Loss,
     ) -> f64 {
         self.information = None;
-        self.normal.assemble_noting(problem, estimate, loss, &mut self.near_cap)
+        self.normal
+            .assemble_noting(problem, estimate, loss, &mut self.cap_sides)
     }
 
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton

@@ -17,7 +17,7 @@ use nalgebra::{Cholesky, Matrix3, Vector3};
 
 use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
-use crate::problem::{Loss, Problem};
+use crate::problem::{Loss, Problem, TrackedPlot};
 use crate::radar::{Term, TermSet, TERMS};
 use crate::residual::{Components, ResidualValues};
 
@@ -363,33 +363,36 @@ pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const
     gauge_weight: f64,
 }
 
-/// The plots whose residual norm at an assembly was within [`NEAR_CAP_MARGIN`] sigmas of the capped loss's
-/// threshold, with which side they were on: a step that carries one across changes its pull from all to none
-/// (or back), which the Gauss–Newton model of that assembly cannot foresee. Kept by the solver that uses it
-/// (LM), not by the normal equations Hooke–Jeeves shares: on the Cortex-M its 4 KiB would take Hooke–Jeeves's
+/// The plots an assembly found beyond the capped loss's threshold or within [`CAP_SIDES_MARGIN`] sigmas inside
+/// it, with which side they were on. The Gauss–Newton model of that assembly keeps every plot on its side (one
+/// inside pulls with its quadratic, one beyond adds a constant and no pull), so the cost a step's end should be
+/// compared with is the one with those sides kept ([`Self::excess_of_kept_sides`]). Kept by the solver that uses
+/// it (LM), not by the normal equations Hooke–Jeeves shares: on the Cortex-M its 4 KiB would take Hooke–Jeeves's
 /// path over the RAM budget.
 #[derive(Clone, Debug)]
-pub(crate) struct NearCap {
+pub(crate) struct CapSides {
     /// Plot index, with the top bit set for a plot beyond the threshold.
-    plots: heapless::Vec<u32, NEAR_CAP_CAPACITY>,
-    /// More plots were near than fit, or the loss has no cap: which ones crossed cannot be told.
+    plots: heapless::Vec<u32, CAP_SIDES_CAPACITY>,
+    /// More plots were noted than fit, or the loss has no cap: which ones crossed cannot be told.
     overflowed: bool,
-    /// The capped loss's threshold and the margin either side (in residual units, before a plot's scale).
+    /// The capped loss's threshold and the margin inside it (in residual units, before a plot's scale).
     threshold: f64,
     margin: f64,
 }
 
-/// Sigmas either side of the outlier threshold within which an assembly notes a plot. A warm start's first step
-/// moves the residuals of the new minute's plots by up to a sigma or two; a plot it carries across from farther
-/// is still caught, by its cost (the screen only saves that pass when it would fail).
-const NEAR_CAP_MARGIN: f64 = 2.0;
-/// Plots noted near the cap, at most: a busy window of 131 000 plots has about a hundred within two sigmas.
-const NEAR_CAP_CAPACITY: usize = 1024;
+/// Sigmas inside the outlier threshold within which an assembly notes a plot. A warm start's first step moves
+/// the residuals of the new minute's plots by up to a sigma or two; a plot it carries out from farther inside
+/// makes the cost disagree with the model, and the step is assembled (a plot beyond can come back from any
+/// distance: a new plot far from its track's extrapolated segment, so every one beyond is noted).
+const CAP_SIDES_MARGIN: f64 = 2.0;
+/// Plots noted, at most: a busy window of 131 000 plots has about a hundred within two sigmas inside the cap
+/// and a few tens beyond it.
+const CAP_SIDES_CAPACITY: usize = 1024;
 const BEYOND_CAP: u32 = 1 << 31;
 
-impl NearCap {
+impl CapSides {
     pub(crate) const fn new() -> Self {
-        NearCap {
+        CapSides {
             plots: heapless::Vec::new(),
             overflowed: true,
             threshold: 0.0,
@@ -409,47 +412,65 @@ impl NearCap {
             Loss::Capped { threshold } if P < BEYOND_CAP as usize => (false, threshold),
             _ => (true, 0.0),
         };
-        self.margin = NEAR_CAP_MARGIN * problem.sigma_unit();
+        self.margin = CAP_SIDES_MARGIN * problem.sigma_unit();
     }
 
     /// Notes plot `index` if its squared norm `squared` (its loss scaled by `scale`, `beyond` the cap or not) is
-    /// near the cap.
+    /// beyond the cap or near it.
     #[inline(always)]
     fn note(&mut self, index: usize, squared: f64, scale: f64, beyond: bool) {
         if self.overflowed {
             return;
         }
         let low = ((self.threshold - self.margin) * scale).max(0.0);
-        let high = (self.threshold + self.margin) * scale;
-        if squared > low * low && squared < high * high {
+        if squared > low * low {
             let side = if beyond { BEYOND_CAP } else { 0 };
             self.overflowed = self.plots.push(index as u32 | side).is_err();
         }
     }
 
-    /// Whether `estimate` puts a noted plot on the other side of the outlier cap than the assembly had it: true
-    /// too when the notes cannot tell.
-    pub(crate) fn crossed<const R: usize, const T: usize, const V: usize, const P: usize>(
+    /// How much the cost at `estimate` would exceed the capped loss's if every noted plot stayed on the side of
+    /// the cap the assembly had it (a plot inside keeping its quadratic, one beyond its constant), which is the
+    /// cost the Gauss–Newton model of that assembly describes. Zero when no noted plot crossed; `None` when the
+    /// notes cannot tell.
+    pub(crate) fn excess_of_kept_sides<const R: usize, const T: usize, const V: usize, const P: usize>(
         &self,
         problem: &Problem<R, T, V, P>,
         estimate: &Estimate<R, T, V>,
-    ) -> bool {
+    ) -> Option<f64> {
         if self.overflowed {
-            return true;
+            return None;
         }
         let loss = problem.final_loss();
         let mut heights = SegmentHeights::new();
-        self.plots.iter().any(|&noted| {
-            let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
-            let point = estimate.track_point(problem, tracked);
-            let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
-            let beyond = loss
-                .scaled(problem.plot_scale(tracked))
-                .apply(residual.squared_norm())
-                .1
-                == 0.0;
-            beyond != (noted & BEYOND_CAP != 0)
-        })
+        let excess = self
+            .plots
+            .iter()
+            .map(|&noted| {
+                let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
+                let point = estimate.track_point(problem, tracked);
+                let squared = problem
+                    .chord_residual::<ResidualValues>(estimate, tracked, &point, &mut heights)
+                    .squared_norm();
+                let (capped, weight) = loss.scaled(problem.plot_scale(tracked)).apply(squared);
+                match (noted & BEYOND_CAP != 0, weight == 0.0) {
+                    (false, true) => squared - capped,
+                    (true, false) => self.capped_loss(problem, tracked) - capped,
+                    _ => 0.0,
+                }
+            })
+            .sum();
+        Some(excess)
+    }
+
+    /// The constant a plot beyond the cap adds.
+    fn capped_loss<const R: usize, const T: usize, const V: usize, const P: usize>(
+        &self,
+        problem: &Problem<R, T, V, P>,
+        tracked: &TrackedPlot,
+    ) -> f64 {
+        let threshold = self.threshold * problem.plot_scale(tracked);
+        threshold * threshold
     }
 }
 
@@ -496,15 +517,15 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         self.assemble_into(problem, estimate, loss, None)
     }
 
-    /// [`Self::assemble`], noting in `near_cap` the plots near the outlier cap.
+    /// [`Self::assemble`], noting in `cap_sides` the plots near the outlier cap.
     pub(crate) fn assemble_noting<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
         estimate: &Estimate<R, T, V>,
         loss: Loss,
-        near_cap: &mut NearCap,
+        cap_sides: &mut CapSides,
     ) -> f64 {
-        self.assemble_into(problem, estimate, loss, Some(near_cap))
+        self.assemble_into(problem, estimate, loss, Some(cap_sides))
     }
 
     fn assemble_into<const P: usize>(
@@ -512,7 +533,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         problem: &Problem<R, T, V, P>,
         estimate: &Estimate<R, T, V>,
         loss: Loss,
-        mut near_cap: Option<&mut NearCap>,
+        mut cap_sides: Option<&mut CapSides>,
     ) -> f64 {
         for block in self.vertices[..problem.vertex_count()].iter_mut() {
             block.clear();
@@ -525,8 +546,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         let mut cost = 0.0;
         let mut heights = SegmentHeights::new();
         self.statistics = ResidualStatistics::ZERO;
-        if let Some(near_cap) = near_cap.as_deref_mut() {
-            near_cap.start(problem, loss);
+        if let Some(cap_sides) = cap_sides.as_deref_mut() {
+            cap_sides.start(problem, loss);
         }
 
         for (index, tracked) in problem.plots().iter().enumerate() {
@@ -538,8 +559,8 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
             let squared = plot.squared_norm();
             let scale = problem.plot_scale(tracked);
             let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
-            if let Some(near_cap) = near_cap.as_deref_mut() {
-                near_cap.note(index, squared, scale, robust_weight == 0.0);
+            if let Some(cap_sides) = cap_sides.as_deref_mut() {
+                cap_sides.note(index, squared, scale, robust_weight == 0.0);
             }
             cost += plot_cost;
             let outlier = problem.final_loss().scaled(scale).apply(squared).1 < 1.0;
@@ -1103,11 +1124,12 @@ mod tests {
         }
     }
 
-    /// A plot that an assembly saw near the outlier cap is noticed when an estimate carries it across, and not
-    /// when it stays on its side.
+    /// The excess of the kept sides over the capped cost is, summed over every plot, the loss of the side the
+    /// assembly had the plot on less its loss at the estimate: zero for plots that stay on their side, and counted
+    /// for a plot carried out from near the cap and for one brought back from far beyond it.
     #[cfg(feature = "sim")]
     #[test]
-    fn a_plot_carried_across_the_cap_is_noticed() {
+    fn the_kept_sides_cost_what_the_assembly_saw() {
         use crate::scenario::build_problem;
         use crate::sim::{Scenario, TestOptions};
         use rand_core::SeedableRng;
@@ -1144,16 +1166,48 @@ mod tests {
         };
         let threshold = crate::problem::DEFAULT_OUTLIER_THRESHOLD_SIGMA;
         let (inside, outside) = (shift_for(threshold - 1.0), shift_for(threshold + 1.0));
-        assert!(norm_at(0.0) < threshold - NEAR_CAP_MARGIN && inside < outside);
+        let far_beyond = shift_for(threshold + 6.0);
+        assert!(norm_at(0.0) < threshold - CAP_SIDES_MARGIN && inside < outside && outside < far_beyond);
+        // Every plot's kept-side loss less its loss at `estimate`, its side taken at `assembled`.
+        let reference = |assembled: &Estimate<4, 1, 256>, estimate: &Estimate<4, 1, 256>| -> f64 {
+            problem
+                .plots()
+                .iter()
+                .map(|plot| {
+                    let loss = problem.final_loss().scaled(problem.plot_scale(plot));
+                    let before = loss.apply(problem.plot_residual(assembled, plot).squared_norm());
+                    let squared = problem.plot_residual(estimate, plot).squared_norm();
+                    let (now, weight) = loss.apply(squared);
+                    match (before.1 == 0.0, weight == 0.0) {
+                        (false, true) => squared - now,
+                        (true, false) => loss.apply(f64::INFINITY).0 - now,
+                        _ => 0.0,
+                    }
+                })
+                .sum()
+        };
 
         let mut normal = NormalEquations::<4, 1, 256>::new();
-        let mut near_cap = NearCap::new();
-        normal.assemble_noting(&problem, &moved(inside), problem.final_loss(), &mut near_cap);
-        assert!(!near_cap.crossed(&problem, &moved(inside)));
-        assert!(!near_cap.crossed(&problem, &moved(0.5 * (inside + shift_for(threshold)))));
-        assert!(near_cap.crossed(&problem, &moved(outside)));
-        // Noted from the other side, going back inside is the crossing.
-        normal.assemble_noting(&problem, &moved(outside), problem.final_loss(), &mut near_cap);
-        assert!(near_cap.crossed(&problem, &moved(inside)));
+        let mut cap_sides = CapSides::new();
+        let excess = |cap_sides: &CapSides, shift_m: f64| cap_sides.excess_of_kept_sides(&problem, &moved(shift_m));
+        for (assembled, evaluated) in [
+            (inside, inside),
+            (inside, outside),
+            (outside, inside),
+            (far_beyond, inside),
+        ] {
+            normal.assemble_noting(&problem, &moved(assembled), problem.final_loss(), &mut cap_sides);
+            let expected = reference(&moved(assembled), &moved(evaluated));
+            let got = excess(&cap_sides, evaluated).expect("a few plots noted");
+            // The reference takes exact heights, the pass its chord heights: millimetres apart.
+            assert!(
+                (got - expected).abs() <= 1e-3,
+                "{assembled} -> {evaluated}: {got} vs {expected}"
+            );
+            assert_eq!(got > 0.0, assembled != evaluated, "{assembled} -> {evaluated}: {got}");
+        }
+        // Without a cap, nothing can be said.
+        normal.assemble_noting(&problem, &moved(inside), crate::problem::Loss::Squared, &mut cap_sides);
+        assert_eq!(excess(&cap_sides, outside), None);
     }
 }
