@@ -1,13 +1,14 @@
 //! Hooke–Jeeves pattern search with Monte-Carlo perturbations, the source's method, made O(plots) per sweep.
 //!
-//! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A
-//! vertex coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
-//! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates
-//! just those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not
-//! O(plots x unknowns). After a successful sweep the pattern move jumps along the direction of progress; when a
-//! sweep finds nothing, the steps are halved. Before each reduction a few random perturbations drawn from the
-//! caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow valleys
-//! where single-coordinate moves all fail. Seed in, same answer out.
+//! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A vertex
+//! coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
+//! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates just
+//! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns). A
+//! vertex's trials compute only the heights their move changes (the vertex's own, and the middles of its two segments),
+//! its neighbours' heights once for all its trials. After a successful sweep the pattern move jumps along the direction
+//! of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random perturbations
+//! drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow
+//! valleys where single-coordinate moves all fail. Seed in, same answer out.
 
 use heapless::Vec;
 use rand_core::RngCore;
@@ -17,7 +18,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, Estimate, SegmentHeights};
+use super::{drop_held_from_gauge, hold_at_zero, Estimate, SegmentHeights, VertexHeight};
 use crate::problem::Problem;
 use crate::radar::{Term, TermSet, TERMS};
 
@@ -75,6 +76,9 @@ pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: 
     trial_costs: Vec<f64, P>,
     prior_costs: Vec<f64, V>,
     trial_prior: f64,
+    /// Heights of the neighbours of the vertex being explored at the estimate explored, which its moves leave as
+    /// they are: both of the vertex's segments take them, for every trial along every axis.
+    neighbour_heights: [Option<VertexHeight>; 2],
     /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
     /// keeps the gauge); its own time bias is not searched.
     gauge_dependent: Option<usize>,
@@ -103,6 +107,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             trial_costs: Vec::new(),
             prior_costs: Vec::new(),
             trial_prior: 0.0,
+            neighbour_heights: [None; 2],
             gauge_dependent: None,
             base: empty.clone(),
             trial: empty,
@@ -245,7 +250,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         free: &[TermSet; R],
     ) -> f64 {
         for (t, track) in problem.tracks().iter().enumerate() {
-            for vertex in track.vertices() {
+            let vertices = track.vertices();
+            for vertex in vertices.clone() {
+                let height_of = |k: usize| (k, problem.height_and_gradient(&estimate.vertices[k]));
+                self.neighbour_heights = [
+                    (vertex > vertices.start).then(|| height_of(vertex - 1)),
+                    (vertex + 1 < vertices.end).then(|| height_of(vertex + 1)),
+                ];
                 for axis in 0..3 {
                     cost += self.try_move(
                         problem,
@@ -294,17 +305,22 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     /// Cost change of the plots (and prior) that `unknown` touches, with their new costs left in the trial cache.
     fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
         let mut change = 0.0;
+        let mut heights = match unknown {
+            Unknown::Vertex { track, vertex, .. } => {
+                let moved = problem.height_and_gradient(&estimate.vertices[vertex]);
+                self.trial_prior = problem.vertex_prior_cost_at_height(track, moved.0);
+                change += self.trial_prior - self.prior_costs[vertex];
+                let [before, after] = self.neighbour_heights;
+                SegmentHeights::knowing([before, Some((vertex, moved)), after])
+            }
+            Unknown::Term { .. } | Unknown::Offset { .. } => SegmentHeights::new(),
+        };
         let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
-        let mut heights = SegmentHeights::new();
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             let new = problem.plot_cost(estimate, j, &mut heights);
             trial_costs[j] = new;
             change += new - plot_costs[j];
         });
-        if let Unknown::Vertex { track, vertex, .. } = unknown {
-            self.trial_prior = problem.vertex_prior_cost(track, &estimate.vertices[vertex]);
-            change += self.trial_prior - self.prior_costs[vertex];
-        }
         change
     }
 
@@ -487,4 +503,42 @@ fn pattern_point<const R: usize, const T: usize, const V: usize>(
 /// A uniform draw in [-1, 1) from 53 random bits.
 fn symmetric_unit<G: RngCore>(rng: &mut G) -> f64 {
     (rng.next_u64() >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trials take the heights of the vertices they do not move from caches. Near the minimum, where a
+    /// sweep moves some vertices and not their neighbours, it must still leave every cached cost as a fresh
+    /// evaluation at its estimate finds it.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_sweep_leaves_the_cost_caches_as_a_refresh_finds_them() {
+        extern crate std;
+        use crate::paper::{paper_problem, PaperHookeJeeves, PaperLm};
+        use crate::solve::lm::LmConfig;
+        use std::boxed::Box;
+
+        let problem = Box::new(paper_problem(1).expect("problem"));
+        let mut estimate = Estimate::from_plots(&*problem);
+        PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
+        let minimum = estimate.clone();
+        let mut search = Box::new(PaperHookeJeeves::new());
+        let free = free_terms(&*problem, stored_terms::<1>());
+        let cost = search.refresh(&problem, &estimate);
+        let steps = Steps::scaled(&HookeJeevesConfig::default(), 1e-5);
+        let explored = search.explore(&problem, &mut estimate, cost, &steps, &free);
+        let moved = (minimum.vertices.iter().zip(&estimate.vertices))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            explored < cost && 0 < moved && moved < minimum.vertices.len(),
+            "{moved} vertices moved"
+        );
+        let (plot_costs, prior_costs) = (search.plot_costs.clone(), search.prior_costs.clone());
+        search.refresh(&problem, &estimate);
+        assert_eq!(plot_costs, search.plot_costs);
+        assert_eq!(prior_costs, search.prior_costs);
+    }
 }

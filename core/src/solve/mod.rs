@@ -209,13 +209,28 @@ pub struct TrackPoint {
 pub(crate) struct SegmentHeights {
     vertex: usize,
     chord: Option<ChordHeights>,
+    known: KnownVertexHeights,
 }
+
+/// Exact heights (and gradients) of up to three vertices at the estimate of a pass, which its segments take
+/// instead of computing them again: Hooke–Jeeves moves one vertex at a time, and the heights of the moved vertex
+/// and of its two neighbours serve both of its segments.
+pub(crate) type KnownVertexHeights = [Option<VertexHeight>; 3];
+
+/// A vertex's index, and its height and the gradient of the height (system frame).
+pub(crate) type VertexHeight = (usize, (f64, Vector3<f64>));
 
 impl SegmentHeights {
     pub(crate) fn new() -> Self {
+        Self::knowing([None; 3])
+    }
+
+    /// A cache that takes the heights of the vertices in `known` as they are.
+    pub(crate) fn knowing(known: KnownVertexHeights) -> Self {
         SegmentHeights {
             vertex: usize::MAX,
             chord: None,
+            known,
         }
     }
 
@@ -248,9 +263,14 @@ impl SegmentHeights {
     ) {
         self.vertex = vertex;
         let (start, end) = (&estimate.vertices[vertex], &estimate.vertices[vertex + 1]);
+        let known = &self.known;
+        let height_of = |k: usize| match known.iter().flatten().find(|(known_vertex, _)| *known_vertex == k) {
+            Some((_, height)) => *height,
+            None => problem.height_and_gradient(&estimate.vertices[k]),
+        };
         self.chord = (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| ChordHeights {
-            start: problem.height_and_gradient(start),
-            end: problem.height_and_gradient(end),
+            start: height_of(vertex),
+            end: height_of(vertex + 1),
             middle_height_m: problem.height_and_gradient(&((start + end) / 2.0)).0,
         });
     }
@@ -363,7 +383,12 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
     /// Squared height-prior residual of one vertex.
     pub fn vertex_prior_cost(&self, track: usize, position: &Vector3<f64>) -> f64 {
-        let residual = self.height_prior_residual(track, position).0;
+        self.vertex_prior_cost_at_height(track, self.height_and_gradient(position).0)
+    }
+
+    /// Squared height-prior residual of a vertex of track `track` at height `height_m`.
+    pub(crate) fn vertex_prior_cost_at_height(&self, track: usize, height_m: f64) -> f64 {
+        let residual = (height_m - self.tracks()[track].prior_height_m) * self.prior_scale();
         residual * residual
     }
 
