@@ -8,7 +8,9 @@
 //! its neighbours' heights once for all its trials. After a successful sweep the pattern move jumps along the direction
 //! of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random perturbations
 //! drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow
-//! valleys where single-coordinate moves all fail. Seed in, same answer out.
+//! valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a
+//! row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small fraction of one sigma
+//! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use heapless::Vec;
 use rand_core::RngCore;
@@ -39,6 +41,12 @@ pub struct HookeJeevesConfig {
     pub offset_step_m: f64,
     /// Stop once the steps have shrunk by this factor.
     pub step_reduction_limit: f64,
+    /// Stop, before that, once two step sizes in a row have each lowered the cost, by less than this. The cost
+    /// is a sum of squared residuals in sigmas: near the minimum, a point whose cost exceeds the minimum's by `e`
+    /// has every unknown within `sqrt(e)` of its standard deviation from the minimum's, and a step size gains
+    /// about what is left (see docs/algorithm.md). Two in a row, since a step too large for the distance left can
+    /// gain a sliver by hopping across the minimum; the next, half as large, then gains the rest.
+    pub converged_cost_decrease: f64,
     pub max_sweeps: usize,
     /// Random perturbations tried before each step reduction.
     pub random_trials: usize,
@@ -54,6 +62,7 @@ impl Default for HookeJeevesConfig {
             time_bias_step_s: 0.1,
             offset_step_m: 50.0,
             step_reduction_limit: 1e-6,
+            converged_cost_decrease: 1e-3,
             max_sweeps: 20_000,
             random_trials: 8,
         }
@@ -178,6 +187,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             Termination::Diverged
         };
         let mut sweeps = 0;
+        let mut small_gains = SmallGains::new(config.converged_cost_decrease, cost);
         while termination == Termination::IterationLimit && sweeps < config.max_sweeps {
             sweeps += 1;
             let steps = Steps::scaled(config, scale);
@@ -209,8 +219,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             if cost < base_cost {
                 continue;
             }
+            let gained_little = small_gains.end_step_size(cost);
             scale *= 0.5;
-            if scale < config.step_reduction_limit {
+            if scale < config.step_reduction_limit || gained_little {
                 termination = Termination::Converged;
             }
         }
@@ -427,6 +438,39 @@ fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usi
     }
 }
 
+/// The stop of [`HookeJeevesConfig::converged_cost_decrease`]: how many step sizes in a row have each lowered the
+/// cost, by less than `threshold`.
+#[derive(Clone, Copy, Debug)]
+struct SmallGains {
+    threshold: f64,
+    start_cost: f64,
+    in_a_row: usize,
+}
+
+impl SmallGains {
+    /// The first step size starts at `cost`.
+    fn new(threshold: f64, cost: f64) -> Self {
+        SmallGains {
+            threshold,
+            start_cost: cost,
+            in_a_row: 0,
+        }
+    }
+
+    /// Ends the current step size at `cost`, the next starting there; true once two in a row gained less than
+    /// the threshold. A step size that gained nothing says only that it was too large, and breaks the run.
+    fn end_step_size(&mut self, cost: f64) -> bool {
+        let gain = self.start_cost - cost;
+        self.start_cost = cost;
+        self.in_a_row = if gain > 0.0 && gain < self.threshold {
+            self.in_a_row + 1
+        } else {
+            0
+        };
+        self.in_a_row >= 2
+    }
+}
+
 /// The current step of each kind of unknown.
 #[derive(Clone, Copy, Debug)]
 struct Steps {
@@ -508,6 +552,15 @@ fn symmetric_unit<G: RngCore>(rng: &mut G) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn two_small_gains_in_a_row_stop_the_search() {
+        let mut gains = SmallGains::new(1e-3, 100.0);
+        // Large, small, large (a hop across the minimum, then the rest), nothing (steps too large), small, small.
+        let ends = [90.0, 89.9995, 80.0, 80.0, 79.9999, 79.9998];
+        let stops: [bool; 6] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
+        assert_eq!(stops, [false, false, false, false, false, true]);
+    }
 
     /// The trials take the heights of the vertices they do not move from caches. Near the minimum, where a
     /// sweep moves some vertices and not their neighbours, it must still leave every cached cost as a fresh
