@@ -77,10 +77,20 @@ enum Unknown {
     Offset { track: usize },
 }
 
-/// Workspace: per-plot and per-vertex cost caches, trial buffers and the normal equations used for the final
+/// Workspace: the cost caches, the base point of the pattern moves and the normal equations used for the final
 /// uncertainty, all of fixed size.
 #[derive(Clone, Debug)]
 pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize = TERMS> {
+    caches: CostCaches<R, T, V, P>,
+    /// The point a sweep started from; while the pattern moves are tried, the pattern point itself (the base is
+    /// needed again only once a jump has paid, and then it is the point the jump was made from).
+    base: Estimate<R, T, V>,
+    normal: NormalEquations<R, T, V, M>,
+}
+
+/// Per-plot and per-vertex costs at the point being explored, and the trial's.
+#[derive(Clone, Debug)]
+struct CostCaches<const R: usize, const T: usize, const V: usize, const P: usize> {
     plot_costs: Vec<f64, P>,
     trial_costs: Vec<f64, P>,
     prior_costs: Vec<f64, V>,
@@ -91,9 +101,6 @@ pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: 
     /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
     /// keeps the gauge); its own time bias is not searched.
     gauge_dependent: Option<usize>,
-    base: Estimate<R, T, V>,
-    trial: Estimate<R, T, V>,
-    normal: NormalEquations<R, T, V, M>,
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> Default
@@ -106,20 +113,20 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
     pub fn new() -> Self {
-        let empty = Estimate {
-            vertices: Vec::new(),
-            radar_errors: [Default::default(); R],
-            altitude_offsets_m: [0.0; T],
-        };
         HookeJeeves {
-            plot_costs: Vec::new(),
-            trial_costs: Vec::new(),
-            prior_costs: Vec::new(),
-            trial_prior: 0.0,
-            neighbour_heights: [None; 2],
-            gauge_dependent: None,
-            base: empty.clone(),
-            trial: empty,
+            caches: CostCaches {
+                plot_costs: Vec::new(),
+                trial_costs: Vec::new(),
+                prior_costs: Vec::new(),
+                trial_prior: 0.0,
+                neighbour_heights: [None; 2],
+                gauge_dependent: None,
+            },
+            base: Estimate {
+                vertices: Vec::new(),
+                radar_errors: [Default::default(); R],
+                altitude_offsets_m: [0.0; T],
+            },
             normal: NormalEquations::new(),
         }
     }
@@ -178,9 +185,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         gauge: Option<&[bool; R]>,
         rng: &mut G,
     ) -> (Termination, usize) {
-        self.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
+        let caches = &mut self.caches;
+        caches.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
         let mut scale = 1.0;
-        let mut cost = self.refresh(problem, estimate);
+        let mut cost = caches.refresh(problem, estimate);
         let mut termination = if cost.is_finite() {
             Termination::IterationLimit
         } else {
@@ -193,29 +201,28 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             let steps = Steps::scaled(config, scale);
             self.base.clone_from(estimate);
             let base_cost = cost;
-            cost = self.explore(problem, estimate, cost, &steps, free);
+            cost = caches.explore(problem, estimate, cost, &steps, free);
             if cost < base_cost {
                 // Pattern moves: keep jumping along (new - base) while exploring around the jump pays.
                 let mut best_cost = cost;
                 loop {
-                    pattern_point(&mut self.trial, estimate, &self.base);
-                    let mut trial = core::mem::replace(&mut self.trial, self.base.clone());
-                    let jumped_cost = self.refresh(problem, &trial);
-                    let explored = self.explore(problem, &mut trial, jumped_cost, &steps, free);
-                    if explored < best_cost {
-                        self.base.clone_from(estimate);
-                        estimate.clone_from(&trial);
-                        best_cost = explored;
-                        self.trial = trial;
-                    } else {
-                        self.trial = trial;
+                    let pattern = &mut self.base;
+                    to_pattern_point(pattern, estimate);
+                    let jumped_cost = caches.refresh(problem, pattern);
+                    let explored = caches.explore(problem, pattern, jumped_cost, &steps, free);
+                    if explored >= best_cost {
                         break;
                     }
+                    // The explored pattern point is the new point, the one the jump was made from the new base.
+                    core::mem::swap(pattern, estimate);
+                    best_cost = explored;
                 }
-                cost = self.refresh(problem, estimate);
+                cost = caches.refresh(problem, estimate);
                 continue;
             }
-            cost = self.random_search(problem, estimate, cost, &steps, free, config.random_trials, rng);
+            // No move paid, and the next sweep starts from the point: the base's storage holds the random trials.
+            let trial = &mut self.base;
+            cost = caches.random_search(problem, estimate, trial, cost, &steps, free, config.random_trials, rng);
             if cost < base_cost {
                 continue;
             }
@@ -230,7 +237,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         }
         (termination, sweeps)
     }
+}
 
+impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
     fn refresh(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
         self.plot_costs.clear();
@@ -346,13 +355,15 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         }
     }
 
-    /// Monte-Carlo search: `trials` random points around `estimate`, every unknown moved by a uniform draw within
-    /// its current step; the best that lowers the cost is kept. Returns the (possibly lower) cost.
+    /// Monte-Carlo search: `trials` random points around `estimate`, built in `trial`, every unknown moved by a
+    /// uniform draw within its current step; the best that lowers the cost is kept. Returns the (possibly lower)
+    /// cost.
     #[allow(clippy::too_many_arguments)]
     fn random_search<G: RngCore>(
         &mut self,
         problem: &Problem<R, T, V, P>,
         estimate: &mut Estimate<R, T, V>,
+        trial: &mut Estimate<R, T, V>,
         cost: f64,
         steps: &Steps,
         free: &[TermSet; R],
@@ -361,13 +372,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     ) -> f64 {
         let mut best_cost = cost;
         for _ in 0..trials {
-            self.trial.clone_from(estimate);
-            for vertex in self.trial.vertices.iter_mut() {
+            trial.clone_from(estimate);
+            for vertex in trial.vertices.iter_mut() {
                 for axis in 0..3 {
                     vertex[axis] += steps.position_m * symmetric_unit(rng);
                 }
             }
-            for (errors, terms) in self.trial.radar_errors.iter_mut().zip(free) {
+            for (errors, terms) in trial.radar_errors.iter_mut().zip(free) {
                 for term in terms.iter() {
                     *errors.get_mut(term) += steps.of(term) * symmetric_unit(rng);
                 }
@@ -375,19 +386,19 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             if let Some(dependent) = self.gauge_dependent {
                 let others: f64 = (0..R)
                     .filter(|r| *r != dependent && free[*r].contains(Term::TimeBias))
-                    .map(|r| self.trial.radar_errors[r].time_bias_s)
+                    .map(|r| trial.radar_errors[r].time_bias_s)
                     .sum();
-                self.trial.radar_errors[dependent].time_bias_s = -others;
+                trial.radar_errors[dependent].time_bias_s = -others;
             }
-            for (track, offset) in problem.tracks().iter().zip(self.trial.altitude_offsets_m.iter_mut()) {
+            for (track, offset) in problem.tracks().iter().zip(trial.altitude_offsets_m.iter_mut()) {
                 if track.has_pressure_altitude {
                     *offset += steps.offset_m * symmetric_unit(rng);
                 }
             }
-            let trial_cost = problem.cost(&self.trial);
+            let trial_cost = problem.cost(trial);
             if trial_cost < best_cost {
                 best_cost = trial_cost;
-                estimate.clone_from(&self.trial);
+                estimate.clone_from(trial);
             }
         }
         if best_cost < cost {
@@ -504,7 +515,7 @@ impl Steps {
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
+impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
     /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way).
     fn shift(&self, estimate: &mut Estimate<R, T, V>, unknown: Unknown, delta: f64) {
         match unknown {
@@ -520,27 +531,25 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     }
 }
 
-/// `pattern = current + (current - base)`: the Hooke–Jeeves pattern move.
-fn pattern_point<const R: usize, const T: usize, const V: usize>(
-    pattern: &mut Estimate<R, T, V>,
+/// `base := current + (current - base)`: the Hooke–Jeeves pattern move, made over the base.
+fn to_pattern_point<const R: usize, const T: usize, const V: usize>(
+    base: &mut Estimate<R, T, V>,
     current: &Estimate<R, T, V>,
-    base: &Estimate<R, T, V>,
 ) {
-    pattern.clone_from(current);
-    for (p, b) in pattern.vertices.iter_mut().zip(base.vertices.iter()) {
-        *p += *p - b;
+    for (b, c) in base.vertices.iter_mut().zip(current.vertices.iter()) {
+        *b = c + (c - *b);
     }
-    for (p, b) in pattern.radar_errors.iter_mut().zip(base.radar_errors.iter()) {
+    for (b, c) in base.radar_errors.iter_mut().zip(current.radar_errors.iter()) {
         for term in Term::ALL {
-            *p.get_mut(term) += p.get(term) - b.get(term);
+            *b.get_mut(term) = c.get(term) + (c.get(term) - b.get(term));
         }
     }
-    for (p, b) in pattern
+    for (b, c) in base
         .altitude_offsets_m
         .iter_mut()
-        .zip(base.altitude_offsets_m.iter())
+        .zip(current.altitude_offsets_m.iter())
     {
-        *p += *p - b;
+        *b = c + (c - *b);
     }
 }
 
@@ -577,7 +586,7 @@ mod tests {
         let mut estimate = Estimate::from_plots(&*problem);
         PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
         let minimum = estimate.clone();
-        let mut search = Box::new(PaperHookeJeeves::new());
+        let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());
         let cost = search.refresh(&problem, &estimate);
         let steps = Steps::scaled(&HookeJeevesConfig::default(), 1e-5);
