@@ -3,9 +3,9 @@
 //! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A vertex
 //! coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
 //! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates just
-//! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns). A
-//! vertex's trials compute only the heights their move changes (the vertex's own, and the middles of its two segments),
-//! its neighbours' heights once for all its trials. After a successful sweep the pattern move jumps along the direction
+//! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).  The
+//! heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes (its
+//! own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the direction
 //! of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random perturbations
 //! drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow
 //! valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a
@@ -13,6 +13,7 @@
 //! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use heapless::Vec;
+use nalgebra::Vector3;
 use rand_core::RngCore;
 
 use super::normal::{stored_terms, NormalEquations};
@@ -20,8 +21,8 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, Estimate, SegmentHeights, VertexHeight};
-use crate::problem::Problem;
+use super::{drop_held_from_gauge, hold_at_zero, Estimate, PlotHeights, TrackPoint};
+use crate::problem::{ChordHeights, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 
 /// Settings of a Hooke–Jeeves solve.
@@ -95,9 +96,9 @@ struct CostCaches<const R: usize, const T: usize, const V: usize, const P: usize
     trial_costs: Vec<f64, P>,
     prior_costs: Vec<f64, V>,
     trial_prior: f64,
-    /// Heights of the neighbours of the vertex being explored at the estimate explored, which its moves leave as
-    /// they are: both of the vertex's segments take them, for every trial along every axis.
-    neighbour_heights: [Option<VertexHeight>; 2],
+    heights: ChordCache<V>,
+    /// A vertex trial's heights, those it changes.
+    trial_heights: MovedHeights,
     /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
     /// keeps the gauge); its own time bias is not searched.
     gauge_dependent: Option<usize>,
@@ -119,7 +120,15 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
                 trial_costs: Vec::new(),
                 prior_costs: Vec::new(),
                 trial_prior: 0.0,
-                neighbour_heights: [None; 2],
+                heights: ChordCache {
+                    vertices: Vec::new(),
+                    middles: Vec::new(),
+                },
+                trial_heights: MovedHeights {
+                    vertex: 0,
+                    height_m: 0.0,
+                    middles: [None; 2],
+                },
                 gauge_dependent: None,
             },
             base: Estimate {
@@ -242,20 +251,33 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
 impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
     fn refresh(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
+        let heights = &mut self.heights;
+        heights.vertices.clear();
+        heights.middles.clear();
+        self.prior_costs.clear();
+        for (t, track) in problem.tracks().iter().enumerate() {
+            let vertices = track.vertices();
+            for k in vertices.clone() {
+                let height = problem.height_and_gradient(&estimate.vertices[k]).0;
+                let _ = heights.vertices.push(height);
+                let _ = self.prior_costs.push(problem.vertex_prior_cost_at_height(t, height));
+                let middle = if k + 1 < vertices.end {
+                    problem.chord_middle_height(&estimate.vertices[k], &estimate.vertices[k + 1])
+                } else {
+                    None
+                };
+                let _ = heights.middles.push(middle);
+            }
+        }
         self.plot_costs.clear();
         self.trial_costs.clear();
-        let mut heights = SegmentHeights::new();
+        let mut heights = TrialHeights {
+            cache: &self.heights,
+            moved: None,
+        };
         for j in 0..problem.plots().len() {
             let _ = self.plot_costs.push(problem.plot_cost(estimate, j, &mut heights));
             let _ = self.trial_costs.push(0.0);
-        }
-        self.prior_costs.clear();
-        for (t, track) in problem.tracks().iter().enumerate() {
-            for k in track.vertices() {
-                let _ = self
-                    .prior_costs
-                    .push(problem.vertex_prior_cost(t, &estimate.vertices[k]));
-            }
         }
         self.plot_costs.iter().sum::<f64>() + self.prior_costs.iter().sum::<f64>()
     }
@@ -270,13 +292,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
         free: &[TermSet; R],
     ) -> f64 {
         for (t, track) in problem.tracks().iter().enumerate() {
-            let vertices = track.vertices();
-            for vertex in vertices.clone() {
-                let height_of = |k: usize| (k, problem.height_and_gradient(&estimate.vertices[k]));
-                self.neighbour_heights = [
-                    (vertex > vertices.start).then(|| height_of(vertex - 1)),
-                    (vertex + 1 < vertices.end).then(|| height_of(vertex + 1)),
-                ];
+            for vertex in track.vertices() {
                 for axis in 0..3 {
                     cost += self.try_move(
                         problem,
@@ -325,15 +341,32 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
     /// Cost change of the plots (and prior) that `unknown` touches, with their new costs left in the trial cache.
     fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
         let mut change = 0.0;
-        let mut heights = match unknown {
+        let moved = match unknown {
             Unknown::Vertex { track, vertex, .. } => {
-                let moved = problem.height_and_gradient(&estimate.vertices[vertex]);
-                self.trial_prior = problem.vertex_prior_cost_at_height(track, moved.0);
+                let vertices = problem.tracks()[track].vertices();
+                let position = &estimate.vertices[vertex];
+                let middle = |start: &Vector3<f64>, end: &Vector3<f64>| problem.chord_middle_height(start, end);
+                self.trial_heights = MovedHeights {
+                    vertex,
+                    height_m: problem.height_and_gradient(position).0,
+                    middles: [
+                        (vertex > vertices.start)
+                            .then(|| middle(&estimate.vertices[vertex - 1], position))
+                            .flatten(),
+                        (vertex + 1 < vertices.end)
+                            .then(|| middle(position, &estimate.vertices[vertex + 1]))
+                            .flatten(),
+                    ],
+                };
+                self.trial_prior = problem.vertex_prior_cost_at_height(track, self.trial_heights.height_m);
                 change += self.trial_prior - self.prior_costs[vertex];
-                let [before, after] = self.neighbour_heights;
-                SegmentHeights::knowing([before, Some((vertex, moved)), after])
+                Some(&self.trial_heights)
             }
-            Unknown::Term { .. } | Unknown::Offset { .. } => SegmentHeights::new(),
+            Unknown::Term { .. } | Unknown::Offset { .. } => None,
+        };
+        let mut heights = TrialHeights {
+            cache: &self.heights,
+            moved,
         };
         let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
@@ -350,8 +383,17 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             plot_costs[j] = trial_costs[j]
         });
-        if let Unknown::Vertex { vertex, .. } = unknown {
+        if let Unknown::Vertex { track, vertex, .. } = unknown {
             self.prior_costs[vertex] = self.trial_prior;
+            let vertices = problem.tracks()[track].vertices();
+            let (heights, moved) = (&mut self.heights, &self.trial_heights);
+            heights.vertices[vertex] = moved.height_m;
+            if vertex > vertices.start {
+                heights.middles[vertex - 1] = moved.middles[0];
+            }
+            if vertex + 1 < vertices.end {
+                heights.middles[vertex] = moved.middles[1];
+            }
         }
     }
 
@@ -405,6 +447,59 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
             self.refresh(problem, estimate)
         } else {
             cost
+        }
+    }
+}
+
+/// Exact heights at the point explored of every vertex and of the middle of every segment (`middles[k]` for the
+/// segment from vertex `k` to `k + 1`; `None` where that is longer than [`crate::problem::MAX_INTERPOLATED_CHORD_M`],
+/// its heights exact, and after a track's last vertex): the chords of [`ChordHeights`], less the gradients, which
+/// the costs do not want. A trial computes only the heights its move changes, and a term's or an offset's none,
+/// where building each segment's chord again cost a term's trial three heights per segment.
+#[derive(Clone, Debug)]
+struct ChordCache<const V: usize> {
+    vertices: Vec<f64, V>,
+    middles: Vec<Option<f64>, V>,
+}
+
+/// The heights a vertex's trial changes: the vertex's own and the middles of the segments before and after it.
+#[derive(Clone, Copy, Debug)]
+struct MovedHeights {
+    vertex: usize,
+    height_m: f64,
+    middles: [Option<f64>; 2],
+}
+
+/// A trial's heights: those of `cache`, but what the `moved` vertex changes.
+struct TrialHeights<'a, const V: usize> {
+    cache: &'a ChordCache<V>,
+    moved: Option<&'a MovedHeights>,
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> PlotHeights<R, T, V, P> for TrialHeights<'_, V> {
+    #[inline(always)]
+    fn height_at(&mut self, problem: &Problem<R, T, V, P>, _: &Estimate<R, T, V>, point: &TrackPoint) -> f64 {
+        let k = point.vertex;
+        let (mut start, mut end, mut middle) = (
+            self.cache.vertices[k],
+            self.cache.vertices[k + 1],
+            self.cache.middles[k],
+        );
+        match self.moved {
+            Some(moved) if moved.vertex == k => (start, middle) = (moved.height_m, moved.middles[1]),
+            Some(moved) if moved.vertex == k + 1 => (end, middle) = (moved.height_m, moved.middles[0]),
+            _ => {}
+        }
+        match middle {
+            Some(middle_height_m) => {
+                let chord = ChordHeights {
+                    start: (start, Vector3::zeros()),
+                    end: (end, Vector3::zeros()),
+                    middle_height_m,
+                };
+                chord.at(point.weight).0
+            }
+            None => problem.height_and_gradient(&point.position).0,
         }
     }
 }
@@ -571,9 +666,9 @@ mod tests {
         assert_eq!(stops, [false, false, false, false, false, true]);
     }
 
-    /// The trials take the heights of the vertices they do not move from caches. Near the minimum, where a
-    /// sweep moves some vertices and not their neighbours, it must still leave every cached cost as a fresh
-    /// evaluation at its estimate finds it.
+    /// The trials take the heights they do not change from a cache. Near the minimum, where a sweep moves some
+    /// vertices and not their neighbours, it must still leave every cached height and cost as a fresh evaluation
+    /// at its estimate finds them.
     #[cfg(feature = "sim")]
     #[test]
     fn a_sweep_leaves_the_cost_caches_as_a_refresh_finds_them() {
@@ -598,9 +693,11 @@ mod tests {
             explored < cost && 0 < moved && moved < minimum.vertices.len(),
             "{moved} vertices moved"
         );
-        let (plot_costs, prior_costs) = (search.plot_costs.clone(), search.prior_costs.clone());
+        let explored_caches = search.clone();
         search.refresh(&problem, &estimate);
-        assert_eq!(plot_costs, search.plot_costs);
-        assert_eq!(prior_costs, search.prior_costs);
+        assert_eq!(explored_caches.heights.vertices, search.heights.vertices);
+        assert_eq!(explored_caches.heights.middles, search.heights.middles);
+        assert_eq!(explored_caches.plot_costs, search.plot_costs);
+        assert_eq!(explored_caches.prior_costs, search.prior_costs);
     }
 }

@@ -209,28 +209,13 @@ pub struct TrackPoint {
 pub(crate) struct SegmentHeights {
     vertex: usize,
     chord: Option<ChordHeights>,
-    known: KnownVertexHeights,
 }
-
-/// Exact heights (and gradients) of up to three vertices at the estimate of a pass, which its segments take
-/// instead of computing them again: Hooke–Jeeves moves one vertex at a time, and the heights of the moved vertex
-/// and of its two neighbours serve both of its segments.
-pub(crate) type KnownVertexHeights = [Option<VertexHeight>; 3];
-
-/// A vertex's index, and its height and the gradient of the height (system frame).
-pub(crate) type VertexHeight = (usize, (f64, Vector3<f64>));
 
 impl SegmentHeights {
     pub(crate) fn new() -> Self {
-        Self::knowing([None; 3])
-    }
-
-    /// A cache that takes the heights of the vertices in `known` as they are.
-    pub(crate) fn knowing(known: KnownVertexHeights) -> Self {
         SegmentHeights {
             vertex: usize::MAX,
             chord: None,
-            known,
         }
     }
 
@@ -263,30 +248,53 @@ impl SegmentHeights {
     ) {
         self.vertex = vertex;
         let (start, end) = (&estimate.vertices[vertex], &estimate.vertices[vertex + 1]);
-        let known = &self.known;
-        let height_of = |k: usize| match known.iter().flatten().find(|(known_vertex, _)| *known_vertex == k) {
-            Some((_, height)) => *height,
-            None => problem.height_and_gradient(&estimate.vertices[k]),
-        };
-        self.chord = (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| ChordHeights {
-            start: height_of(vertex),
-            end: height_of(vertex + 1),
-            middle_height_m: problem.height_and_gradient(&((start + end) / 2.0)).0,
-        });
+        self.chord = problem
+            .chord_middle_height(start, end)
+            .map(|middle_height_m| ChordHeights {
+                start: problem.height_and_gradient(start),
+                end: problem.height_and_gradient(end),
+                middle_height_m,
+            });
+    }
+}
+
+/// Where a pass that wants the plots' costs alone ([`Problem::plot_cost`]) takes the height of a track point
+/// from: the heights only, not their gradients.
+pub(crate) trait PlotHeights<const R: usize, const T: usize, const V: usize, const P: usize> {
+    fn height_at(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, point: &TrackPoint) -> f64;
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> PlotHeights<R, T, V, P> for SegmentHeights {
+    #[inline(always)]
+    fn height_at(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, point: &TrackPoint) -> f64 {
+        self.at(problem, estimate, point).0
     }
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
     /// Cost of plot `index` at `estimate` under the final loss ([`Self::final_loss`]), its height taken from
-    /// `heights`, a pass's segment cache at this same estimate: the assembly's heights, so that every solver
+    /// `heights`, a pass's chord heights at this same estimate: the assembly's heights, so that every solver
     /// minimises the same cost.
-    pub(crate) fn plot_cost(&self, estimate: &Estimate<R, T, V>, index: usize, heights: &mut SegmentHeights) -> f64 {
+    pub(crate) fn plot_cost(
+        &self,
+        estimate: &Estimate<R, T, V>,
+        index: usize,
+        heights: &mut impl PlotHeights<R, T, V, P>,
+    ) -> f64 {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
+        // The values alone want no gradient of the height.
+        let height = || (heights.height_at(self, estimate, &point), Vector3::zeros());
         let squared = self
-            .chord_residual::<ResidualValues>(estimate, tracked, &point, heights)
+            .track_point_residual::<ResidualValues>(estimate, tracked, &point, height)
             .squared_norm();
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
+    }
+
+    /// Height at the middle of the chord from `start` to `end` (system frame), for [`ChordHeights`]; `None` for a
+    /// chord longer than [`MAX_INTERPOLATED_CHORD_M`], along which heights stay exact.
+    pub(crate) fn chord_middle_height(&self, start: &Vector3<f64>, end: &Vector3<f64>) -> Option<f64> {
+        (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| self.height_and_gradient(&((start + end) / 2.0)).0)
     }
 
     /// The residual of `tracked` at its track point `point` of `estimate`, its height taken from `heights` (a
@@ -301,11 +309,22 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         point: &TrackPoint,
         heights: &mut SegmentHeights,
     ) -> C {
+        self.track_point_residual(estimate, tracked, point, || heights.at(self, estimate, point))
+    }
+
+    /// The residual of `tracked` at its track point `point` of `estimate`, with the height and its gradient there
+    /// from `height`.
+    #[inline(always)]
+    fn track_point_residual<C: Components>(
+        &self,
+        estimate: &Estimate<R, T, V>,
+        tracked: &TrackedPlot,
+        point: &TrackPoint,
+        height: impl FnOnce() -> (f64, Vector3<f64>),
+    ) -> C {
         let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        self.residual_with_height(tracked, &point.position, &point.velocity, errors, offset, || {
-            heights.at(self, estimate, point)
-        })
+        self.residual_with_height(tracked, &point.position, &point.velocity, errors, offset, height)
     }
 
     /// The residual of `tracked` at `estimate`.
