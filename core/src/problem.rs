@@ -658,8 +658,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     /// Where `tracked` falls on its track once its time stamp is corrected by its radar's `time_bias_s`: the
     /// segment's first vertex `k` and the fraction `w` of the way to `k + 1` (the track point is
     /// `(1 - w) p[k] + w p[k + 1]`). Before the track's first vertex or after its last, `w` extrapolates the end
-    /// segment, so the point moves on smoothly with the bias.
-    #[inline]
+    /// segment, so the point moves on smoothly with the bias. Always inlined: with Hooke–Jeeves's two kinds of
+    /// height source the compiler kept it out of line, a call per plot evaluation (3.5 % of its instructions).
+    #[inline(always)]
     pub fn locate(&self, tracked: &TrackedPlot, time_bias_s: f64) -> (usize, f64) {
         let track = &self.tracks[usize::from(tracked.track)];
         let time = tracked.plot.time_s - time_bias_s;
