@@ -1,15 +1,19 @@
 //! Hooke–Jeeves pattern search with Monte-Carlo perturbations, the source's method, made O(plots) per sweep.
 //!
-//! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A
-//! vertex coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
-//! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates
-//! just those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not
-//! O(plots x unknowns). After a successful sweep the pattern move jumps along the direction of progress; when a
-//! sweep finds nothing, the steps are halved. Before each reduction a few random perturbations drawn from the
-//! caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow valleys
-//! where single-coordinate moves all fail. Seed in, same answer out.
+//! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A vertex
+//! coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
+//! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates just
+//! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).  The
+//! heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes (its
+//! own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the direction
+//! of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random perturbations
+//! drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow
+//! valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a
+//! row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small fraction of one sigma
+//! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use heapless::Vec;
+use nalgebra::Vector3;
 use rand_core::RngCore;
 
 use super::normal::{stored_terms, NormalEquations};
@@ -17,8 +21,8 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, Estimate, SegmentHeights};
-use crate::problem::Problem;
+use super::{drop_held_from_gauge, hold_at_zero, Estimate, PlotHeights, TrackPoint};
+use crate::problem::{ChordHeights, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 
 /// Settings of a Hooke–Jeeves solve.
@@ -38,6 +42,12 @@ pub struct HookeJeevesConfig {
     pub offset_step_m: f64,
     /// Stop once the steps have shrunk by this factor.
     pub step_reduction_limit: f64,
+    /// Stop, before that, once two step sizes in a row have each lowered the cost, by less than this. The cost
+    /// is a sum of squared residuals in sigmas: near the minimum, a point whose cost exceeds the minimum's by `e`
+    /// has every unknown within `sqrt(e)` of its standard deviation from the minimum's, and a step size gains
+    /// about what is left (see docs/algorithm.md). Two in a row, since a step too large for the distance left can
+    /// gain a sliver by hopping across the minimum; the next, half as large, then gains the rest.
+    pub converged_cost_decrease: f64,
     pub max_sweeps: usize,
     /// Random perturbations tried before each step reduction.
     pub random_trials: usize,
@@ -53,6 +63,7 @@ impl Default for HookeJeevesConfig {
             time_bias_step_s: 0.1,
             offset_step_m: 50.0,
             step_reduction_limit: 1e-6,
+            converged_cost_decrease: 1e-3,
             max_sweeps: 20_000,
             random_trials: 8,
         }
@@ -67,20 +78,30 @@ enum Unknown {
     Offset { track: usize },
 }
 
-/// Workspace: per-plot and per-vertex cost caches, trial buffers and the normal equations used for the final
+/// Workspace: the cost caches, the base point of the pattern moves and the normal equations used for the final
 /// uncertainty, all of fixed size.
 #[derive(Clone, Debug)]
 pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize = TERMS> {
+    caches: CostCaches<R, T, V, P>,
+    /// The point a sweep started from; while the pattern moves are tried, the pattern point itself (the base is
+    /// needed again only once a jump has paid, and then it is the point the jump was made from).
+    base: Estimate<R, T, V>,
+    normal: NormalEquations<R, T, V, M>,
+}
+
+/// Per-plot and per-vertex costs at the point being explored, and the trial's.
+#[derive(Clone, Debug)]
+struct CostCaches<const R: usize, const T: usize, const V: usize, const P: usize> {
     plot_costs: Vec<f64, P>,
     trial_costs: Vec<f64, P>,
     prior_costs: Vec<f64, V>,
     trial_prior: f64,
+    heights: ChordCache<V>,
+    /// A vertex trial's heights, those it changes.
+    trial_heights: MovedHeights,
     /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
     /// keeps the gauge); its own time bias is not searched.
     gauge_dependent: Option<usize>,
-    base: Estimate<R, T, V>,
-    trial: Estimate<R, T, V>,
-    normal: NormalEquations<R, T, V, M>,
 }
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> Default
@@ -93,19 +114,28 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
 
 impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
     pub fn new() -> Self {
-        let empty = Estimate {
-            vertices: Vec::new(),
-            radar_errors: [Default::default(); R],
-            altitude_offsets_m: [0.0; T],
-        };
         HookeJeeves {
-            plot_costs: Vec::new(),
-            trial_costs: Vec::new(),
-            prior_costs: Vec::new(),
-            trial_prior: 0.0,
-            gauge_dependent: None,
-            base: empty.clone(),
-            trial: empty,
+            caches: CostCaches {
+                plot_costs: Vec::new(),
+                trial_costs: Vec::new(),
+                prior_costs: Vec::new(),
+                trial_prior: 0.0,
+                heights: ChordCache {
+                    vertices: Vec::new(),
+                    middles: Vec::new(),
+                },
+                trial_heights: MovedHeights {
+                    vertex: 0,
+                    height_m: 0.0,
+                    middles: [None; 2],
+                },
+                gauge_dependent: None,
+            },
+            base: Estimate {
+                vertices: Vec::new(),
+                radar_errors: [Default::default(); R],
+                altitude_offsets_m: [0.0; T],
+            },
             normal: NormalEquations::new(),
         }
     }
@@ -164,48 +194,50 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         gauge: Option<&[bool; R]>,
         rng: &mut G,
     ) -> (Termination, usize) {
-        self.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
+        let caches = &mut self.caches;
+        caches.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
         let mut scale = 1.0;
-        let mut cost = self.refresh(problem, estimate);
+        let mut cost = caches.refresh(problem, estimate);
         let mut termination = if cost.is_finite() {
             Termination::IterationLimit
         } else {
             Termination::Diverged
         };
         let mut sweeps = 0;
+        let mut small_gains = SmallGains::new(config.converged_cost_decrease, cost);
         while termination == Termination::IterationLimit && sweeps < config.max_sweeps {
             sweeps += 1;
             let steps = Steps::scaled(config, scale);
             self.base.clone_from(estimate);
             let base_cost = cost;
-            cost = self.explore(problem, estimate, cost, &steps, free);
+            cost = caches.explore(problem, estimate, cost, &steps, free);
             if cost < base_cost {
                 // Pattern moves: keep jumping along (new - base) while exploring around the jump pays.
                 let mut best_cost = cost;
                 loop {
-                    pattern_point(&mut self.trial, estimate, &self.base);
-                    let mut trial = core::mem::replace(&mut self.trial, self.base.clone());
-                    let jumped_cost = self.refresh(problem, &trial);
-                    let explored = self.explore(problem, &mut trial, jumped_cost, &steps, free);
-                    if explored < best_cost {
-                        self.base.clone_from(estimate);
-                        estimate.clone_from(&trial);
-                        best_cost = explored;
-                        self.trial = trial;
-                    } else {
-                        self.trial = trial;
+                    let pattern = &mut self.base;
+                    to_pattern_point(pattern, estimate);
+                    let jumped_cost = caches.refresh(problem, pattern);
+                    let explored = caches.explore(problem, pattern, jumped_cost, &steps, free);
+                    if explored >= best_cost {
                         break;
                     }
+                    // The explored pattern point is the new point, the one the jump was made from the new base.
+                    core::mem::swap(pattern, estimate);
+                    best_cost = explored;
                 }
-                cost = self.refresh(problem, estimate);
+                cost = caches.refresh(problem, estimate);
                 continue;
             }
-            cost = self.random_search(problem, estimate, cost, &steps, free, config.random_trials, rng);
+            // No move paid, and the next sweep starts from the point: the base's storage holds the random trials.
+            let trial = &mut self.base;
+            cost = caches.random_search(problem, estimate, trial, cost, &steps, free, config.random_trials, rng);
             if cost < base_cost {
                 continue;
             }
+            let gained_little = small_gains.end_step_size(cost);
             scale *= 0.5;
-            if scale < config.step_reduction_limit {
+            if scale < config.step_reduction_limit || gained_little {
                 termination = Termination::Converged;
             }
         }
@@ -214,23 +246,38 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         }
         (termination, sweeps)
     }
+}
 
+impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
     fn refresh(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
+        let heights = &mut self.heights;
+        heights.vertices.clear();
+        heights.middles.clear();
+        self.prior_costs.clear();
+        for (t, track) in problem.tracks().iter().enumerate() {
+            let vertices = track.vertices();
+            for k in vertices.clone() {
+                let height = problem.height_and_gradient(&estimate.vertices[k]).0;
+                let _ = heights.vertices.push(height);
+                let _ = self.prior_costs.push(problem.vertex_prior_cost_at_height(t, height));
+                let middle = if k + 1 < vertices.end {
+                    problem.chord_middle_height(&estimate.vertices[k], &estimate.vertices[k + 1])
+                } else {
+                    None
+                };
+                let _ = heights.middles.push(middle);
+            }
+        }
         self.plot_costs.clear();
         self.trial_costs.clear();
-        let mut heights = SegmentHeights::new();
+        let mut heights = TrialHeights {
+            cache: &self.heights,
+            moved: None,
+        };
         for j in 0..problem.plots().len() {
             let _ = self.plot_costs.push(problem.plot_cost(estimate, j, &mut heights));
             let _ = self.trial_costs.push(0.0);
-        }
-        self.prior_costs.clear();
-        for (t, track) in problem.tracks().iter().enumerate() {
-            for k in track.vertices() {
-                let _ = self
-                    .prior_costs
-                    .push(problem.vertex_prior_cost(t, &estimate.vertices[k]));
-            }
         }
         self.plot_costs.iter().sum::<f64>() + self.prior_costs.iter().sum::<f64>()
     }
@@ -294,17 +341,39 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     /// Cost change of the plots (and prior) that `unknown` touches, with their new costs left in the trial cache.
     fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
         let mut change = 0.0;
+        let moved = match unknown {
+            Unknown::Vertex { track, vertex, .. } => {
+                let vertices = problem.tracks()[track].vertices();
+                let position = &estimate.vertices[vertex];
+                let middle = |start: &Vector3<f64>, end: &Vector3<f64>| problem.chord_middle_height(start, end);
+                self.trial_heights = MovedHeights {
+                    vertex,
+                    height_m: problem.height_and_gradient(position).0,
+                    middles: [
+                        (vertex > vertices.start)
+                            .then(|| middle(&estimate.vertices[vertex - 1], position))
+                            .flatten(),
+                        (vertex + 1 < vertices.end)
+                            .then(|| middle(position, &estimate.vertices[vertex + 1]))
+                            .flatten(),
+                    ],
+                };
+                self.trial_prior = problem.vertex_prior_cost_at_height(track, self.trial_heights.height_m);
+                change += self.trial_prior - self.prior_costs[vertex];
+                Some(&self.trial_heights)
+            }
+            Unknown::Term { .. } | Unknown::Offset { .. } => None,
+        };
+        let mut heights = TrialHeights {
+            cache: &self.heights,
+            moved,
+        };
         let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
-        let mut heights = SegmentHeights::new();
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             let new = problem.plot_cost(estimate, j, &mut heights);
             trial_costs[j] = new;
             change += new - plot_costs[j];
         });
-        if let Unknown::Vertex { track, vertex, .. } = unknown {
-            self.trial_prior = problem.vertex_prior_cost(track, &estimate.vertices[vertex]);
-            change += self.trial_prior - self.prior_costs[vertex];
-        }
         change
     }
 
@@ -314,18 +383,29 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             plot_costs[j] = trial_costs[j]
         });
-        if let Unknown::Vertex { vertex, .. } = unknown {
+        if let Unknown::Vertex { track, vertex, .. } = unknown {
             self.prior_costs[vertex] = self.trial_prior;
+            let vertices = problem.tracks()[track].vertices();
+            let (heights, moved) = (&mut self.heights, &self.trial_heights);
+            heights.vertices[vertex] = moved.height_m;
+            if vertex > vertices.start {
+                heights.middles[vertex - 1] = moved.middles[0];
+            }
+            if vertex + 1 < vertices.end {
+                heights.middles[vertex] = moved.middles[1];
+            }
         }
     }
 
-    /// Monte-Carlo search: `trials` random points around `estimate`, every unknown moved by a uniform draw within
-    /// its current step; the best that lowers the cost is kept. Returns the (possibly lower) cost.
+    /// Monte-Carlo search: `trials` random points around `estimate`, built in `trial`, every unknown moved by a
+    /// uniform draw within its current step; the best that lowers the cost is kept. Returns the (possibly lower)
+    /// cost.
     #[allow(clippy::too_many_arguments)]
     fn random_search<G: RngCore>(
         &mut self,
         problem: &Problem<R, T, V, P>,
         estimate: &mut Estimate<R, T, V>,
+        trial: &mut Estimate<R, T, V>,
         cost: f64,
         steps: &Steps,
         free: &[TermSet; R],
@@ -334,13 +414,13 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     ) -> f64 {
         let mut best_cost = cost;
         for _ in 0..trials {
-            self.trial.clone_from(estimate);
-            for vertex in self.trial.vertices.iter_mut() {
+            trial.clone_from(estimate);
+            for vertex in trial.vertices.iter_mut() {
                 for axis in 0..3 {
                     vertex[axis] += steps.position_m * symmetric_unit(rng);
                 }
             }
-            for (errors, terms) in self.trial.radar_errors.iter_mut().zip(free) {
+            for (errors, terms) in trial.radar_errors.iter_mut().zip(free) {
                 for term in terms.iter() {
                     *errors.get_mut(term) += steps.of(term) * symmetric_unit(rng);
                 }
@@ -348,25 +428,78 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
             if let Some(dependent) = self.gauge_dependent {
                 let others: f64 = (0..R)
                     .filter(|r| *r != dependent && free[*r].contains(Term::TimeBias))
-                    .map(|r| self.trial.radar_errors[r].time_bias_s)
+                    .map(|r| trial.radar_errors[r].time_bias_s)
                     .sum();
-                self.trial.radar_errors[dependent].time_bias_s = -others;
+                trial.radar_errors[dependent].time_bias_s = -others;
             }
-            for (track, offset) in problem.tracks().iter().zip(self.trial.altitude_offsets_m.iter_mut()) {
+            for (track, offset) in problem.tracks().iter().zip(trial.altitude_offsets_m.iter_mut()) {
                 if track.has_pressure_altitude {
                     *offset += steps.offset_m * symmetric_unit(rng);
                 }
             }
-            let trial_cost = problem.cost(&self.trial);
+            let trial_cost = problem.cost(trial);
             if trial_cost < best_cost {
                 best_cost = trial_cost;
-                estimate.clone_from(&self.trial);
+                estimate.clone_from(trial);
             }
         }
         if best_cost < cost {
             self.refresh(problem, estimate)
         } else {
             cost
+        }
+    }
+}
+
+/// Exact heights at the point explored of every vertex and of the middle of every segment (`middles[k]` for the
+/// segment from vertex `k` to `k + 1`; `None` where that is longer than [`crate::problem::MAX_INTERPOLATED_CHORD_M`],
+/// its heights exact, and after a track's last vertex): the chords of [`ChordHeights`], less the gradients, which
+/// the costs do not want. A trial computes only the heights its move changes, and a term's or an offset's none,
+/// where building each segment's chord again cost a term's trial three heights per segment.
+#[derive(Clone, Debug)]
+struct ChordCache<const V: usize> {
+    vertices: Vec<f64, V>,
+    middles: Vec<Option<f64>, V>,
+}
+
+/// The heights a vertex's trial changes: the vertex's own and the middles of the segments before and after it.
+#[derive(Clone, Copy, Debug)]
+struct MovedHeights {
+    vertex: usize,
+    height_m: f64,
+    middles: [Option<f64>; 2],
+}
+
+/// A trial's heights: those of `cache`, but what the `moved` vertex changes.
+struct TrialHeights<'a, const V: usize> {
+    cache: &'a ChordCache<V>,
+    moved: Option<&'a MovedHeights>,
+}
+
+impl<const R: usize, const T: usize, const V: usize, const P: usize> PlotHeights<R, T, V, P> for TrialHeights<'_, V> {
+    #[inline(always)]
+    fn height_at(&mut self, problem: &Problem<R, T, V, P>, _: &Estimate<R, T, V>, point: &TrackPoint) -> f64 {
+        let k = point.vertex;
+        let (mut start, mut end, mut middle) = (
+            self.cache.vertices[k],
+            self.cache.vertices[k + 1],
+            self.cache.middles[k],
+        );
+        match self.moved {
+            Some(moved) if moved.vertex == k => (start, middle) = (moved.height_m, moved.middles[1]),
+            Some(moved) if moved.vertex == k + 1 => (end, middle) = (moved.height_m, moved.middles[0]),
+            _ => {}
+        }
+        match middle {
+            Some(middle_height_m) => {
+                let chord = ChordHeights {
+                    start: (start, Vector3::zeros()),
+                    end: (end, Vector3::zeros()),
+                    middle_height_m,
+                };
+                chord.at(point.weight).0
+            }
+            None => problem.height_and_gradient(&point.position).0,
         }
     }
 }
@@ -411,6 +544,39 @@ fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usi
     }
 }
 
+/// The stop of [`HookeJeevesConfig::converged_cost_decrease`]: how many step sizes in a row have each lowered the
+/// cost, by less than `threshold`.
+#[derive(Clone, Copy, Debug)]
+struct SmallGains {
+    threshold: f64,
+    start_cost: f64,
+    in_a_row: usize,
+}
+
+impl SmallGains {
+    /// The first step size starts at `cost`.
+    fn new(threshold: f64, cost: f64) -> Self {
+        SmallGains {
+            threshold,
+            start_cost: cost,
+            in_a_row: 0,
+        }
+    }
+
+    /// Ends the current step size at `cost`, the next starting there; true once two in a row gained less than
+    /// the threshold. A step size that gained nothing says only that it was too large, and breaks the run.
+    fn end_step_size(&mut self, cost: f64) -> bool {
+        let gain = self.start_cost - cost;
+        self.start_cost = cost;
+        self.in_a_row = if gain > 0.0 && gain < self.threshold {
+            self.in_a_row + 1
+        } else {
+            0
+        };
+        self.in_a_row >= 2
+    }
+}
+
 /// The current step of each kind of unknown.
 #[derive(Clone, Copy, Debug)]
 struct Steps {
@@ -444,7 +610,7 @@ impl Steps {
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
+impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
     /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way).
     fn shift(&self, estimate: &mut Estimate<R, T, V>, unknown: Unknown, delta: f64) {
         match unknown {
@@ -460,31 +626,78 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     }
 }
 
-/// `pattern = current + (current - base)`: the Hooke–Jeeves pattern move.
-fn pattern_point<const R: usize, const T: usize, const V: usize>(
-    pattern: &mut Estimate<R, T, V>,
+/// `base := current + (current - base)`: the Hooke–Jeeves pattern move, made over the base.
+fn to_pattern_point<const R: usize, const T: usize, const V: usize>(
+    base: &mut Estimate<R, T, V>,
     current: &Estimate<R, T, V>,
-    base: &Estimate<R, T, V>,
 ) {
-    pattern.clone_from(current);
-    for (p, b) in pattern.vertices.iter_mut().zip(base.vertices.iter()) {
-        *p += *p - b;
+    for (b, c) in base.vertices.iter_mut().zip(current.vertices.iter()) {
+        *b = c + (c - *b);
     }
-    for (p, b) in pattern.radar_errors.iter_mut().zip(base.radar_errors.iter()) {
+    for (b, c) in base.radar_errors.iter_mut().zip(current.radar_errors.iter()) {
         for term in Term::ALL {
-            *p.get_mut(term) += p.get(term) - b.get(term);
+            *b.get_mut(term) = c.get(term) + (c.get(term) - b.get(term));
         }
     }
-    for (p, b) in pattern
+    for (b, c) in base
         .altitude_offsets_m
         .iter_mut()
-        .zip(base.altitude_offsets_m.iter())
+        .zip(current.altitude_offsets_m.iter())
     {
-        *p += *p - b;
+        *b = c + (c - *b);
     }
 }
 
 /// A uniform draw in [-1, 1) from 53 random bits.
 fn symmetric_unit<G: RngCore>(rng: &mut G) -> f64 {
     (rng.next_u64() >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_small_gains_in_a_row_stop_the_search() {
+        let mut gains = SmallGains::new(1e-3, 100.0);
+        // Large, small, large (a hop across the minimum, then the rest), nothing (steps too large), small, small.
+        let ends = [90.0, 89.9995, 80.0, 80.0, 79.9999, 79.9998];
+        let stops: [bool; 6] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
+        assert_eq!(stops, [false, false, false, false, false, true]);
+    }
+
+    /// The trials take the heights they do not change from a cache. Near the minimum, where a sweep moves some
+    /// vertices and not their neighbours, it must still leave every cached height and cost as a fresh evaluation
+    /// at its estimate finds them.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_sweep_leaves_the_cost_caches_as_a_refresh_finds_them() {
+        extern crate std;
+        use crate::paper::{paper_problem, PaperHookeJeeves, PaperLm};
+        use crate::solve::lm::LmConfig;
+        use std::boxed::Box;
+
+        let problem = Box::new(paper_problem(1).expect("problem"));
+        let mut estimate = Estimate::from_plots(&*problem);
+        PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
+        let minimum = estimate.clone();
+        let search = &mut Box::new(PaperHookeJeeves::new()).caches;
+        let free = free_terms(&*problem, stored_terms::<1>());
+        let cost = search.refresh(&problem, &estimate);
+        let steps = Steps::scaled(&HookeJeevesConfig::default(), 1e-5);
+        let explored = search.explore(&problem, &mut estimate, cost, &steps, &free);
+        let moved = (minimum.vertices.iter().zip(&estimate.vertices))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            explored < cost && 0 < moved && moved < minimum.vertices.len(),
+            "{moved} vertices moved"
+        );
+        let explored_caches = search.clone();
+        search.refresh(&problem, &estimate);
+        assert_eq!(explored_caches.heights.vertices, search.heights.vertices);
+        assert_eq!(explored_caches.heights.middles, search.heights.middles);
+        assert_eq!(explored_caches.plot_costs, search.plot_costs);
+        assert_eq!(explored_caches.prior_costs, search.prior_costs);
+    }
 }
