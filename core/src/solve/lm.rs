@@ -111,7 +111,7 @@ pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, co
     /// [`NEGLIGIBLE_DAMPING`]: the covariance's information at the estimate, without assembling and eliminating
     /// the same system again.
     information: Option<TermMatrix<R>>,
-    /// The plots near the outlier cap at the last assembly.
+    /// The plots beyond the outlier cap or near it at the last assembly, with their sides.
     cap_sides: CapSides,
 }
 

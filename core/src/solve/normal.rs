@@ -517,7 +517,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         self.assemble_into(problem, estimate, loss, None)
     }
 
-    /// [`Self::assemble`], noting in `cap_sides` the plots near the outlier cap.
+    /// [`Self::assemble`], noting in `cap_sides` the plots beyond the outlier cap or near it.
     pub(crate) fn assemble_noting<const P: usize>(
         &mut self,
         problem: &Problem<R, T, V, P>,
