@@ -5,8 +5,9 @@
 //! track number) with one CAT034 north marker per antenna revolution, packed as a multiplexer would (every
 //! [`FLUSH_S`](crate::recording::multiplex::FLUSH_S) of plot time, or when a block is full, the blocks of all radars with pending records go out
 //! together as one datagram, one HDLC frame, one pcap packet), and written to any of: a recording (raw `.ast` or
-//! pcap), a UDP destination (unicast or multicast), a serial port (HDLC or raw framing). Output is paced by the
-//! plots' time of day divided by `--speed`, or as fast as possible with `--fast`.
+//! pcap), a UDP destination (unicast or multicast), a serial port (HDLC or raw framing). A live output (UDP,
+//! serial) is paced by the plots' time of day divided by `--speed`, or as fast as possible with `--fast`; a
+//! recording alone is written as fast as possible.
 //!
 //! With `--adsb`, an ADS-B ground station (SAC/SIC `--sac`/`--adsb-sic`) hears the aircraft that have a Mode S
 //! address (`--adsb-equipped-fraction` of them) every `--adsb-period-s`, with the given noise and a fraction of
@@ -92,10 +93,11 @@ pub struct SimulateArgs {
     baud: u32,
     #[arg(long, value_enum, default_value_t = Framing::Hdlc)]
     framing: Framing,
-    /// Playback speed: plot time runs this many times faster than wall time.
+    /// Playback speed of the live outputs (`--udp`, `--serial`): plot time runs this many times faster than wall
+    /// time. A recording alone is written as fast as possible: its times are the plots' own.
     #[arg(long, default_value_t = 1.0)]
     speed: f64,
-    /// As fast as possible (no pacing).
+    /// As fast as possible (no pacing), the live outputs too.
     #[arg(long)]
     fast: bool,
     /// Leave out the CAT034 north markers.
@@ -292,7 +294,7 @@ fn emit<const R: usize, const F: usize, const S: usize>(
 
     let mut packer =
         Packer::new(&scenario, &sources, !args.no_north_markers).with_adsb(adsb_source, adsb_reports.iter().copied());
-    let mut pacer = Pacer::new(if args.fast { None } else { Some(args.speed) });
+    let mut pacer = Pacer::new(pacing(args));
     let mut failure: Option<String> = None;
     let mut per_radar = vec![0usize; radar_count];
     let mut first_time: Option<f64> = None;
@@ -352,6 +354,13 @@ fn emit<const R: usize, const F: usize, const S: usize>(
         write_text(path, &(text + "\n"))?;
     }
     Ok(truth)
+}
+
+/// How many times faster than wall time plot time runs, or `None` for as fast as possible: only a live output
+/// is paced, since a recording keeps the plots' own times however fast it is written.
+fn pacing(args: &SimulateArgs) -> Option<f64> {
+    let live = args.udp.is_some() || args.serial.is_some();
+    (live && !args.fast).then_some(args.speed)
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), String> {

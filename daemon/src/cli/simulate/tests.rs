@@ -72,3 +72,22 @@ fn a_unicast_feed_alone_reads_back_too() {
     );
     assert_eq!(read, config);
 }
+
+/// Only a live output is paced: a recording alone is written as fast as possible, at any `--speed`.
+#[test]
+fn only_live_outputs_are_paced() {
+    let pacing_of = |arguments: &[&str]| {
+        let args = Command::try_parse_from(std::iter::once("simulate").chain(arguments.iter().copied()))
+            .unwrap()
+            .simulate;
+        pacing(&args)
+    };
+    assert_eq!(pacing_of(&["--recording", "a.pcap"]), None);
+    assert_eq!(pacing_of(&["--recording", "a.pcap", "--speed", "5"]), None);
+    assert_eq!(pacing_of(&["--udp", "127.0.0.1:8600"]), Some(1.0));
+    assert_eq!(
+        pacing_of(&["--serial", "/dev/ttyS9", "--recording", "a.pcap", "--speed", "5"]),
+        Some(5.0)
+    );
+    assert_eq!(pacing_of(&["--udp", "127.0.0.1:8600", "--fast"]), None);
+}
