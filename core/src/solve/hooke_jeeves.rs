@@ -3,14 +3,14 @@
 //! An exploratory sweep tries `+step` then `-step` on every unknown in turn and keeps what lowers the cost. A vertex
 //! coordinate only changes the residuals of the plots in its two adjacent segments (a contiguous run, see
 //! [`crate::problem`]) and its own height prior, and a bias only its radar's plots, so each trial re-evaluates just
-//! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).  The
-//! heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes (its
-//! own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the direction
-//! of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random perturbations
-//! drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search along the narrow
-//! valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a
-//! row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small fraction of one sigma
-//! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
+//! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).
+//! The heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes
+//! (its own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the
+//! direction of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random
+//! perturbations drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search
+//! along the narrow valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two
+//! step sizes in a row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small
+//! fraction of one sigma squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use heapless::Vec;
 use nalgebra::Vector3;

@@ -17,7 +17,7 @@ use nalgebra::{Cholesky, Matrix3, Vector3};
 
 use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
-use crate::problem::{Loss, Problem, TrackedPlot};
+use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 use crate::residual::{Components, ResidualValues};
 
@@ -452,25 +452,17 @@ impl CapSides {
                 let squared = problem
                     .chord_residual::<ResidualValues>(estimate, tracked, &point, &mut heights)
                     .squared_norm();
-                let (capped, weight) = loss.scaled(problem.plot_scale(tracked)).apply(squared);
+                let plot_loss = loss.scaled(problem.plot_scale(tracked));
+                let (capped, weight) = plot_loss.apply(squared);
                 match (noted & BEYOND_CAP != 0, weight == 0.0) {
                     (false, true) => squared - capped,
-                    (true, false) => self.capped_loss(problem, tracked) - capped,
+                    // Kept beyond: the constant any norm beyond the cap costs.
+                    (true, false) => plot_loss.apply(f64::INFINITY).0 - capped,
                     _ => 0.0,
                 }
             })
             .sum();
         Some(excess)
-    }
-
-    /// The constant a plot beyond the cap adds.
-    fn capped_loss<const R: usize, const T: usize, const V: usize, const P: usize>(
-        &self,
-        problem: &Problem<R, T, V, P>,
-        tracked: &TrackedPlot,
-    ) -> f64 {
-        let threshold = self.threshold * problem.plot_scale(tracked);
-        threshold * threshold
     }
 }
 
