@@ -18,16 +18,17 @@ use azbias_core::sim::{Flight, FlightState, PaperScenario, Scenario, SimRadar, S
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
+use azbias_core::storage::{Fixed, Storage};
 use criterion::{criterion_group, Criterion};
 use rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// The paper-size flights with every radar carrying the whole error model, every term estimated.
-type PaperFull = Problem<4, 3, 256, 2048>;
+type PaperFull = Problem<4, Fixed<3, 256, 2048>>;
 /// 4 radars, 12 aircraft, 30 minutes.
-type Traffic4x12 = Problem<4, 12, 2048, 12_288>;
+type Traffic4x12 = Problem<4, Fixed<12, 2048, 12_288>>;
 /// 8 radars, 60 aircraft, one hour.
-type Traffic8x60 = Problem<8, 60, 16_384, 196_608>;
+type Traffic8x60 = Problem<8, Fixed<60, 16_384, 196_608>>;
 
 /// Stack of the thread that builds and solves the large problems (bytes).
 const LARGE_STACK: usize = 1 << 30;
@@ -107,7 +108,7 @@ fn traffic<const R: usize, const F: usize>(span_s: f64) -> Scenario<R, F, 3> {
 
 fn traffic_problem<const R: usize, const F: usize, const T: usize, const V: usize, const P: usize>(
     span_s: f64,
-) -> Box<Problem<R, T, V, P>> {
+) -> Box<Problem<R, Fixed<T, V, P>>> {
     let scenario = traffic::<R, F>(span_s);
     Box::new(
         build_problem(
@@ -119,7 +120,7 @@ fn traffic_problem<const R: usize, const F: usize, const T: usize, const V: usiz
     )
 }
 
-fn describe<const R: usize, const T: usize, const V: usize, const P: usize>(name: &str, problem: &Problem<R, T, V, P>) {
+fn describe<const R: usize, S: Storage>(name: &str, problem: &Problem<R, S>) {
     eprintln!(
         "{name}: {} radars, {} tracks, {} vertices, {} plots",
         problem.radars().len(),
@@ -129,16 +130,11 @@ fn describe<const R: usize, const T: usize, const V: usize, const P: usize>(name
     );
 }
 
-fn bench_lm<const R: usize, const T: usize, const V: usize, const P: usize>(
-    c: &mut Criterion,
-    name: &str,
-    problem: &Problem<R, T, V, P>,
-    samples: usize,
-) {
+fn bench_lm<const R: usize, S: Storage>(c: &mut Criterion, name: &str, problem: &Problem<R, S>, samples: usize) {
     describe(name, problem);
     let initial = Box::new(Estimate::from_plots(problem));
     let mut estimate = initial.clone();
-    let mut solver = Box::new(LevenbergMarquardt::<R, T, V>::new());
+    let mut solver = Box::new(LevenbergMarquardt::<R, S>::new());
     let report = solver.solve(problem, &mut estimate, &LmConfig::default());
     eprintln!(
         "{name}: {:?} after {} iterations",
@@ -174,8 +170,8 @@ fn paper_full_lm(c: &mut Criterion) {
 fn paper_full_hooke_jeeves(c: &mut Criterion) {
     let problem = paper_full();
     let initial = Estimate::from_plots(&*problem);
-    let mut solver = Box::new(HookeJeeves::<4, 3, 256, 2048>::new());
-    let solve = |solver: &mut HookeJeeves<4, 3, 256, 2048>| {
+    let mut solver = Box::new(HookeJeeves::<4, Fixed<3, 256, 2048>>::new());
+    let solve = |solver: &mut HookeJeeves<4, Fixed<3, 256, 2048>>| {
         let mut estimate = initial.clone();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
         solver.solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)

@@ -8,14 +8,16 @@ use crate::problem::{Problem, ProblemConfig};
 use crate::radar::{Term, TermSet};
 use crate::scenario::{build_problem_estimating, ScenarioError};
 use crate::sim::PaperScenario;
+use crate::storage::Fixed;
 
-/// Capacities of the paper-size problem: 4 radars, 3 tracks, 256 vertices, 2048 plots.
-pub type PaperProblem = Problem<4, 3, 256, 2048>;
+/// Capacities of the paper-size problem: 3 tracks, 256 vertices, 2048 plots (and 4 radars).
+pub type PaperStorage = Fixed<3, 256, 2048>;
+pub type PaperProblem = Problem<4, PaperStorage>;
 
 /// The solvers' workspaces for it: the azimuth bias is the only term estimated, so they store that term's
 /// columns alone ([`crate::solve::stored_terms`]), a sixth of the whole model's per-vertex memory.
-pub type PaperLm = crate::solve::lm::LevenbergMarquardt<4, 3, 256, 1>;
-pub type PaperHookeJeeves = crate::solve::hooke_jeeves::HookeJeeves<4, 3, 256, 2048, 1>;
+pub type PaperLm = crate::solve::lm::LevenbergMarquardt<4, PaperStorage, 1>;
+pub type PaperHookeJeeves = crate::solve::hooke_jeeves::HookeJeeves<4, PaperStorage, 1>;
 
 /// Vertex spacing that gives the paper's ~600 unknowns on [`PaperScenario::paper_size`].
 pub const PAPER_VERTEX_SPACING_S: f64 = 12.5;

@@ -7,6 +7,8 @@
 //! adjacent segments) form one contiguous run: that is what makes a coordinate move cost O(plots nearby).
 
 use heapless::Vec;
+
+use crate::storage::{Buffer, Storage};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::geo::{Geodetic, LocalFrame};
@@ -35,6 +37,15 @@ pub const MIN_PLOTS_PER_MANOEUVRE_SEGMENT: usize = 2;
 
 /// Fewest plots a track segment may hold: with fewer, a vertex is pinned by too little data.
 pub const MIN_PLOTS_PER_SEGMENT: usize = 3;
+
+/// Vertices a problem holds at most, over all its tracks, whatever its storage: a plot names its segment's first
+/// vertex in 16 bits (two bytes a plot, which keep the paper-size problem within a radar-site processor's RAM).
+/// At the default spacing that is 364 aircraft-hours.
+pub const MAX_VERTICES: usize = u16::MAX as usize;
+/// Tracks a problem holds at most, whatever its storage: a plot names its track in 16 bits.
+pub const MAX_TRACKS: usize = u16::MAX as usize;
+/// Plots a problem holds at most, whatever its storage: a segment names its first plot in 32 bits.
+pub const MAX_PLOTS: usize = u32::MAX as usize;
 
 /// Height assumed for aircraft that report no altitude (m above the ellipsoid), the centre of a weak prior.
 pub const ASSUMED_HEIGHT_M: f64 = 6000.0;
@@ -253,21 +264,21 @@ pub struct TrackedPlot {
     pub elevation_rad: f32,
 }
 
-/// Radars, tracks and plots, with capacities `R` radars, `T` tracks, `V` vertices and `P` plots.
+/// Radars, tracks and plots: at most `R` radars, and tracks, vertices and plots in the buffers of `S`.
 #[derive(Clone, Debug)]
-pub struct Problem<const R: usize, const T: usize, const V: usize, const P: usize> {
+pub struct Problem<const R: usize, S: Storage> {
     config: ProblemConfig,
     frame: LocalFrame,
     radars: Vec<RadarGeometry, R>,
-    tracks: Vec<Track, T>,
-    plots: Vec<TrackedPlot, P>,
+    tracks: S::Tracks<Track>,
+    plots: S::Plots<TrackedPlot>,
     /// Per vertex: the time it stands for (s of day).
-    vertex_times: Vec<f64, V>,
+    vertex_times: S::Vertices<f64>,
     /// Per vertex: index of the first plot of the segment that starts at it (the track's end for its last vertex).
-    first_plot_of_segment: Vec<u32, V>,
+    first_plot_of_segment: S::Vertices<u32>,
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
+impl<const R: usize, S: Storage> Problem<R, S> {
     /// A problem over these radars, with no tracks yet. The system frame is the tangent frame at the sites'
     /// centroid.
     pub fn new(radars: &[Radar], config: ProblemConfig) -> Result<Self, ProblemError> {
@@ -305,10 +316,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             config,
             frame,
             radars: geometries,
-            tracks: Vec::new(),
-            plots: Vec::new(),
-            vertex_times: Vec::new(),
-            first_plot_of_segment: Vec::new(),
+            tracks: Default::default(),
+            plots: Default::default(),
+            vertex_times: Default::default(),
+            first_plot_of_segment: Default::default(),
         })
     }
 
@@ -341,10 +352,10 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
         plots: &[Plot],
         earlier_vertex_times: &[f64],
     ) -> Result<usize, ProblemError> {
-        if self.tracks.is_full() {
+        if self.tracks.is_full() || self.tracks.len() >= MAX_TRACKS {
             return Err(ProblemError::TooManyTracks);
         }
-        if self.plots.len() + plots.len() > P {
+        if self.plots.len() + plots.len() > self.plots.max_len().min(MAX_PLOTS) {
             return Err(ProblemError::TooManyPlots);
         }
         for plot in plots {
@@ -393,8 +404,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
 
         // Place vertices: the first at the first plot, the last at the last plot, and in between halfway between
         // the plot that completes a segment and the next one; segments are shorter where the track manoeuvres.
-        let mut times: Vec<f64, V> = Vec::new();
-        let push_time = |times: &mut Vec<f64, V>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
+        let mut times: S::Vertices<f64> = Default::default();
+        let push_time = |times: &mut S::Vertices<f64>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
         let chord_allowance_m = self.chord_allowance_m(stored);
         let (first_time, last_time) = (stored[0].plot.time_s, stored[stored.len() - 1].plot.time_s);
         // The earlier first and last vertices sat at that window's end plots, not where the track needed them.
@@ -455,7 +466,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
             }
             push_time(&mut times, last_time)
         })();
-        if result.is_err() || first_vertex + times.len() > V || first_vertex + times.len() > usize::from(u16::MAX) {
+        if result.is_err() || first_vertex + times.len() > self.vertex_times.max_len().min(MAX_VERTICES) {
             self.plots.truncate(first_plot);
             return Err(ProblemError::TooManyVertices);
         }

@@ -24,6 +24,7 @@ use crate::math::{atan2, cos, sin, sqrt, wrap_pi};
 use crate::plot::Altitude;
 use crate::problem::{norm, Problem, TrackedPlot, Weighting};
 use crate::radar::{RadarErrors, SensorKind, Term, TERMS};
+use crate::storage::Storage;
 
 /// Where a plot's residual components go as they are computed: with their derivatives ([`PlotResidual`], for
 /// the normal equations) or as values alone ([`ResidualValues`], for the passes that need only the cost, where
@@ -137,7 +138,7 @@ fn terms_with(entries: &[(Term, f64)]) -> [f64; TERMS] {
     d
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
+impl<const R: usize, S: Storage> Problem<R, S> {
     /// The residual of `tracked` against the track point `point` (system frame) moving at `velocity` (m/s), for
     /// its radar's `errors` and its track's altitude offset `offset_m` (pressure altitude + offset = height).
     pub fn residual(

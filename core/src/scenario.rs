@@ -9,6 +9,7 @@ use crate::problem::{Problem, ProblemConfig, ProblemError};
 use crate::radar::{Radar, TermSet};
 use crate::sim::adsb::AdsbStation;
 use crate::sim::{Scenario, SimError};
+use crate::storage::{Buffer, Storage};
 
 /// Why a scenario could not become a problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,19 +57,11 @@ pub fn radars_estimating<const R: usize, const F: usize, const S: usize>(
 ///
 /// To stay within one aircraft's plots of scratch memory, the scenario is run once per aircraft from a clone of
 /// `rng`, so every pass draws the same plots.
-pub fn build_problem<
-    const R: usize,
-    const F: usize,
-    const S: usize,
-    const T: usize,
-    const V: usize,
-    const P: usize,
-    G,
->(
+pub fn build_problem<const R: usize, const F: usize, const S: usize, Store: Storage, G>(
     scenario: &Scenario<R, F, S>,
     rng: &G,
     config: ProblemConfig,
-) -> Result<Problem<R, T, V, P>, ScenarioError>
+) -> Result<Problem<R, Store>, ScenarioError>
 where
     G: RngCore + Clone,
 {
@@ -76,20 +69,12 @@ where
 }
 
 /// [`build_problem`], every radar to have `terms` estimated.
-pub fn build_problem_estimating<
-    const R: usize,
-    const F: usize,
-    const S: usize,
-    const T: usize,
-    const V: usize,
-    const P: usize,
-    G,
->(
+pub fn build_problem_estimating<const R: usize, const F: usize, const S: usize, Store: Storage, G>(
     scenario: &Scenario<R, F, S>,
     rng: &G,
     config: ProblemConfig,
     terms: TermSet,
-) -> Result<Problem<R, T, V, P>, ScenarioError>
+) -> Result<Problem<R, Store>, ScenarioError>
 where
     G: RngCore + Clone,
 {
@@ -102,23 +87,14 @@ where
 /// aircraft's track. The station's noise is drawn from `station_rng`, independent of the radars'. The problem
 /// needs room for one sensor more than the scenario has radars (`R2 > R`).
 #[allow(clippy::too_many_arguments)]
-pub fn build_problem_referenced<
-    const R: usize,
-    const F: usize,
-    const S: usize,
-    const R2: usize,
-    const T: usize,
-    const V: usize,
-    const P: usize,
-    G,
->(
+pub fn build_problem_referenced<const R: usize, const F: usize, const S: usize, const R2: usize, Store: Storage, G>(
     scenario: &Scenario<R, F, S>,
     rng: &G,
     station: &AdsbStation,
     station_rng: &G,
     config: ProblemConfig,
     terms: TermSet,
-) -> Result<Problem<R2, T, V, P>, ScenarioError>
+) -> Result<Problem<R2, Store>, ScenarioError>
 where
     G: RngCore + Clone,
 {
@@ -134,22 +110,13 @@ where
 }
 
 /// One track per aircraft, of its radar plots and (with a station) its ADS-B reports as plots of the last sensor.
-fn build<
-    const R: usize,
-    const F: usize,
-    const S: usize,
-    const R2: usize,
-    const T: usize,
-    const V: usize,
-    const P: usize,
-    G,
->(
+fn build<const R: usize, const F: usize, const S: usize, const R2: usize, Store: Storage, G>(
     scenario: &Scenario<R, F, S>,
     radars: &[Radar],
     rng: &G,
     station: Option<(&AdsbStation, &G)>,
     config: ProblemConfig,
-) -> Result<Problem<R2, T, V, P>, ScenarioError>
+) -> Result<Problem<R2, Store>, ScenarioError>
 where
     G: RngCore + Clone,
 {
@@ -160,7 +127,7 @@ where
         let site = LocalFrame::at(radars[0].site);
         (station, station_rng, site, (radars.len() - 1) as u8)
     });
-    let mut plots: Vec<Plot, P> = Vec::new();
+    let mut plots = Store::Plots::<Plot>::default();
     for aircraft in 0..scenario.flights().len() {
         plots.clear();
         let mut overflow = false;

@@ -10,10 +10,11 @@ use azbias_core::scenario::{build_problem_estimating, radars_estimating};
 use azbias_core::sim::{azimuth_bias_only, Flight, FlightState, Scenario, TestOptions, STANDARD_ERRORS};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{BiasStatus, Estimate, SolveReport, Termination, TimeBiasGauge};
+use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-type TestProblem = Problem<4, 8, 512, 4096>;
+type TestProblem = Problem<4, Fixed<8, 512, 4096>>;
 
 const AZIMUTH_ONLY: TermSet = TermSet::of(&[Term::AzimuthBias]);
 
@@ -25,9 +26,9 @@ fn options() -> TestOptions {
     }
 }
 
-fn solve_lm(problem: &TestProblem) -> (SolveReport<4>, Estimate<4, 8, 512>) {
+fn solve_lm(problem: &TestProblem) -> (SolveReport<4>, Estimate<4, Fixed<8, 512, 4096>>) {
     let mut estimate = Estimate::from_plots(problem);
-    let mut solver = Box::new(LevenbergMarquardt::<4, 8, 512>::new());
+    let mut solver = Box::new(LevenbergMarquardt::<4, Fixed<8, 512, 4096>>::new());
     let report = solver.solve(problem, &mut estimate, &LmConfig::default());
     (report, estimate)
 }

@@ -10,11 +10,12 @@ use azbias_core::scenario::{build_problem, radars};
 use azbias_core::sim::{Flight, FlightState, Scenario, TestOptions};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{BiasStatus, Estimate, SolveReport, TimeBiasGauge};
+use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-type BusyProblem = Problem<4, 16, 4096, 16384>;
-type Solver = LevenbergMarquardt<4, 16, 4096>;
+type BusyProblem = Problem<4, Fixed<16, 4096, 16384>>;
+type Solver = LevenbergMarquardt<4, Fixed<16, 4096, 16384>>;
 
 /// Four radars and eight aircraft: straight legs across the area, turns, a take-off and a landing.
 fn scenario(options: &TestOptions) -> Scenario<4, 16, 8> {

@@ -12,10 +12,11 @@ use azbias_core::sim::{DayScenario, Scenario};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::report::HELD_TERM_SIGMA;
 use azbias_core::solve::{Estimate, TimeBiasGauge};
+use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-type LoneProblem = Problem<8, 4, 2048, 8192>;
+type LoneProblem = Problem<8, Fixed<4, 2048, 8192>>;
 type LoneScenario = Scenario<8, 4, 48>;
 
 /// The day's radars and the flights in the air over `[start_s, end_s]`, plots in that span only.
@@ -67,7 +68,7 @@ fn lone_aircraft_reports_only_what_it_determines() {
             .unwrap(),
         );
         let mut estimate = Estimate::from_plots(&*problem);
-        let mut solver = Box::new(LevenbergMarquardt::<8, 4, 2048>::new());
+        let mut solver = Box::new(LevenbergMarquardt::<8, Fixed<4, 2048, 8192>>::new());
         let report = solver.solve(&problem, &mut estimate, &LmConfig::default());
         assert!(report.termination.was_successful(), "{report:?}");
         let truth: Vec<_> = scenario.radars().iter().map(|radar| radar.errors).collect();

@@ -8,6 +8,7 @@ use azbias_core::scenario::build_problem_estimating;
 use azbias_core::sim::{azimuth_bias_only, Scenario, TestOptions, STANDARD_ERRORS};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
+use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -24,10 +25,10 @@ fn reported_sigma_matches_empirical_spread() {
     let truth = scenario.biases_rad();
     let mut squared_errors = [0.0; 3];
     let mut squared_sigmas = [0.0; 3];
-    let mut solver = LevenbergMarquardt::<3, 1, 256>::new();
+    let mut solver = LevenbergMarquardt::<3, Fixed<1, 256, 2048>>::new();
     for seed in 0..SEEDS {
         let rng = Xoshiro256PlusPlus::seed_from_u64(1000 + seed);
-        let problem: Problem<3, 1, 256, 2048> =
+        let problem: Problem<3, Fixed<1, 256, 2048>> =
             build_problem_estimating(&scenario, &rng, ProblemConfig::default(), azimuth_only).unwrap();
         let mut estimate = Estimate::from_plots(&problem);
         let report = solver.solve(&problem, &mut estimate, &LmConfig::default());

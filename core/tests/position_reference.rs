@@ -12,13 +12,14 @@ use azbias_core::sim::adsb::AdsbStation;
 use azbias_core::sim::{Scenario, TestOptions};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{BiasStatus, Estimate, SolveReport, TimeBiasGauge};
+use azbias_core::storage::Fixed;
 use nalgebra::Vector3;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// Up to four radars and the ADS-B station.
-type ReferencedProblem = Problem<5, 16, 4096, 32768>;
-type Solver = LevenbergMarquardt<5, 16, 4096>;
+type ReferencedProblem = Problem<5, Fixed<16, 4096, 32768>>;
+type Solver = LevenbergMarquardt<5, Fixed<16, 4096, 32768>>;
 
 const HORIZONTAL_SIGMA_M: f64 = 10.0;
 const VERTICAL_SIGMA_M: f64 = 15.0;
@@ -36,7 +37,7 @@ fn sensors() -> [Radar; 2] {
 }
 
 /// A problem with one track whose plots are the reference's reports of positions 150-200 km from its site.
-fn reference_problem(weighting: Weighting) -> (Problem<2, 1, 16, 32>, LocalFrame, Vec<Geodetic>) {
+fn reference_problem(weighting: Weighting) -> (Problem<2, Fixed<1, 16, 32>>, LocalFrame, Vec<Geodetic>) {
     let sensors = sensors();
     let config = ProblemConfig {
         weighting,

@@ -7,9 +7,10 @@ use azbias_core::problem::{Problem, ProblemConfig, Weighting};
 use azbias_core::radar::{Radar, RadarErrors, Term};
 use azbias_core::residual::Components;
 use azbias_core::solve::Estimate;
+use azbias_core::storage::Fixed;
 use nalgebra::Vector3;
 
-type Small = Problem<2, 1, 16, 32>;
+type Small = Problem<2, Fixed<1, 16, 32>>;
 
 fn radars() -> [Radar; 2] {
     [

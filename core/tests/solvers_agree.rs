@@ -8,10 +8,11 @@ use azbias_core::sim::PaperScenario;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
+use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-type PaperProblem = Problem<4, 3, 256, 2048>;
+type PaperProblem = Problem<4, Fixed<3, 256, 2048>>;
 
 #[test]
 fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
@@ -24,12 +25,13 @@ fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
         Box::new(build_problem(&scenario, &Xoshiro256PlusPlus::seed_from_u64(42), config).unwrap());
 
     let mut lm_estimate = Estimate::from_plots(&*problem);
-    let lm = LevenbergMarquardt::<4, 3, 256>::new().solve(&problem, &mut lm_estimate, &LmConfig::default());
+    let lm =
+        LevenbergMarquardt::<4, Fixed<3, 256, 2048>>::new().solve(&problem, &mut lm_estimate, &LmConfig::default());
     assert!(lm.termination.was_successful(), "{lm:?}");
 
     let mut hj_estimate = Estimate::from_plots(&*problem);
     let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(7);
-    let hj = HookeJeeves::<4, 3, 256, 2048>::new().solve(
+    let hj = HookeJeeves::<4, Fixed<3, 256, 2048>>::new().solve(
         &problem,
         &mut hj_estimate,
         &HookeJeevesConfig::default(),

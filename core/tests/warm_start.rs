@@ -7,11 +7,12 @@ use azbias_core::scenario::build_problem;
 use azbias_core::sim::{Scenario, TestOptions};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
+use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-type TestProblem = Problem<4, 16, 4096, 16384>;
-type Solver = LevenbergMarquardt<4, 16, 4096>;
+type TestProblem = Problem<4, Fixed<16, 4096, 16384>>;
+type Solver = LevenbergMarquardt<4, Fixed<16, 4096, 16384>>;
 
 fn problem(seed: u64) -> Box<TestProblem> {
     let scenario = Scenario::<4, 16, 8>::mixed(

@@ -100,10 +100,6 @@ pub struct ReportParts<'a> {
 impl Report {
     /// One window's report (without the feeds' counters, which the run loop adds).
     pub fn assemble(parts: ReportParts<'_>) -> Report {
-        let mut association = parts.association;
-        if parts.solved.is_none() {
-            association.over_capacity = 0;
-        }
         Report {
             time_utc: format_utc(parts.now),
             window: parts.window,
@@ -121,7 +117,7 @@ impl Report {
             iterations: parts.solved.map_or(0, |s| s.iterations),
             residual_variance: parts.solved.map(|s| s.residual_variance),
             time_bias_gauge: parts.solved.map(|s| gauge_name(s.time_bias_gauge).to_owned()),
-            association,
+            association: parts.association,
             counters: parts.counters,
             feeds: Vec::new(),
         }
@@ -415,7 +411,7 @@ pub struct AssociationSummary {
     pub unidentified: usize,
     /// Plots in tracks only one radar saw, or too short to solve: left out.
     pub single_radar: usize,
-    /// Plots of shared tracks left out because the problem was full (aircraft, plot or vertex capacity).
+    /// Plots of shared tracks the solve could not take (beyond the problem's 16-bit vertex or track index).
     pub over_capacity: usize,
     /// Reference reports whose address no radar track of the window has at their time: not used.
     #[serde(default)]

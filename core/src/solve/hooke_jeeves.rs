@@ -12,7 +12,7 @@
 //! step sizes in a row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small
 //! fraction of one sigma squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
-use heapless::Vec;
+use crate::storage::{Buffer, Storage};
 use nalgebra::Vector3;
 use rand_core::RngCore;
 
@@ -81,22 +81,22 @@ enum Unknown {
 /// Workspace: the cost caches, the base point of the pattern moves and the normal equations used for the final
 /// uncertainty, all of fixed size.
 #[derive(Clone, Debug)]
-pub struct HookeJeeves<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize = TERMS> {
-    caches: CostCaches<R, T, V, P>,
+pub struct HookeJeeves<const R: usize, S: Storage, const M: usize = TERMS> {
+    caches: CostCaches<R, S>,
     /// The point a sweep started from; while the pattern moves are tried, the pattern point itself (the base is
     /// needed again only once a jump has paid, and then it is the point the jump was made from).
-    base: Estimate<R, T, V>,
-    normal: NormalEquations<R, T, V, M>,
+    base: Estimate<R, S>,
+    normal: NormalEquations<R, S, M>,
 }
 
 /// Per-plot and per-vertex costs at the point being explored, and the trial's.
 #[derive(Clone, Debug)]
-struct CostCaches<const R: usize, const T: usize, const V: usize, const P: usize> {
-    plot_costs: Vec<f64, P>,
-    trial_costs: Vec<f64, P>,
-    prior_costs: Vec<f64, V>,
+struct CostCaches<const R: usize, S: Storage> {
+    plot_costs: S::Plots<f64>,
+    trial_costs: S::Plots<f64>,
+    prior_costs: S::Vertices<f64>,
     trial_prior: f64,
-    heights: ChordCache<V>,
+    heights: ChordCache<S>,
     /// A vertex trial's heights, those it changes.
     trial_heights: MovedHeights,
     /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
@@ -104,25 +104,23 @@ struct CostCaches<const R: usize, const T: usize, const V: usize, const P: usize
     gauge_dependent: Option<usize>,
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> Default
-    for HookeJeeves<R, T, V, P, M>
-{
+impl<const R: usize, S: Storage, const M: usize> Default for HookeJeeves<R, S, M> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize> HookeJeeves<R, T, V, P, M> {
+impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
     pub fn new() -> Self {
         HookeJeeves {
             caches: CostCaches {
-                plot_costs: Vec::new(),
-                trial_costs: Vec::new(),
-                prior_costs: Vec::new(),
+                plot_costs: Default::default(),
+                trial_costs: Default::default(),
+                prior_costs: Default::default(),
                 trial_prior: 0.0,
                 heights: ChordCache {
-                    vertices: Vec::new(),
-                    middles: Vec::new(),
+                    vertices: Default::default(),
+                    middles: Default::default(),
                 },
                 trial_heights: MovedHeights {
                     vertex: 0,
@@ -132,9 +130,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
                 gauge_dependent: None,
             },
             base: Estimate {
-                vertices: Vec::new(),
+                vertices: Default::default(),
                 radar_errors: [Default::default(); R],
-                altitude_offsets_m: [0.0; T],
+                altitude_offsets_m: Default::default(),
             },
             normal: NormalEquations::new(),
         }
@@ -145,8 +143,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     /// and the search repeated from there.
     pub fn solve<G: RngCore>(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
         config: &HookeJeevesConfig,
         rng: &mut G,
     ) -> SolveReport<R> {
@@ -187,8 +185,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     /// radars kept summing to zero.
     fn search<G: RngCore>(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
         config: &HookeJeevesConfig,
         free: &[TermSet; R],
         gauge: Option<&[bool; R]>,
@@ -248,9 +246,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize, const M: us
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
+impl<const R: usize, S: Storage> CostCaches<R, S> {
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
-    fn refresh(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>) -> f64 {
+    fn refresh(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
         let heights = &mut self.heights;
         heights.vertices.clear();
         heights.middles.clear();
@@ -285,8 +283,8 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
     /// One exploratory sweep over every unknown; returns the new cost.
     fn explore(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
         mut cost: f64,
         steps: &Steps,
         free: &[TermSet; R],
@@ -319,13 +317,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
 
     /// Tries `+step` then `-step` on one unknown, keeps the first that lowers the cost; returns the change in
     /// cost (zero or negative).
-    fn try_move(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
-        unknown: Unknown,
-        step: f64,
-    ) -> f64 {
+    fn try_move(&mut self, problem: &Problem<R, S>, estimate: &mut Estimate<R, S>, unknown: Unknown, step: f64) -> f64 {
         for signed_step in [step, -step] {
             self.shift(estimate, unknown, signed_step);
             let change = self.change_in_cost(problem, estimate, unknown);
@@ -339,7 +331,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
     }
 
     /// Cost change of the plots (and prior) that `unknown` touches, with their new costs left in the trial cache.
-    fn change_in_cost(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) -> f64 {
+    fn change_in_cost(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, unknown: Unknown) -> f64 {
         let mut change = 0.0;
         let moved = match unknown {
             Unknown::Vertex { track, vertex, .. } => {
@@ -378,7 +370,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
     }
 
     /// Takes the trial costs of the move just evaluated into the cache.
-    fn commit(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, unknown: Unknown) {
+    fn commit(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, unknown: Unknown) {
         let (plot_costs, trial_costs) = (&mut self.plot_costs, &self.trial_costs);
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             plot_costs[j] = trial_costs[j]
@@ -403,9 +395,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
     #[allow(clippy::too_many_arguments)]
     fn random_search<G: RngCore>(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
-        trial: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        trial: &mut Estimate<R, S>,
         cost: f64,
         steps: &Steps,
         free: &[TermSet; R],
@@ -457,9 +449,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
 /// the costs do not want. A trial computes only the heights its move changes, and a term's or an offset's none,
 /// where building each segment's chord again cost a term's trial three heights per segment.
 #[derive(Clone, Debug)]
-struct ChordCache<const V: usize> {
-    vertices: Vec<f64, V>,
-    middles: Vec<Option<f64>, V>,
+struct ChordCache<S: Storage> {
+    vertices: S::Vertices<f64>,
+    middles: S::Vertices<Option<f64>>,
 }
 
 /// The heights a vertex's trial changes: the vertex's own and the middles of the segments before and after it.
@@ -471,14 +463,14 @@ struct MovedHeights {
 }
 
 /// A trial's heights: those of `cache`, but what the `moved` vertex changes.
-struct TrialHeights<'a, const V: usize> {
-    cache: &'a ChordCache<V>,
+struct TrialHeights<'a, S: Storage> {
+    cache: &'a ChordCache<S>,
     moved: Option<&'a MovedHeights>,
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> PlotHeights<R, T, V, P> for TrialHeights<'_, V> {
+impl<const R: usize, S: Storage> PlotHeights<R, S> for TrialHeights<'_, S> {
     #[inline(always)]
-    fn height_at(&mut self, problem: &Problem<R, T, V, P>, _: &Estimate<R, T, V>, point: &TrackPoint) -> f64 {
+    fn height_at(&mut self, problem: &Problem<R, S>, _: &Estimate<R, S>, point: &TrackPoint) -> f64 {
         let k = point.vertex;
         let (mut start, mut end, mut middle) = (
             self.cache.vertices[k],
@@ -506,9 +498,9 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> PlotHeights
 
 /// Calls `f` with the index of every plot whose residual `unknown` changes (with the mean-zero time gauge, a time
 /// bias moves the `gauge_dependent` radar's too).
-fn for_each_touched<const R: usize, const T: usize, const V: usize, const P: usize>(
-    problem: &Problem<R, T, V, P>,
-    estimate: &Estimate<R, T, V>,
+fn for_each_touched<const R: usize, S: Storage>(
+    problem: &Problem<R, S>,
+    estimate: &Estimate<R, S>,
     unknown: Unknown,
     gauge_dependent: Option<usize>,
     mut f: impl FnMut(usize),
@@ -610,9 +602,9 @@ impl Steps {
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<R, T, V, P> {
+impl<const R: usize, S: Storage> CostCaches<R, S> {
     /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way).
-    fn shift(&self, estimate: &mut Estimate<R, T, V>, unknown: Unknown, delta: f64) {
+    fn shift(&self, estimate: &mut Estimate<R, S>, unknown: Unknown, delta: f64) {
         match unknown {
             Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis] += delta,
             Unknown::Term { radar, term } => {
@@ -627,10 +619,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> CostCaches<
 }
 
 /// `base := current + (current - base)`: the Hooke–Jeeves pattern move, made over the base.
-fn to_pattern_point<const R: usize, const T: usize, const V: usize>(
-    base: &mut Estimate<R, T, V>,
-    current: &Estimate<R, T, V>,
-) {
+fn to_pattern_point<const R: usize, S: Storage>(base: &mut Estimate<R, S>, current: &Estimate<R, S>) {
     for (b, c) in base.vertices.iter_mut().zip(current.vertices.iter()) {
         *b = c + (c - *b);
     }

@@ -1,5 +1,5 @@
-//! Levenberg–Marquardt on the structured normal equations ([`super::normal`]): one iteration costs
-//! O(plots + vertices), without allocation.
+//! Levenberg–Marquardt on the structured normal equations (`solve/normal.rs`): one iteration costs
+//! O(plots + vertices), in the caller's storage ([`crate::storage`]).
 
 use super::normal::{stored_terms, CapSides, NormalEquations, TermMatrix};
 use super::report::{
@@ -9,6 +9,7 @@ use super::report::{
 use super::{drop_held_from_gauge, hold_at_zero, Estimate};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
+use crate::storage::Storage;
 
 /// Settings of a Levenberg–Marquardt solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,10 +104,10 @@ const MAX_OBSERVABILITY_ROUNDS: usize = TERMS;
 /// `M` terms of the error model (all by default; 1 for the azimuth bias alone, see
 /// [`super::stored_terms`]).
 #[derive(Clone, Debug)]
-pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, const M: usize = TERMS> {
-    normal: NormalEquations<R, T, V, M>,
-    step: Estimate<R, T, V>,
-    trial: Estimate<R, T, V>,
+pub struct LevenbergMarquardt<const R: usize, S: Storage, const M: usize = TERMS> {
+    normal: NormalEquations<R, S, M>,
+    step: Estimate<R, S>,
+    trial: Estimate<R, S>,
     /// The reduced term matrix of the last solve since the last assembly, when its damping was at most
     /// [`NEGLIGIBLE_DAMPING`]: the covariance's information at the estimate, without assembling and eliminating
     /// the same system again.
@@ -122,18 +123,18 @@ pub struct LevenbergMarquardt<const R: usize, const T: usize, const V: usize, co
 /// cold solve ends near this damping, and so skips one assembly and elimination for its covariance.
 const NEGLIGIBLE_DAMPING: f64 = 1e-5;
 
-impl<const R: usize, const T: usize, const V: usize, const M: usize> Default for LevenbergMarquardt<R, T, V, M> {
+impl<const R: usize, S: Storage, const M: usize> Default for LevenbergMarquardt<R, S, M> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMarquardt<R, T, V, M> {
+impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
     pub fn new() -> Self {
         let empty = Estimate {
-            vertices: heapless::Vec::new(),
+            vertices: Default::default(),
             radar_errors: [Default::default(); R],
-            altitude_offsets_m: [0.0; T],
+            altitude_offsets_m: Default::default(),
         };
         LevenbergMarquardt {
             normal: NormalEquations::new(),
@@ -150,10 +151,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
     /// Terms a radar does not estimate, or without plots, are held at zero. Terms the solution shows to be
     /// unobservable are then held at zero too, one per radar at a time, and the solve repeated from there, so that
     /// what they absorbed returns to the terms the data do determine.
-    pub fn solve<const P: usize>(
+    pub fn solve(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
         config: &LmConfig,
     ) -> SolveReport<R> {
         self.step.clone_from(estimate);
@@ -203,10 +204,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
 
     /// The first (Huber) phase, when the problem has one and the start is not `near_minimum`, then the final
     /// loss.
-    fn phases<const P: usize>(
+    fn phases(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
         config: &LmConfig,
         near_minimum: bool,
     ) -> Phase {
@@ -245,10 +246,10 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
     /// cap counted on the side the model kept them: the model is then exact over the step, and the step's end
     /// the minimum of the cost with the plots sorted into inliers and outliers as at its start. Otherwise the
     /// trial is assembled as any other.
-    fn minimise<const P: usize>(
+    fn minimise(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &mut Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
         config: &LmConfig,
         loss: Loss,
         near_minimum: bool,
@@ -346,14 +347,9 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMarquardt<R, T, V, M> {
+impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
     /// Assembles the system at `estimate`; the last solve's term information is then of another system.
-    fn assemble<const P: usize>(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
-        loss: Loss,
-    ) -> f64 {
+    fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss) -> f64 {
         self.information = None;
         self.normal
             .assemble_noting(problem, estimate, loss, &mut self.cap_sides)
@@ -361,12 +357,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> LevenbergMa
 
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton
     /// step promises no decrease beyond rounding, stalled otherwise.
-    fn runaway_verdict<const P: usize>(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        config: &LmConfig,
-        cost: f64,
-    ) -> Termination {
+    fn runaway_verdict(&mut self, problem: &Problem<R, S>, config: &LmConfig, cost: f64) -> Termination {
         let information = self.normal.solve(problem, config.initial_damping, &mut self.step);
         let Some(information) = information else {
             return Termination::Stalled;
@@ -393,11 +384,7 @@ struct Phase {
 }
 
 /// `trial = base + step`, over every unknown.
-fn add_step<const R: usize, const T: usize, const V: usize>(
-    trial: &mut Estimate<R, T, V>,
-    base: &Estimate<R, T, V>,
-    step: &Estimate<R, T, V>,
-) {
+fn add_step<const R: usize, S: Storage>(trial: &mut Estimate<R, S>, base: &Estimate<R, S>, step: &Estimate<R, S>) {
     trial.clone_from(base);
     for (vertex, delta) in trial.vertices.iter_mut().zip(step.vertices.iter()) {
         *vertex += delta;

@@ -11,7 +11,6 @@ mod normal;
 pub mod report;
 
 use crate::residual::{Components, ResidualValues};
-use heapless::Vec;
 use nalgebra::Vector3;
 
 use crate::plot::Altitude;
@@ -19,51 +18,82 @@ use crate::problem::{
     norm, ChordHeights, Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M, MAX_INTERPOLATED_CHORD_M,
 };
 use crate::radar::{RadarErrors, SensorKind, TermSet};
+use crate::storage::{Buffer, Storage};
 
 pub use normal::stored_terms;
 pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination, TimeBiasGauge};
 
 /// Values of every unknown: track vertices (system frame), radar errors, and per-track altitude offsets.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Estimate<const R: usize, const T: usize, const V: usize> {
-    pub vertices: Vec<Vector3<f64>, V>,
+#[derive(Debug)]
+pub struct Estimate<const R: usize, S: Storage> {
+    pub vertices: S::Vertices<Vector3<f64>>,
     pub radar_errors: [RadarErrors; R],
     /// Height minus pressure altitude, per track (m); zero for tracks without Mode C.
-    pub altitude_offsets_m: [f64; T],
+    pub altitude_offsets_m: S::Tracks<f64>,
 }
 
-impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
+// By hand for `clone_from`, which the solvers call every step: growable buffers then keep their allocations.
+impl<const R: usize, S: Storage> Clone for Estimate<R, S> {
+    fn clone(&self) -> Self {
+        Estimate {
+            vertices: self.vertices.clone(),
+            radar_errors: self.radar_errors,
+            altitude_offsets_m: self.altitude_offsets_m.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.vertices.clone_from(&source.vertices);
+        self.radar_errors = source.radar_errors;
+        self.altitude_offsets_m.clone_from(&source.altitude_offsets_m);
+    }
+}
+
+impl<const R: usize, S: Storage> PartialEq for Estimate<R, S> {
+    fn eq(&self, other: &Self) -> bool {
+        self.vertices[..] == other.vertices[..]
+            && self.radar_errors == other.radar_errors
+            && self.altitude_offsets_m[..] == other.altitude_offsets_m[..]
+    }
+}
+
+impl<const R: usize, S: Storage> Estimate<R, S> {
     /// A first estimate from the plots alone: no bias, no offset, and each track the polyline (on its vertex
     /// times) nearest, in least squares, to the positions its plots give (Mode C, or the track's prior height,
     /// fixes their elevation).
-    pub fn from_plots<const P: usize>(problem: &Problem<R, T, V, P>) -> Self {
-        Self::from_corrected_plots(problem, &[RadarErrors::default(); R], &[0.0; T], &[])
+    pub fn from_plots(problem: &Problem<R, S>) -> Self {
+        Self::from_corrected_plots(problem, &[RadarErrors::default(); R], &[], &[])
     }
 
     /// As [`Estimate::from_plots`], with each plot first corrected for its radar's range and azimuth errors
-    /// (`radar_errors`) and each Mode C height for its track's altitude offset (`altitude_offsets_m`), both from
+    /// (`radar_errors`) and each Mode C height for its track's altitude offset (`altitude_offsets_m`, per track;
+    /// zero for the tracks past its end), both from
     /// an earlier solve: they start there too, and the vertices start where the corrected plots put them, so that
     /// a warm-started solve begins near its minimum on the segments the earlier one did not have.
     ///
     /// Vertex `k` with `known_vertices[k]` set takes that position (an earlier solution's), and the others are
     /// fitted with it held: a plot between two known vertices is not even placed, so a warm start pays the
     /// geometry of its new plots only.
-    pub fn from_corrected_plots<const P: usize>(
-        problem: &Problem<R, T, V, P>,
+    pub fn from_corrected_plots(
+        problem: &Problem<R, S>,
         radar_errors: &[RadarErrors; R],
-        altitude_offsets_m: &[f64; T],
+        altitude_offsets_m: &[f64],
         known_vertices: &[Option<Vector3<f64>>],
     ) -> Self {
         let known = |k: usize| known_vertices.get(k).copied().flatten();
         // Per track, the normal equations of the polyline fit: tridiagonal in the vertices (a plot pulls the two
         // ends of its segment with weights 1 - w and w), one right-hand side per coordinate.
-        let mut diagonal: Vec<f64, V> = Vec::new();
-        let mut upper: Vec<f64, V> = Vec::new();
-        let mut vertices: Vec<Vector3<f64>, V> = Vec::new();
-        for _ in 0..problem.vertex_count() {
-            let _ = diagonal.push(0.0);
-            let _ = upper.push(0.0);
-            let _ = vertices.push(Vector3::zeros());
+        let mut diagonal = S::Vertices::<f64>::default();
+        let mut upper = S::Vertices::<f64>::default();
+        let mut vertices = S::Vertices::<Vector3<f64>>::default();
+        // Cannot fail: the problem's own vertices fit the same storage.
+        let _ = diagonal.resize(problem.vertex_count(), 0.0);
+        let _ = upper.resize(problem.vertex_count(), 0.0);
+        let _ = vertices.resize(problem.vertex_count(), Vector3::zeros());
+        let mut offsets = S::Tracks::<f64>::default();
+        let _ = offsets.resize(problem.tracks().len(), 0.0);
+        for (offset, given) in offsets.iter_mut().zip(altitude_offsets_m) {
+            *offset = *given;
         }
         for tracked in problem.plots() {
             let (k, weight) = problem.locate(tracked, 0.0);
@@ -73,7 +103,7 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
             }
             let plot = &tracked.plot;
             let radar = &problem.radars()[usize::from(plot.radar)];
-            let offset = altitude_offsets_m[usize::from(tracked.track)];
+            let offset = offsets[usize::from(tracked.track)];
             let elevation = match plot.altitude {
                 Some(Altitude::Pressure { metres }) if offset != 0.0 => {
                     radar.elevation_for_height(plot.range_m, metres + offset)
@@ -150,14 +180,14 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
         Estimate {
             vertices,
             radar_errors: *radar_errors,
-            altitude_offsets_m: *altitude_offsets_m,
+            altitude_offsets_m: offsets,
         }
     }
 
     /// The track point at a plot's time, corrected by its radar's time bias in this estimate. Inlined into the
     /// passes over the plots, which call it once a plot: the call returned the point through memory.
     #[inline(always)]
-    pub fn track_point<const P: usize>(&self, problem: &Problem<R, T, V, P>, tracked: &TrackedPlot) -> TrackPoint {
+    pub fn track_point(&self, problem: &Problem<R, S>, tracked: &TrackedPlot) -> TrackPoint {
         let time_bias = self.radar_errors[usize::from(tracked.plot.radar)].time_bias_s;
         let (vertex, weight) = problem.locate(tracked, time_bias);
         let (start, end) = (self.vertices[vertex], self.vertices[vertex + 1]);
@@ -172,10 +202,7 @@ impl<const R: usize, const T: usize, const V: usize> Estimate<R, T, V> {
 }
 
 /// Holds every term outside `free` at zero.
-pub(crate) fn hold_at_zero<const R: usize, const T: usize, const V: usize>(
-    estimate: &mut Estimate<R, T, V>,
-    free: &[TermSet; R],
-) {
+pub(crate) fn hold_at_zero<const R: usize, S: Storage>(estimate: &mut Estimate<R, S>, free: &[TermSet; R]) {
     for (errors, free) in estimate.radar_errors.iter_mut().zip(free) {
         for term in free.complement().iter() {
             *errors.get_mut(term) = 0.0;
@@ -223,10 +250,10 @@ impl SegmentHeights {
     /// over the plots, where most plots fall on the segment of the one before: that path is a few multiplications,
     /// less than the call was.
     #[inline(always)]
-    pub(crate) fn at<const R: usize, const T: usize, const V: usize, const P: usize>(
+    pub(crate) fn at<const R: usize, S: Storage>(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
         point: &TrackPoint,
     ) -> (f64, Vector3<f64>) {
         if self.vertex != point.vertex {
@@ -240,10 +267,10 @@ impl SegmentHeights {
 
     /// Takes the segment from vertex `vertex` to the next.
     #[inline(never)]
-    fn start_segment<const R: usize, const T: usize, const V: usize, const P: usize>(
+    fn start_segment<const R: usize, S: Storage>(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
         vertex: usize,
     ) {
         self.vertex = vertex;
@@ -260,26 +287,26 @@ impl SegmentHeights {
 
 /// Where a pass that wants the plots' costs alone ([`Problem::plot_cost`]) takes the height of a track point
 /// from: the heights only, not their gradients.
-pub(crate) trait PlotHeights<const R: usize, const T: usize, const V: usize, const P: usize> {
-    fn height_at(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, point: &TrackPoint) -> f64;
+pub(crate) trait PlotHeights<const R: usize, S: Storage> {
+    fn height_at(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, point: &TrackPoint) -> f64;
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> PlotHeights<R, T, V, P> for SegmentHeights {
+impl<const R: usize, S: Storage> PlotHeights<R, S> for SegmentHeights {
     #[inline(always)]
-    fn height_at(&mut self, problem: &Problem<R, T, V, P>, estimate: &Estimate<R, T, V>, point: &TrackPoint) -> f64 {
+    fn height_at(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, point: &TrackPoint) -> f64 {
         self.at(problem, estimate, point).0
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, T, V, P> {
+impl<const R: usize, S: Storage> Problem<R, S> {
     /// Cost of plot `index` at `estimate` under the final loss ([`Self::final_loss`]), its height taken from
     /// `heights`, a pass's chord heights at this same estimate: the assembly's heights, so that every solver
     /// minimises the same cost.
     pub(crate) fn plot_cost(
         &self,
-        estimate: &Estimate<R, T, V>,
+        estimate: &Estimate<R, S>,
         index: usize,
-        heights: &mut impl PlotHeights<R, T, V, P>,
+        heights: &mut impl PlotHeights<R, S>,
     ) -> f64 {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
@@ -304,7 +331,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     #[inline(always)]
     pub(crate) fn chord_residual<C: Components>(
         &self,
-        estimate: &Estimate<R, T, V>,
+        estimate: &Estimate<R, S>,
         tracked: &TrackedPlot,
         point: &TrackPoint,
         heights: &mut SegmentHeights,
@@ -317,7 +344,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     #[inline(always)]
     fn track_point_residual<C: Components>(
         &self,
-        estimate: &Estimate<R, T, V>,
+        estimate: &Estimate<R, S>,
         tracked: &TrackedPlot,
         point: &TrackPoint,
         height: impl FnOnce() -> (f64, Vector3<f64>),
@@ -328,7 +355,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 
     /// The residual of `tracked` at `estimate`.
-    pub fn plot_residual(&self, estimate: &Estimate<R, T, V>, tracked: &TrackedPlot) -> crate::residual::PlotResidual {
+    pub fn plot_residual(&self, estimate: &Estimate<R, S>, tracked: &TrackedPlot) -> crate::residual::PlotResidual {
         let point = estimate.track_point(self, tracked);
         let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
@@ -412,7 +439,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 
     /// The height priors' cost at `estimate`, over every vertex.
-    pub fn height_prior_cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
+    pub fn height_prior_cost(&self, estimate: &Estimate<R, S>) -> f64 {
         let mut prior = 0.0;
         for (t, track) in self.tracks().iter().enumerate() {
             for k in track.vertices() {
@@ -423,7 +450,7 @@ impl<const R: usize, const T: usize, const V: usize, const P: usize> Problem<R, 
     }
 
     /// The whole cost at `estimate`.
-    pub fn cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
+    pub fn cost(&self, estimate: &Estimate<R, S>) -> f64 {
         let mut heights = SegmentHeights::new();
         let plots: f64 = (0..self.plots().len())
             .map(|j| self.plot_cost(estimate, j, &mut heights))

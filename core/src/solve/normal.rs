@@ -20,6 +20,7 @@ use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 use crate::residual::{Components, ResidualValues};
+use crate::storage::{Buffer, Storage};
 
 /// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
 /// own, below which it is reported unobservable: the geometry cannot tell it from the tracks and the other terms
@@ -338,12 +339,12 @@ impl<const R: usize, const M: usize> Complement<R, M> {
     }
 }
 
-/// Normal-equation storage for a problem with capacities `R` radars, `T` tracks and `V` vertices, for the first
-/// `M` terms of the error model ([`Term::ALL`] order; see [`stored_terms`]).
+/// Normal-equation storage for a problem of at most `R` radars, with its vertex and track blocks in the buffers
+/// of `S`, for the first `M` terms of the error model ([`Term::ALL`] order; see [`stored_terms`]).
 #[derive(Clone, Debug)]
-pub struct NormalEquations<const R: usize, const T: usize, const V: usize, const M: usize = TERMS> {
-    vertices: [VertexBlock<R, M>; V],
-    tracks: [TrackBlock<R>; T],
+pub struct NormalEquations<const R: usize, S: Storage, const M: usize = TERMS> {
+    vertices: S::Vertices<VertexBlock<R, M>>,
+    tracks: S::Tracks<TrackBlock<R>>,
     terms: TermMatrix<R>,
     terms_rhs: TermValues<f64, R>,
     /// Diagonal of `terms` from the plots alone (before the time gauge).
@@ -401,15 +402,11 @@ impl CapSides {
     }
 
     /// Forgets the last assembly's notes, for one under `loss`.
-    fn start<const R: usize, const T: usize, const V: usize, const P: usize>(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        loss: Loss,
-    ) {
+    fn start<const R: usize, S: Storage>(&mut self, problem: &Problem<R, S>, loss: Loss) {
         self.plots.clear();
         // Without a cap (or with more plots than the indices hold) none can be said to cross.
         (self.overflowed, self.threshold) = match loss {
-            Loss::Capped { threshold } if P < BEYOND_CAP as usize => (false, threshold),
+            Loss::Capped { threshold } if problem.plots().len() < BEYOND_CAP as usize => (false, threshold),
             _ => (true, 0.0),
         };
         self.margin = CAP_SIDES_MARGIN * problem.sigma_unit();
@@ -433,10 +430,10 @@ impl CapSides {
     /// the cap the assembly had it (a plot inside keeping its quadratic, one beyond its constant), which is the
     /// cost the Gauss–Newton model of that assembly describes. Zero when no noted plot crossed; `None` when the
     /// notes cannot tell.
-    pub(crate) fn excess_of_kept_sides<const R: usize, const T: usize, const V: usize, const P: usize>(
+    pub(crate) fn excess_of_kept_sides<const R: usize, S: Storage>(
         &self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
     ) -> Option<f64> {
         if self.overflowed {
             return None;
@@ -467,7 +464,7 @@ impl CapSides {
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
-pub(crate) type Step<const R: usize, const T: usize, const V: usize> = Estimate<R, T, V>;
+pub(crate) type Step<const R: usize, S> = Estimate<R, S>;
 
 /// The terms a workspace of `M` stored terms can estimate: the first `M` of [`Term::ALL`] (all of them for
 /// [`TERMS`]; the azimuth bias alone for 1, the source's model, at a sixth of the per-vertex memory). A radar's
@@ -476,17 +473,17 @@ pub const fn stored_terms<const M: usize>() -> TermSet {
     TermSet::first(M)
 }
 
-impl<const R: usize, const T: usize, const V: usize, const M: usize> Default for NormalEquations<R, T, V, M> {
+impl<const R: usize, S: Storage, const M: usize> Default for NormalEquations<R, S, M> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquations<R, T, V, M> {
+impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
     pub fn new() -> Self {
         NormalEquations {
-            vertices: [VertexBlock::ZERO; V],
-            tracks: [TrackBlock::ZERO; T],
+            vertices: Default::default(),
+            tracks: Default::default(),
             terms: TermMatrix::zeros(),
             terms_rhs: [[0.0; TERMS]; R],
             raw_diagonal: [[0.0; TERMS]; R],
@@ -500,37 +497,35 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     }
 
     /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`; returns the cost there.
-    pub fn assemble<const P: usize>(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
-        loss: Loss,
-    ) -> f64 {
+    pub fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss) -> f64 {
         self.assemble_into(problem, estimate, loss, None)
     }
 
     /// [`Self::assemble`], noting in `cap_sides` the plots beyond the outlier cap or near it.
-    pub(crate) fn assemble_noting<const P: usize>(
+    pub(crate) fn assemble_noting(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
         loss: Loss,
         cap_sides: &mut CapSides,
     ) -> f64 {
         self.assemble_into(problem, estimate, loss, Some(cap_sides))
     }
 
-    fn assemble_into<const P: usize>(
+    fn assemble_into(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
         loss: Loss,
         mut cap_sides: Option<&mut CapSides>,
     ) -> f64 {
-        for block in self.vertices[..problem.vertex_count()].iter_mut() {
+        // Cannot fail: the problem's vertices and tracks fit the same storage.
+        let _ = self.vertices.resize(problem.vertex_count(), VertexBlock::ZERO);
+        let _ = self.tracks.resize(problem.tracks().len(), TrackBlock::ZERO);
+        for block in self.vertices.iter_mut() {
             block.clear();
         }
-        for block in self.tracks[..problem.tracks().len()].iter_mut() {
+        for block in self.tracks.iter_mut() {
             *block = TrackBlock::ZERO;
         }
         self.terms = TermMatrix::zeros();
@@ -622,7 +617,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
         if let Some(members) = self.time_gauge {
             cost += self.add_time_gauge(&members, estimate);
         }
-        for block in self.vertices[..problem.vertex_count()].iter_mut() {
+        for block in self.vertices.iter_mut() {
             block.gradient = block.rhs;
         }
         self.consumed = false;
@@ -640,7 +635,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     }
 
     /// The cost of the time gauge's pseudo-observation at `estimate`, with the last assembly's weight.
-    pub(crate) fn gauge_cost(&self, estimate: &Estimate<R, T, V>) -> f64 {
+    pub(crate) fn gauge_cost(&self, estimate: &Estimate<R, S>) -> f64 {
         let Some(members) = self.time_gauge else {
             return 0.0;
         };
@@ -660,7 +655,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     /// / 2`: the cost is a sum of squares, whose model falls by `step . (-J^T e)` along an undamped step; the
     /// tolerances this is compared with were set on the half. Valid after [`Self::solve`], which keeps the
     /// assembled gradient.
-    pub fn predicted_decrease<const P: usize>(&self, problem: &Problem<R, T, V, P>, step: &Step<R, T, V>) -> f64 {
+    pub fn predicted_decrease(&self, problem: &Problem<R, S>, step: &Step<R, S>) -> f64 {
         let vertices: f64 = (0..problem.vertex_count())
             .map(|k| self.vertices[k].gradient.dot(&step.vertices[k]))
             .sum();
@@ -674,7 +669,7 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     }
 
     /// Adds the pseudo-observation `sum of the members' time biases = 0`; returns its cost.
-    fn add_time_gauge(&mut self, members: &[bool; R], estimate: &Estimate<R, T, V>) -> f64 {
+    fn add_time_gauge(&mut self, members: &[bool; R], estimate: &Estimate<R, S>) -> f64 {
         let indices = || (0..R).filter(|r| members[*r]).map(|r| global_index(r, Term::TimeBias));
         let count = indices().count();
         if count == 0 {
@@ -698,15 +693,20 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
 
     /// Eliminates every track unknown from the damped system `N + lambda diag N` (in place: the vertex blocks
     /// are consumed) and returns the reduced term system. `None` when a pivot is not positive definite.
-    pub fn reduce<const P: usize>(&mut self, problem: &Problem<R, T, V, P>, lambda: f64) -> Option<Reduced<R, T>> {
+    pub fn reduce(&mut self, problem: &Problem<R, S>, lambda: f64) -> Option<Reduced<R, S>> {
         self.consumed = true;
-        let mut reduced = Reduced {
+        let mut reduced: Reduced<R, S> = Reduced {
             terms: self.terms,
             rhs: self.terms_rhs,
-            offset_pivot: [0.0; T],
-            offset_rhs: [0.0; T],
-            offset_terms: [[[0.0; TERMS]; R]; T],
+            offset_pivot: Default::default(),
+            offset_rhs: Default::default(),
+            offset_terms: Default::default(),
         };
+        // Cannot fail: the problem's tracks fit the same storage.
+        let tracks = problem.tracks().len();
+        let _ = reduced.offset_pivot.resize(tracks, 0.0);
+        let _ = reduced.offset_rhs.resize(tracks, 0.0);
+        let _ = reduced.offset_terms.resize(tracks, [[0.0; TERMS]; R]);
         for i in 0..R * TERMS {
             let diagonal = reduced.terms.get(i, i);
             reduced.terms.add(i, i, lambda * diagonal);
@@ -783,14 +783,12 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
     /// Solves the damped system into `step`, holding fixed terms at a zero step. Consumes the assembled
     /// system, and returns its reduced term matrix (the terms' information with every track unknown eliminated,
     /// damped by `lambda`); `None` when a pivot is not positive definite.
-    pub fn solve<const P: usize>(
-        &mut self,
-        problem: &Problem<R, T, V, P>,
-        lambda: f64,
-        step: &mut Step<R, T, V>,
-    ) -> Option<TermMatrix<R>> {
+    pub fn solve(&mut self, problem: &Problem<R, S>, lambda: f64, step: &mut Step<R, S>) -> Option<TermMatrix<R>> {
         let mut reduced = self.reduce(problem, lambda)?;
         let information = reduced.terms;
+        // Cannot fail: the problem's vertices and tracks fit the same storage.
+        let _ = step.vertices.resize(problem.vertex_count(), Vector3::zeros());
+        let _ = step.altitude_offsets_m.resize(problem.tracks().len(), 0.0);
         hold_fixed(&mut reduced.terms, &mut reduced.rhs, &self.fixed);
         let mut solution = reduced.rhs;
         if !cholesky_solve(&mut reduced.terms, solution.as_flattened_mut()) {
@@ -853,14 +851,14 @@ impl<const R: usize, const T: usize, const V: usize, const M: usize> NormalEquat
 
 /// The term system left once the track unknowns are eliminated, and what back substitution needs of the
 /// offsets.
-#[derive(Clone, Copy, Debug)]
-pub struct Reduced<const R: usize, const T: usize> {
+#[derive(Clone, Debug)]
+pub struct Reduced<const R: usize, S: Storage> {
     /// Schur complement over the radar terms: their information with every track unknown marginalised.
     pub terms: TermMatrix<R>,
     pub rhs: TermValues<f64, R>,
-    offset_pivot: [f64; T],
-    offset_rhs: [f64; T],
-    offset_terms: [TermValues<f64, R>; T],
+    offset_pivot: S::Tracks<f64>,
+    offset_rhs: S::Tracks<f64>,
+    offset_terms: S::Tracks<TermValues<f64, R>>,
 }
 
 /// The marginal covariance of the radar terms and which of them the data determine.
@@ -1085,6 +1083,7 @@ fn cholesky_invert<const R: usize>(matrix: &mut TermMatrix<R>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::storage::Fixed;
 
     #[test]
     fn cholesky_inverse_of_a_known_matrix() {
@@ -1127,7 +1126,7 @@ mod tests {
         use rand_core::SeedableRng;
 
         let scenario = Scenario::<4, 1, 4>::straight(&TestOptions::default(), 1).expect("scenario");
-        let problem: Problem<4, 1, 256, 2048> = build_problem(
+        let problem: Problem<4, Fixed<1, 256, 2048>> = build_problem(
             &scenario,
             &rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5),
             crate::problem::ProblemConfig::default(),
@@ -1161,25 +1160,26 @@ mod tests {
         let far_beyond = shift_for(threshold + 6.0);
         assert!(norm_at(0.0) < threshold - CAP_SIDES_MARGIN && inside < outside && outside < far_beyond);
         // Every plot's kept-side loss less its loss at `estimate`, its side taken at `assembled`.
-        let reference = |assembled: &Estimate<4, 1, 256>, estimate: &Estimate<4, 1, 256>| -> f64 {
-            problem
-                .plots()
-                .iter()
-                .map(|plot| {
-                    let loss = problem.final_loss().scaled(problem.plot_scale(plot));
-                    let before = loss.apply(problem.plot_residual(assembled, plot).squared_norm());
-                    let squared = problem.plot_residual(estimate, plot).squared_norm();
-                    let (now, weight) = loss.apply(squared);
-                    match (before.1 == 0.0, weight == 0.0) {
-                        (false, true) => squared - now,
-                        (true, false) => loss.apply(f64::INFINITY).0 - now,
-                        _ => 0.0,
-                    }
-                })
-                .sum()
-        };
+        let reference =
+            |assembled: &Estimate<4, Fixed<1, 256, 2048>>, estimate: &Estimate<4, Fixed<1, 256, 2048>>| -> f64 {
+                problem
+                    .plots()
+                    .iter()
+                    .map(|plot| {
+                        let loss = problem.final_loss().scaled(problem.plot_scale(plot));
+                        let before = loss.apply(problem.plot_residual(assembled, plot).squared_norm());
+                        let squared = problem.plot_residual(estimate, plot).squared_norm();
+                        let (now, weight) = loss.apply(squared);
+                        match (before.1 == 0.0, weight == 0.0) {
+                            (false, true) => squared - now,
+                            (true, false) => loss.apply(f64::INFINITY).0 - now,
+                            _ => 0.0,
+                        }
+                    })
+                    .sum()
+            };
 
-        let mut normal = NormalEquations::<4, 1, 256>::new();
+        let mut normal = NormalEquations::<4, Fixed<1, 256, 2048>>::new();
         let mut cap_sides = CapSides::new();
         let excess = |cap_sides: &CapSides, shift_m: f64| cap_sides.excess_of_kept_sides(&problem, &moved(shift_m));
         for (assembled, evaluated) in [

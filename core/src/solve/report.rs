@@ -9,6 +9,7 @@ use crate::problem::{norm, Problem, TrackedPlot, Weighting};
 use crate::radar::SensorKind;
 use crate::radar::{Term, TermSet, TERMS};
 use crate::residual::{Components, ResidualValues};
+use crate::storage::Storage;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -129,10 +130,7 @@ pub struct SolveReport<const R: usize> {
 
 /// The terms each radar is to have estimated: its configured terms among `stored` (those the workspace holds
 /// columns for) if it has plots, none otherwise.
-pub(crate) fn free_terms<const R: usize, const T: usize, const V: usize, const P: usize>(
-    problem: &Problem<R, T, V, P>,
-    stored: TermSet,
-) -> [TermSet; R] {
+pub(crate) fn free_terms<const R: usize, S: Storage>(problem: &Problem<R, S>, stored: TermSet) -> [TermSet; R] {
     let plots = problem.plots_per_radar();
     core::array::from_fn(|r| match problem.radars().get(r) {
         Some(radar) if plots[r] > 0 => radar.radar.terms.intersection(stored),
@@ -179,8 +177,8 @@ const HOLD_ORDER: [Term; TERMS] = [
 ];
 
 /// The time gauge of a problem whose radars estimate `free` terms, and the radars whose time biases it ties.
-pub(crate) fn time_gauge<const R: usize, const T: usize, const V: usize, const P: usize>(
-    problem: &Problem<R, T, V, P>,
+pub(crate) fn time_gauge<const R: usize, S: Storage>(
+    problem: &Problem<R, S>,
     free: &[TermSet; R],
 ) -> (TimeBiasGauge, Option<[bool; R]>) {
     let plots = problem.plots_per_radar();
@@ -198,9 +196,9 @@ pub(crate) fn time_gauge<const R: usize, const T: usize, const V: usize, const P
 /// The covariance of the free terms at the solution, and which of them the data determine: from `information`
 /// (the terms' information there, when the caller has it) or else from the system `normal` holds (assembled at
 /// the solution).
-pub(crate) fn term_covariance<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize>(
-    problem: &Problem<R, T, V, P>,
-    normal: &mut NormalEquations<R, T, V, M>,
+pub(crate) fn term_covariance<const R: usize, S: Storage, const M: usize>(
+    problem: &Problem<R, S>,
+    normal: &mut NormalEquations<R, S, M>,
     information: Option<&TermMatrix<R>>,
     free: &[TermSet; R],
 ) -> TermCovariance<R> {
@@ -232,10 +230,10 @@ pub const HELD_TERM_SIGMA: [f64; TERMS] = [
 /// every `estimated` term at `estimate`, the estimate of the determined terms moves by `-K x` for a held value
 /// `x`, `K = C S_oh` (`C` their covariance), so `C + K diag(HELD_TERM_SIGMA^2) K^T` is their covariance whatever
 /// the held terms are. One more assembly and elimination, only when some term was held.
-pub(crate) fn consider_held_terms<const R: usize, const T: usize, const V: usize, const P: usize, const M: usize>(
-    problem: &Problem<R, T, V, P>,
-    normal: &mut NormalEquations<R, T, V, M>,
-    estimate: &Estimate<R, T, V>,
+pub(crate) fn consider_held_terms<const R: usize, S: Storage, const M: usize>(
+    problem: &Problem<R, S>,
+    normal: &mut NormalEquations<R, S, M>,
+    estimate: &Estimate<R, S>,
     estimated: &[TermSet; R],
     covariance: &mut TermCovariance<R>,
 ) {
@@ -320,10 +318,10 @@ impl<const R: usize> ResidualStatistics<R> {
     /// `squared`, and is an `outlier` under the final loss (its weight there below one) or not.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn add_plot<const T: usize, const V: usize, const P: usize>(
+    pub(crate) fn add_plot<S: Storage>(
         &mut self,
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
         tracked: &TrackedPlot,
         point: &TrackPoint,
         values: &[f64; 3],
@@ -364,10 +362,7 @@ impl<const R: usize> ResidualStatistics<R> {
 
     /// The cost at `estimate` under the final loss, with the height priors (without the time gauge's
     /// pseudo-observation), and the statistics there: one pass over the plots, without derivatives.
-    pub(crate) fn at<const T: usize, const V: usize, const P: usize>(
-        problem: &Problem<R, T, V, P>,
-        estimate: &Estimate<R, T, V>,
-    ) -> (f64, Self) {
+    pub(crate) fn at<S: Storage>(problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> (f64, Self) {
         let mut statistics = Self::ZERO;
         let mut cost = 0.0;
         let mut heights = SegmentHeights::new();
@@ -401,9 +396,9 @@ impl<const R: usize> ResidualStatistics<R> {
 /// own over every plot cost as much as an assembly. `estimated` are the terms that were to be estimated (those
 /// the covariance does not find observable were held at zero), `gauge` the time gauge.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn finish<const R: usize, const T: usize, const V: usize, const P: usize>(
-    problem: &Problem<R, T, V, P>,
-    estimate: &Estimate<R, T, V>,
+pub(crate) fn finish<const R: usize, S: Storage>(
+    problem: &Problem<R, S>,
+    estimate: &Estimate<R, S>,
     covariance: TermCovariance<R>,
     statistics: &ResidualStatistics<R>,
     estimated: &[TermSet; R],

@@ -10,12 +10,13 @@ use azbias_core::sim::Scenario;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, TimeBiasGauge};
+use azbias_core::storage::Growable;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::Serialize;
 
-/// Capacities of the demo problem: 3 radars, 1 aircraft, room for 20 min of plots.
-type DemoProblem = Problem<3, 1, 256, 2048>;
+/// The demo problem: 3 radars, in storage as large as its aircraft's plots need.
+type DemoProblem = Problem<3, Growable>;
 
 /// Names of the demo's radar sites (see the simulator's presets).
 const SITE_NAMES: [&str; 3] = ["A (Koltsovo)", "B (north-west)", "C (south)"];
@@ -95,21 +96,23 @@ pub fn run(args: &DemoArgs) -> ExitCode {
         }
     };
     let rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let problem: Box<DemoProblem> = match build_problem(&scenario, &rng, ProblemConfig::default()) {
-        Ok(problem) => Box::new(problem),
+    let problem: DemoProblem = match build_problem(&scenario, &rng, ProblemConfig::default()) {
+        Ok(problem) => problem,
         Err(e) => {
             eprintln!("azbias demo: {e}");
             return ExitCode::FAILURE;
         }
     };
     let started = Instant::now();
-    let mut estimate = Estimate::from_plots(&*problem);
+    let mut estimate = Estimate::from_plots(&problem);
     let report: SolveReport<3> = match args.solver {
-        SolverChoice::Lm => LevenbergMarquardt::<3, 1, 256>::new().solve(&problem, &mut estimate, &LmConfig::default()),
+        SolverChoice::Lm => {
+            LevenbergMarquardt::<3, Growable>::new().solve(&problem, &mut estimate, &LmConfig::default())
+        }
         SolverChoice::HookeJeeves => {
             // The search's random perturbations draw from their own stream, seeded from the demo's seed.
             let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(args.seed ^ 0x5eed);
-            HookeJeeves::<3, 1, 256, 2048>::new().solve(
+            HookeJeeves::<3, Growable>::new().solve(
                 &problem,
                 &mut estimate,
                 &HookeJeevesConfig::default(),

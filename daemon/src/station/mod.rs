@@ -15,9 +15,9 @@
 //! - [`Station::solve_now`] solves the current window at once (`azbias estimate`, shutdown).
 //!
 //! Each solve associates the plots new since the last one into the tracks carried over and takes the window's
-//! tracks ([`crate::associate`]), chooses up to [`MAX_AIRCRAFT`] aircraft seen
-//! by two or more radars, or by one radar and a reference, (greedy on the information they add per radar, so that every radar's overlaps are
-//! represented), builds a core problem (boxed: megabytes), warm-starts it from the last solution, solves, and
+//! tracks ([`crate::associate`]), takes every aircraft seen by two or more radars, or by one radar and a
+//! reference, builds a core problem in storage grown to the window (kept from one solve to the next),
+//! warm-starts it from the last solution, solves, and
 //! combines each radar's window estimate with the combined estimate as of the window's first plot, a scalar
 //! Kalman step with a random walk of `bias_drift_deg_per_sqrt_h` ([`BiasFilter::combine`]; only independent
 //! estimates are combined, since successive windows share most of their plots).
@@ -60,15 +60,6 @@ pub use self::state::StationState;
 
 /// Radar capacity of a station's problem: the most radars and references one station estimates at once.
 pub const MAX_RADARS: usize = 16;
-/// Aircraft (tracks) per solve: four times the 60 aircraft of a busy sector's peak, so that a busy window is
-/// solved with every aircraft (the information of all plots, not the first 32's).
-pub const MAX_AIRCRAFT: usize = 256;
-/// Track vertices per solve, over all tracks: a busy sector's 60 aircraft at 20 s spacing for 1.5 hours. The LM
-/// normal equations hold `(150 + 144 R)` bytes a vertex (22 MB at 8 radars), allocated per solve.
-pub const MAX_VERTICES: usize = 16_384;
-/// Plots per solve, over all tracks (56 bytes each); tracks with more are thinned evenly. A busy sector's hour (8
-/// radars, 60 aircraft) has 70 000 to 150 000.
-pub const MAX_SOLVE_PLOTS: usize = 131_072;
 /// Recent plot keys remembered to recognise duplicates from redundant feeds (a few minutes of busy traffic).
 pub const DUPLICATE_MEMORY: usize = 1 << 16;
 /// Unknown SAC/SIC pairs listed by [`Station::unknown_sources`], and sources counted apart.
@@ -327,16 +318,6 @@ impl Station {
             self.config.radars.len(),
             self.config.estimator.vertex_spacing_s,
         );
-        let summary = AssociationSummary {
-            window_plots: window.len(),
-            tracks: association.tracks,
-            shared_tracks: association.shared.len(),
-            unidentified: association.unidentified,
-            single_radar: association.single_radar,
-            over_capacity: selection.over_capacity,
-            reference_unmatched: association.reference_unmatched,
-        };
-
         let outcome = if selection.tracks.is_empty() {
             None
         } else {
@@ -356,6 +337,15 @@ impl Station {
                     None
                 }
             }
+        };
+        let summary = AssociationSummary {
+            window_plots: window.len(),
+            tracks: association.tracks,
+            shared_tracks: association.shared.len(),
+            unidentified: association.unidentified,
+            single_radar: association.single_radar,
+            over_capacity: outcome.as_ref().map_or(0, |o| o.left_out_plots),
+            reference_unmatched: association.reference_unmatched,
         };
 
         // Where the window's plots really start (later than the window's start just after start-up).

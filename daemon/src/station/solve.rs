@@ -1,6 +1,5 @@
-//! The solve: a window's selected tracks as a core problem, warm-started, solved by LM or Hooke–Jeeves (on a
-//! thread with a large stack while the workspace is built, and in unoptimised builds); and what the station
-//! keeps of it ([`Solution`]).
+//! The solve: a window's selected tracks as a core problem in storage sized to the window, warm-started, solved
+//! by LM or Hooke–Jeeves; and what the station keeps of it ([`Solution`]).
 
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, RadarGeometry};
@@ -8,16 +7,12 @@ use azbias_core::radar::{Radar, RadarErrors, SensorKind};
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
+use azbias_core::storage::Growable;
 use rand_core::SeedableRng;
 
 use super::SolverKind;
-use super::{MAX_AIRCRAFT, MAX_RADARS, MAX_SOLVE_PLOTS, MAX_VERTICES};
+use super::MAX_RADARS;
 use crate::associate::TrackKey;
-
-/// Stack for a solve that builds its workspace: the core's problem and solver workspaces are fixed-size values of
-/// a few megabytes, built on the stack before they move into their boxes (and unoptimised builds move them
-/// through it at every solve).
-const SOLVE_STACK_BYTES: usize = 256 << 20;
 /// Seed of the Hooke–Jeeves perturbations (fixed: the same plots give the same report).
 const HOOKE_JEEVES_SEED: u64 = 0x5eed_a2b1;
 
@@ -110,11 +105,14 @@ pub(super) struct SolveOutcome {
     pub(super) time_bias_gauge: azbias_core::solve::TimeBiasGauge,
     pub(super) aircraft: usize,
     pub(super) plots: usize,
+    /// Plots of tracks the problem could not take (beyond its 16-bit vertex index).
+    pub(super) left_out_plots: usize,
     pub(super) solution: Solution,
 }
 
-/// The storage of a station's solves, kept from one period to the next: at the capacities a busy window needs
-/// it is tens of megabytes, which a new allocation per solve would have the kernel fault in and zero again.
+/// The storage of a station's solves, kept from one period to the next: its buffers grow to the largest window
+/// solved, and a busy window's are tens of megabytes, which a new allocation per solve would have the kernel
+/// fault in and zero again.
 #[derive(Default)]
 pub struct Workspace(Option<Capacity>);
 
@@ -132,16 +130,13 @@ enum Capacity {
 }
 
 struct Parts<const R: usize> {
-    problem: Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
-    estimate: Estimate<R, MAX_AIRCRAFT, MAX_VERTICES>,
-    lm: LevenbergMarquardt<R, MAX_AIRCRAFT, MAX_VERTICES>,
-    hooke_jeeves: Option<Box<HookeJeeves<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>>>,
+    problem: Problem<R, Growable>,
+    estimate: Estimate<R, Growable>,
+    lm: LevenbergMarquardt<R, Growable>,
+    hooke_jeeves: Option<HookeJeeves<R, Growable>>,
 }
 
 impl<const R: usize> Parts<R> {
-    /// Never inlined: the parts are built on the stack before they move into their box, and a caller whose frame
-    /// held them would touch (probe) tens of megabytes of fresh stack at every call, built or not.
-    #[inline(never)]
     fn new(radars: &[Radar], config: ProblemConfig) -> Result<Box<Self>, ProblemError> {
         let problem = Problem::new(radars, config)?;
         Ok(Box::new(Parts {
@@ -157,15 +152,6 @@ impl<const R: usize> Parts<R> {
         *self.problem.config() == config && self.problem.radars().iter().map(|geometry| &geometry.radar).eq(radars)
     }
 
-    /// Whether these parts can solve `input` as they are: of its radars and configuration, with its solver.
-    fn are_ready_for(&self, input: &SolveInput<'_>) -> bool {
-        let solver_built = match input.solver {
-            SolverKind::Lm => true,
-            SolverKind::HookeJeeves => self.hooke_jeeves.is_some(),
-        };
-        solver_built && self.fits(input.radars, problem_config(input))
-    }
-
     /// These parts with an empty problem over `radars` and `config`: the kept one if it is of the same.
     fn reset(parts: &mut Option<Box<Self>>, radars: &[Radar], config: ProblemConfig) -> Result<(), ProblemError> {
         match parts {
@@ -176,39 +162,6 @@ impl<const R: usize> Parts<R> {
     }
 }
 
-/// Never inlined, like [`Parts::new`]: tens of megabytes built on the stack.
-#[inline(never)]
-fn new_hooke_jeeves<const R: usize>() -> Box<HookeJeeves<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>> {
-    Box::new(HookeJeeves::new())
-}
-
-/// Runs the solve in `workspace`: in place when an optimised build has its parts built, otherwise on a thread
-/// with a stack large enough for the core's fixed-size values (built on the stack before they move into their
-/// boxes, and moved through it at every solve by unoptimised builds).
-pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
-    // A thread a period cost a fresh stack's page faults at every solve.
-    if !cfg!(debug_assertions) && workspace.is_built_for(input) {
-        return solve_in(input, workspace);
-    }
-    // Shared with the thread only until it is joined; the lock is never contended.
-    let workspace = std::sync::Mutex::new(workspace);
-    let solve_locked = || match workspace.lock() {
-        Ok(mut workspace) => solve_in(input, &mut workspace),
-        Err(_) => Err(ProblemError::InvalidConfig),
-    };
-    std::thread::scope(|scope| {
-        let handle = std::thread::Builder::new()
-            .stack_size(SOLVE_STACK_BYTES)
-            .spawn_scoped(scope, solve_locked);
-        match handle {
-            // A solve that panicked leaves its workspace to be rebuilt.
-            Ok(handle) => handle.join().unwrap_or(Err(ProblemError::InvalidConfig)),
-            // No thread: solve here (fine in optimised builds).
-            Err(_) => solve_locked(),
-        }
-    })
-}
-
 /// The configuration of the problem `input` is solved in.
 fn problem_config(input: &SolveInput<'_>) -> ProblemConfig {
     ProblemConfig {
@@ -217,19 +170,8 @@ fn problem_config(input: &SolveInput<'_>) -> ProblemConfig {
     }
 }
 
-impl Workspace {
-    /// Whether the parts `input` needs are built already (parts over its radars are of its capacity).
-    fn is_built_for(&self, input: &SolveInput<'_>) -> bool {
-        match &self.0 {
-            Some(Capacity::Four(parts)) => parts.are_ready_for(input),
-            Some(Capacity::Eight(parts)) => parts.are_ready_for(input),
-            Some(Capacity::Sixteen(parts)) => parts.are_ready_for(input),
-            None => false,
-        }
-    }
-}
-
-fn solve_in(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
+/// Solves `input` in `workspace`, in the parts of the smallest radar capacity that holds its radars.
+pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
     let config = problem_config(input);
     macro_rules! in_capacity {
         ($variant:ident, $radars:expr) => {{
@@ -257,6 +199,7 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
     let mut keys = Vec::new();
     // Per track of the problem, the earlier solve's track it continues.
     let mut continuing = Vec::new();
+    let mut left_out_plots = 0;
     for (key, plots) in input.tracks {
         // Two tracks of this window never continue the same one.
         let continued = continued_track(earlier, *key, plots, problem.radars())
@@ -268,8 +211,11 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
                 keys.push(continued.map_or(*key, |track| track.key));
                 continuing.push(continued);
             }
-            // A track that does not fit (or is degenerate) is left out; the others are still solved.
-            Err(ProblemError::TrackTooShort | ProblemError::TooManyVertices | ProblemError::TooManyPlots) => {}
+            // A degenerate track is left out, and one that does not fit is counted; the others are still solved.
+            Err(ProblemError::TrackTooShort) => {}
+            Err(ProblemError::TooManyTracks | ProblemError::TooManyVertices | ProblemError::TooManyPlots) => {
+                left_out_plots += plots.len();
+            }
             Err(error) => return Err(error),
         }
     }
@@ -289,7 +235,7 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
             parts.lm.solve(problem, estimate, &config)
         }
         SolverKind::HookeJeeves => {
-            let solver = parts.hooke_jeeves.get_or_insert_with(new_hooke_jeeves);
+            let solver = parts.hooke_jeeves.get_or_insert_with(HookeJeeves::new);
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(HOOKE_JEEVES_SEED);
             solver.solve(problem, estimate, &HookeJeevesConfig::default(), &mut rng)
         }
@@ -303,16 +249,14 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
         time_bias_gauge: report.time_bias_gauge,
         aircraft: problem.tracks().len(),
         plots: problem.plots().len(),
+        left_out_plots,
         solution,
     })
 }
 
 /// The start of a solve without an earlier one: from the plots, the radars at the configured initial azimuth
 /// biases.
-fn cold_start<const R: usize>(
-    problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
-    initial_biases_rad: &[f64],
-) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
+fn cold_start<const R: usize>(problem: &Problem<R, Growable>, initial_biases_rad: &[f64]) -> Estimate<R, Growable> {
     let mut estimate = Estimate::from_plots(problem);
     for (i, bias) in initial_biases_rad.iter().enumerate().take(R) {
         estimate.radar_errors[i].azimuth_bias_rad = *bias;
@@ -326,10 +270,10 @@ fn cold_start<const R: usize>(
 /// corrected by both, and those the old track spanned (its kept vertices, see `Problem::add_continuing_track`)
 /// at the old polyline's position. LM then needs only a few iterations.
 fn warm_start<const R: usize>(
-    problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
+    problem: &Problem<R, Growable>,
     warm: &Solution,
     continuing: &[Option<&SolvedTrack>],
-) -> Estimate<R, MAX_AIRCRAFT, MAX_VERTICES> {
+) -> Estimate<R, Growable> {
     let mut errors = [RadarErrors::default(); R];
     errors[..warm.errors.len()].copy_from_slice(&warm.errors);
     // A new aircraft's Mode C starts at the mean offset of the others: most of it is the weather, common to all.
@@ -340,14 +284,15 @@ fn warm_start<const R: usize>(
         .filter(|o| *o != 0.0)
         .collect();
     let typical_offset = measured.iter().sum::<f64>() / measured.len().max(1) as f64;
-    let mut offsets = [0.0; MAX_AIRCRAFT];
-    for ((offset, old), track) in offsets.iter_mut().zip(continuing).zip(problem.tracks()) {
-        *offset = match old {
+    let offsets: Vec<f64> = continuing
+        .iter()
+        .zip(problem.tracks())
+        .map(|(old, track)| match old {
             Some(old) => old.altitude_offset_m,
             None if track.has_pressure_altitude => typical_offset,
             None => 0.0,
-        };
-    }
+        })
+        .collect();
     // Vertices within an earlier track's span take the earlier polyline's position there.
     let mut known = vec![None; problem.vertex_count()];
     for (track, old) in problem.tracks().iter().zip(continuing) {
@@ -425,8 +370,8 @@ impl SolvedTrack {
 }
 
 fn solution_of<const R: usize>(
-    problem: &Problem<R, MAX_AIRCRAFT, MAX_VERTICES, MAX_SOLVE_PLOTS>,
-    estimate: &Estimate<R, MAX_AIRCRAFT, MAX_VERTICES>,
+    problem: &Problem<R, Growable>,
+    estimate: &Estimate<R, Growable>,
     keys: &[TrackKey],
     report: &SolveReport<R>,
     keep_plots: bool,

@@ -5,7 +5,7 @@
 
 use core::fmt::Write;
 
-use azbias_core::paper::{write_paper_results, PaperHookeJeeves, PaperLm, PaperProblem};
+use azbias_core::paper::{write_paper_results, PaperHookeJeeves, PaperLm, PaperProblem, PaperStorage};
 use azbias_core::solve::Estimate;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
@@ -25,7 +25,7 @@ fn main() -> ! {
         core::mem::size_of::<PaperProblem>(),
         core::mem::size_of::<PaperLm>(),
         core::mem::size_of::<PaperHookeJeeves>(),
-        core::mem::size_of::<Estimate<4, 3, 256>>(),
+        core::mem::size_of::<Estimate<4, PaperStorage>>(),
     );
     let ok = write_paper_results(&mut out, SEED).is_ok();
     exit(ok)

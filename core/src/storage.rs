@@ -1,0 +1,103 @@
+//! Where a problem and its solvers keep what grows with the window: per-track, per-vertex and per-plot values.
+//!
+//! The core allocates nothing: every type that holds such values takes its buffers from a [`Storage`] chosen by
+//! the caller. [`Fixed`] gives heapless vectors of capacities fixed at compile time, for a processor without an
+//! allocator (the Cortex-M proof's paper-size problem lives in static memory). With the `alloc` feature,
+//! `Growable` gives `alloc` vectors that grow with the window, for a host (the daemon): memory in proportion
+//! to the window's plots and vertices, and no limit on tracks, vertices or plots but the caller's own.
+
+use core::fmt::Debug;
+use core::ops::{Deref, DerefMut};
+
+pub use heapless::CapacityError;
+
+/// A vector of `X` with a length and, perhaps, a capacity it cannot grow past.
+pub trait Buffer<X>: Deref<Target = [X]> + DerefMut + Clone + Debug + Default {
+    /// The most values it can ever hold.
+    fn max_len(&self) -> usize;
+    /// Appends `value`, or gives it back when the buffer is at [`Buffer::max_len`].
+    fn push(&mut self, value: X) -> Result<(), X>;
+    /// Grows to `len` values by appending copies of `value`, or shrinks to `len`.
+    fn resize(&mut self, len: usize, value: X) -> Result<(), CapacityError>;
+    fn truncate(&mut self, len: usize);
+
+    fn clear(&mut self) {
+        self.truncate(0);
+    }
+
+    fn is_full(&self) -> bool {
+        self.len() >= self.max_len()
+    }
+}
+
+/// The buffers of a problem and its solvers: one kind per thing counted (tracks, track vertices, plots), so that
+/// [`Fixed`] can give each its own capacity.
+///
+/// A storage is a marker type, never a value; the bounds only let the types it parametrises derive their traits.
+pub trait Storage: Clone + Copy + Debug + Default + PartialEq + 'static {
+    type Tracks<X: Clone + Debug>: Buffer<X>;
+    type Vertices<X: Clone + Debug>: Buffer<X>;
+    type Plots<X: Clone + Debug>: Buffer<X>;
+}
+
+/// Heapless vectors of at most `TRACKS` tracks, `VERTICES` vertices (over all tracks) and `PLOTS` plots: the
+/// whole workspace has a size known at compile time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fixed<const TRACKS: usize, const VERTICES: usize, const PLOTS: usize>;
+
+impl<const TRACKS: usize, const VERTICES: usize, const PLOTS: usize> Storage for Fixed<TRACKS, VERTICES, PLOTS> {
+    type Tracks<X: Clone + Debug> = heapless::Vec<X, TRACKS>;
+    type Vertices<X: Clone + Debug> = heapless::Vec<X, VERTICES>;
+    type Plots<X: Clone + Debug> = heapless::Vec<X, PLOTS>;
+}
+
+impl<X: Clone + Debug, const N: usize> Buffer<X> for heapless::Vec<X, N> {
+    fn max_len(&self) -> usize {
+        N
+    }
+
+    fn push(&mut self, value: X) -> Result<(), X> {
+        heapless::Vec::push(self, value)
+    }
+
+    fn resize(&mut self, len: usize, value: X) -> Result<(), CapacityError> {
+        heapless::Vec::resize(self, len, value)
+    }
+
+    fn truncate(&mut self, len: usize) {
+        heapless::Vec::truncate(self, len);
+    }
+}
+
+/// `alloc` vectors, as long as the window needs.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Growable;
+
+#[cfg(feature = "alloc")]
+impl Storage for Growable {
+    type Tracks<X: Clone + Debug> = alloc::vec::Vec<X>;
+    type Vertices<X: Clone + Debug> = alloc::vec::Vec<X>;
+    type Plots<X: Clone + Debug> = alloc::vec::Vec<X>;
+}
+
+#[cfg(feature = "alloc")]
+impl<X: Clone + Debug> Buffer<X> for alloc::vec::Vec<X> {
+    fn max_len(&self) -> usize {
+        usize::MAX
+    }
+
+    fn push(&mut self, value: X) -> Result<(), X> {
+        alloc::vec::Vec::push(self, value);
+        Ok(())
+    }
+
+    fn resize(&mut self, len: usize, value: X) -> Result<(), CapacityError> {
+        alloc::vec::Vec::resize(self, len, value);
+        Ok(())
+    }
+
+    fn truncate(&mut self, len: usize) {
+        alloc::vec::Vec::truncate(self, len);
+    }
+}
