@@ -90,6 +90,7 @@ fn thin_references(track: &[usize], plots: &[PlotInput], radar_count: usize) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::associate::AssociatedTrack;
 
     /// `radars` radar plots and `references` reports of sensor 1, interleaved in time order.
     fn plots(radars: usize, references: usize) -> Vec<PlotInput> {
@@ -131,5 +132,66 @@ mod tests {
         let all = plots(10, allowed);
         let track: Vec<usize> = (0..all.len()).collect();
         assert_eq!(thin_references(&track, &all, 1), track);
+    }
+
+    /// `count` shared tracks of `per_track` plots each, alternating between radars 0 and 1, `step_s` apart.
+    fn shared_tracks(count: usize, per_track: usize, step_s: f64) -> (Association, Vec<PlotInput>) {
+        let mut all = Vec::new();
+        let mut shared = Vec::new();
+        for track in 0..count {
+            let first = all.len();
+            all.extend((0..per_track).map(|k| PlotInput {
+                radar: (k % 2) as u8,
+                time_s: k as f64 * step_s,
+                range_m: 50_000.0 + track as f64,
+                azimuth_rad: 1.0,
+                altitude: None,
+                mode_s: Some(track as u32),
+                mode3a: None,
+            }));
+            shared.push(AssociatedTrack {
+                key: TrackKey::ModeS(track as u32),
+                plots: (first..all.len()).collect(),
+                plots_per_radar: vec![per_track.div_ceil(2), per_track / 2],
+            });
+        }
+        let association = Association {
+            shared,
+            tracks: count,
+            unidentified: 0,
+            single_radar: 0,
+            reference_unmatched: 0,
+        };
+        (association, all)
+    }
+
+    #[test]
+    fn every_shared_track_goes_in_with_all_its_plots() {
+        // More aircraft and plots than the solve's capacities were (256 aircraft, 131 072 plots).
+        let (association, all) = shared_tracks(300, 500, 5.0);
+        let selection = select(&association, &all, 2, 20.0);
+        assert_eq!(selection.tracks.len(), 300);
+        assert!(selection.tracks.iter().all(|(_, plots)| plots.len() == 500));
+        let keys: Vec<TrackKey> = selection.tracks.iter().map(|(key, _)| *key).collect();
+        let expected: Vec<TrackKey> = association.shared.iter().map(|track| track.key).collect();
+        assert_eq!(keys, expected);
+        // 300 tracks of 2 495 s need 37 425 vertices at 20 s: they fit the vertex index.
+        assert_eq!(selection.vertex_spacing_s, 20.0);
+    }
+
+    #[test]
+    fn the_spacing_widens_only_when_the_vertices_would_not_fit() {
+        // 40 tracks of 100 000 s: 200 000 vertices at 20 s.
+        let (association, all) = shared_tracks(40, 11, 10_000.0);
+        let selection = select(&association, &all, 2, 20.0);
+        assert_eq!(selection.tracks.len(), 40);
+        let duration = 40.0 * 100_000.0;
+        let vertices = duration / selection.vertex_spacing_s + 3.0 * 40.0;
+        assert!(selection.vertex_spacing_s > 20.0, "{}", selection.vertex_spacing_s);
+        assert!(vertices <= MAX_VERTICES as f64 * (1.0 + 1e-12), "{vertices} vertices");
+        assert!(
+            vertices > 0.99 * MAX_VERTICES as f64,
+            "{vertices} vertices: widened more than needed"
+        );
     }
 }
