@@ -7,8 +7,8 @@
 //! - `traffic_4x12/lm_solve`: 4 radars, 12 aircraft over 30 minutes (~10 000 plots), whole error model;
 //! - `traffic_8x60/lm_solve`: 8 radars, 60 aircraft over one hour (~150 000 plots, all of them), whole error model.
 //!
-//! The large problems are boxed, and everything runs on a thread with a large stack, since capacities are const
-//! generics and the values pass through the stack on the way into their boxes.
+//! The paper-size problems are in the Cortex-M's fixed storage (boxed: a few hundred kilobytes), the traffic
+//! problems in the daemon's growable storage.
 
 use azbias_core::geo::Geodetic;
 use azbias_core::paper::{paper_problem, PaperProblem, PAPER_VERTEX_SPACING_S};
@@ -18,20 +18,17 @@ use azbias_core::sim::{Flight, FlightState, PaperScenario, Scenario, SimRadar, S
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
-use azbias_core::storage::{Fixed, Storage};
-use criterion::{criterion_group, Criterion};
+use azbias_core::storage::{Fixed, Growable, Storage};
+use criterion::{criterion_group, criterion_main, Criterion};
 use rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// The paper-size flights with every radar carrying the whole error model, every term estimated.
 type PaperFull = Problem<4, Fixed<3, 256, 2048>>;
-/// 4 radars, 12 aircraft, 30 minutes.
-type Traffic4x12 = Problem<4, Fixed<12, 2048, 12_288>>;
-/// 8 radars, 60 aircraft, one hour.
-type Traffic8x60 = Problem<8, Fixed<60, 16_384, 196_608>>;
-
-/// Stack of the thread that builds and solves the large problems (bytes).
-const LARGE_STACK: usize = 1 << 30;
+/// 4 radars, 12 aircraft, 30 minutes, in the daemon's storage.
+type Traffic4x12 = Problem<4, Growable>;
+/// 8 radars, 60 aircraft, one hour, in the daemon's storage.
+type Traffic8x60 = Problem<8, Growable>;
 
 fn paper() -> Box<PaperProblem> {
     Box::new(paper_problem(1).expect("the paper scenario fits its capacities"))
@@ -106,18 +103,14 @@ fn traffic<const R: usize, const F: usize>(span_s: f64) -> Scenario<R, F, 3> {
     scenario
 }
 
-fn traffic_problem<const R: usize, const F: usize, const T: usize, const V: usize, const P: usize>(
-    span_s: f64,
-) -> Box<Problem<R, Fixed<T, V, P>>> {
+fn traffic_problem<const R: usize, const F: usize>(span_s: f64) -> Problem<R, Growable> {
     let scenario = traffic::<R, F>(span_s);
-    Box::new(
-        build_problem(
-            &scenario,
-            &Xoshiro256PlusPlus::seed_from_u64(1),
-            ProblemConfig::default(),
-        )
-        .expect("fits"),
+    build_problem(
+        &scenario,
+        &Xoshiro256PlusPlus::seed_from_u64(1),
+        ProblemConfig::default(),
     )
+    .expect("fits")
 }
 
 fn describe<const R: usize, S: Storage>(name: &str, problem: &Problem<R, S>) {
@@ -191,13 +184,13 @@ fn paper_full_hooke_jeeves(c: &mut Criterion) {
 }
 
 fn traffic_4x12_lm(c: &mut Criterion) {
-    let problem: Box<Traffic4x12> = traffic_problem::<4, 12, 12, 2048, 12_288>(1800.0);
-    bench_lm(c, "traffic_4x12", &*problem, 20);
+    let problem: Traffic4x12 = traffic_problem::<4, 12>(1800.0);
+    bench_lm(c, "traffic_4x12", &problem, 20);
 }
 
 fn traffic_8x60_lm(c: &mut Criterion) {
-    let problem: Box<Traffic8x60> = traffic_problem::<8, 60, 60, 16_384, 196_608>(3600.0);
-    bench_lm(c, "traffic_8x60", &*problem, 10);
+    let problem: Traffic8x60 = traffic_problem::<8, 60>(3600.0);
+    bench_lm(c, "traffic_8x60", &problem, 10);
 }
 
 criterion_group!(
@@ -210,15 +203,4 @@ criterion_group!(
     traffic_8x60_lm
 );
 
-/// `criterion_main!`, on a thread with [`LARGE_STACK`].
-fn main() {
-    std::thread::Builder::new()
-        .stack_size(LARGE_STACK)
-        .spawn(|| {
-            benches();
-            Criterion::default().configure_from_args().final_summary();
-        })
-        .expect("thread with a large stack")
-        .join()
-        .expect("benchmarks");
-}
+criterion_main!(benches);

@@ -537,6 +537,9 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             cap_sides.start(problem, loss);
         }
 
+        // The blocks through slices held across the loops: through the buffers' own fields, every write to a
+        // block made the next access load the buffer's pointer again.
+        let (vertices, track_blocks) = (&mut self.vertices[..], &mut self.tracks[..]);
         for (index, tracked) in problem.plots().iter().enumerate() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
@@ -556,8 +559,8 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             if robust_weight == 0.0 {
                 continue;
             }
-            self.vertices[k].radars[radar] = true;
-            self.vertices[k + 1].radars[radar] = true;
+            vertices[k].radars[radar] = true;
+            vertices[k + 1].radars[radar] = true;
             // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
             // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
             // per component and vertex.
@@ -570,7 +573,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             );
             let (before, after) = (1.0 - point.weight, point.weight);
             let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
-            let (head, tail) = self.vertices.split_at_mut(k + 1);
+            let (head, tail) = vertices.split_at_mut(k + 1);
             let (first, second) = (&mut head[k], &mut tail[0]);
             first.diagonal += plot.point * (weighted_before * before);
             second.diagonal += plot.point * (weighted_after * after);
@@ -584,7 +587,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             if plot.has_offset {
                 first.offset += plot.point_offset * weighted_before;
                 second.offset += plot.point_offset * weighted_after;
-                let block = &mut self.tracks[track];
+                let block = &mut track_blocks[track];
                 block.offset_diagonal += plot.offset * robust_weight;
                 block.offset_rhs -= plot.offset_rhs * robust_weight;
                 for i in 0..TERMS {
@@ -597,8 +600,8 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
                 let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
                 cost += e * e;
                 self.statistics.add_prior(e * e);
-                self.vertices[k].diagonal += g * g.transpose();
-                self.vertices[k].rhs -= g * e;
+                vertices[k].diagonal += g * g.transpose();
+                vertices[k].rhs -= g * e;
             }
         }
         // The plots filled the upper triangle of each radar's own block.
@@ -716,15 +719,16 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         // Terms beyond the first M are held (see `stored_terms`), so every free term has a stored column.
         let free: [[bool; M]; R] =
             core::array::from_fn(|r| core::array::from_fn(|i| !self.fixed[r].contains(Term::ALL[i])));
+        let (vertices, track_blocks) = (&mut self.vertices[..], &self.tracks[..]);
         let mut complement = Complement::<R, M>::new();
         for (t, track) in problem.tracks().iter().enumerate() {
-            let mut offset_pivot = self.tracks[t].offset_diagonal * (1.0 + lambda);
-            let mut offset_terms = self.tracks[t].offset_terms;
-            let mut offset_rhs = self.tracks[t].offset_rhs;
+            let mut offset_pivot = track_blocks[t].offset_diagonal * (1.0 + lambda);
+            let mut offset_terms = track_blocks[t].offset_terms;
+            let mut offset_rhs = track_blocks[t].offset_rhs;
             // Forward block LDL^T sweep along the track.
             for k in track.vertices() {
                 if k > track.first_vertex {
-                    let (eliminated, rest) = self.vertices.split_at_mut(k);
+                    let (eliminated, rest) = vertices.split_at_mut(k);
                     let (previous, block) = (&eliminated[k - 1], &mut rest[0]);
                     // L_k = U_{k-1}^T D_{k-1}^-1; the previous block's diagonal already holds D_{k-1}^-1.
                     let lower = previous.upper.transpose() * previous.diagonal;
@@ -738,10 +742,10 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
                     block.offset -= lower * previous.offset;
                     block.rhs -= lower * previous.rhs;
                 }
-                let block = &mut self.vertices[k];
+                let block = &mut vertices[k];
                 damp(&mut block.diagonal, lambda);
                 block.diagonal = Cholesky::new(block.diagonal)?.inverse();
-                let block = &self.vertices[k];
+                let block = &vertices[k];
                 // Schur complement contributions Z^T D^-1 Z.
                 let offset_scaled = block.diagonal * block.offset;
                 offset_pivot -= block.offset.dot(&offset_scaled);
