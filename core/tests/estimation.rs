@@ -8,6 +8,7 @@ use azbias_core::radar::TermSet;
 use azbias_core::radar::{RadarErrors, Term};
 use azbias_core::scenario::{build_problem_estimating, radars_estimating};
 use azbias_core::sim::{azimuth_bias_only, Flight, FlightState, Scenario, TestOptions, STANDARD_ERRORS};
+use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{BiasStatus, Estimate, SolveReport, Termination, TimeBiasGauge};
 use azbias_core::storage::Fixed;
@@ -88,6 +89,37 @@ fn demo_scenario() {
         ProblemConfig::default(),
         "demo",
     );
+}
+
+/// The residuals see azimuths modulo a turn, so a start whole turns away from the biases ends whole turns away:
+/// both solvers report the bias within half a turn, where the truth is.
+#[test]
+fn biases_started_whole_turns_away_are_reported_within_half_a_turn() {
+    let scenario = Scenario::<4, 1, 3>::demo_with(&options()).unwrap();
+    let rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let config = ProblemConfig::default();
+    let problem: Box<TestProblem> = Box::new(build_problem_estimating(&scenario, &rng, config, AZIMUTH_ONLY).unwrap());
+    let turns_away = |estimate: &mut Estimate<4, Fixed<8, 512, 4096>>| {
+        let turn = core::f64::consts::TAU;
+        estimate.radar_errors[0].azimuth_bias_rad += 3.0 * turn;
+        estimate.radar_errors[1].azimuth_bias_rad -= 2.0 * turn;
+    };
+    let mut estimate = Estimate::from_plots(&*problem);
+    turns_away(&mut estimate);
+    let report =
+        LevenbergMarquardt::<4, Fixed<8, 512, 4096>>::new().solve(&problem, &mut estimate, &LmConfig::default());
+    check_biases(&report, &truth(&scenario), "LM from turns away");
+
+    let mut estimate = Estimate::from_plots(&*problem);
+    turns_away(&mut estimate);
+    let mut search_rng = Xoshiro256PlusPlus::seed_from_u64(3);
+    let report = HookeJeeves::<4, Fixed<8, 512, 4096>>::new().solve(
+        &problem,
+        &mut estimate,
+        &HookeJeevesConfig::default(),
+        &mut search_rng,
+    );
+    check_biases(&report, &truth(&scenario), "Hooke-Jeeves from turns away");
 }
 
 #[test]

@@ -21,7 +21,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, Estimate, PlotHeights, TrackPoint};
+use super::{drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
 use crate::problem::{ChordHeights, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 
@@ -167,6 +167,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             drop_held_from_gauge(&mut members, &free);
         };
         consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
+        wrap_azimuth_biases(estimate);
         finish(
             problem,
             estimate,

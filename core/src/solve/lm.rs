@@ -6,7 +6,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, ResidualStatistics,
     SolveReport, Solver, Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, Estimate};
+use super::{drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate};
 use crate::problem::{Loss, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 use crate::storage::Storage;
@@ -188,6 +188,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             rounds += 1;
         };
         consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
+        wrap_azimuth_biases(estimate);
         finish(
             problem,
             estimate,

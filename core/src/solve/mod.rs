@@ -10,6 +10,7 @@ pub mod lm;
 mod normal;
 pub mod report;
 
+use crate::math::wrap_pi;
 use crate::residual::{Components, ResidualValues};
 use nalgebra::Vector3;
 
@@ -198,6 +199,16 @@ impl<const R: usize, S: Storage> Estimate<R, S> {
             position: start * (1.0 - weight) + end * weight,
             velocity: (end - start) / (times[vertex + 1] - times[vertex]),
         }
+    }
+}
+
+/// Brings every azimuth bias into (-pi, pi]. The residuals see azimuths modulo a turn, so a bias whole turns
+/// away costs the same, and a solve can end there: on one aircraft seen over a narrow sector the bias and the
+/// eccentricity first absorb each other, then the eccentricity is held as unobservable and the bias settles on
+/// the equivalent of its value nearest where it had wandered (seen on the day's lone aircraft: -7 560 degrees).
+pub(crate) fn wrap_azimuth_biases<const R: usize, S: Storage>(estimate: &mut Estimate<R, S>) {
+    for errors in estimate.radar_errors.iter_mut() {
+        errors.azimuth_bias_rad = wrap_pi(errors.azimuth_bias_rad);
     }
 }
 
