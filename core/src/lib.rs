@@ -1,4 +1,4 @@
-//! azbias-core: the `no_std`, allocation-free estimation core of azbias.
+//! azbias-core: the `no_std` estimation core of azbias, with no allocator unless its `alloc` feature is on.
 //!
 //! Several radars observe the same aircraft. Each measures slant range and azimuth with systematic errors of its
 //! own (azimuth bias and eccentricity, range bias and gain, time-stamp bias). This crate reconstructs every

@@ -1,10 +1,12 @@
 //! Where a problem and its solvers keep what grows with the window: per-track, per-vertex and per-plot values.
 //!
-//! The core allocates nothing: every type that holds such values takes its buffers from a [`Storage`] chosen by
-//! the caller. [`Fixed`] gives heapless vectors of capacities fixed at compile time, for a processor without an
-//! allocator (the Cortex-M proof's paper-size problem lives in static memory). With the `alloc` feature,
-//! `Growable` gives `alloc` vectors that grow with the window, for a host (the daemon): memory in proportion
-//! to the window's plots and vertices, and no limit on tracks, vertices or plots but the caller's own.
+//! Every type that holds such values takes its buffers from a [`Storage`] chosen by the caller, and the core has
+//! no allocator of its own. [`Fixed`] gives heapless vectors of capacities fixed at compile time, for a processor
+//! without an allocator (the Cortex-M proof's paper-size problem, of a size known when it is built). With the
+//! `alloc` feature, `Growable` gives `alloc` vectors that grow with the window, for a host (the daemon): memory in
+//! proportion to the window's plots and vertices, and no limit on tracks, vertices or plots but the caller's own
+//! and the index widths of [`crate::problem::MAX_VERTICES`] and its neighbours. Without the feature the crate
+//! links no allocator.
 
 use core::fmt::Debug;
 use core::ops::{Deref, DerefMut};
@@ -19,6 +21,7 @@ pub trait Buffer<X>: Deref<Target = [X]> + DerefMut + Clone + Debug + Default {
     fn push(&mut self, value: X) -> Result<(), X>;
     /// Grows to `len` values by appending copies of `value`, or shrinks to `len`.
     fn resize(&mut self, len: usize, value: X) -> Result<(), CapacityError>;
+    /// Shortens to `len` values (nothing when it holds fewer).
     fn truncate(&mut self, len: usize);
 
     fn clear(&mut self) {
@@ -33,8 +36,9 @@ pub trait Buffer<X>: Deref<Target = [X]> + DerefMut + Clone + Debug + Default {
 /// The buffers of a problem and its solvers: one kind per thing counted (tracks, track vertices, plots), so that
 /// [`Fixed`] can give each its own capacity.
 ///
-/// A storage is a marker type, never a value; the bounds only let the types it parametrises derive their traits.
-pub trait Storage: Clone + Copy + Debug + Default + PartialEq + 'static {
+/// A storage is a marker type, never a value; its bounds only let the types it parametrises derive `Clone` and
+/// `Debug`.
+pub trait Storage: Clone + Debug {
     type Tracks<X: Clone + Debug>: Buffer<X>;
     type Vertices<X: Clone + Debug>: Buffer<X>;
     type Plots<X: Clone + Debug>: Buffer<X>;

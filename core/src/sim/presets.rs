@@ -445,11 +445,11 @@ impl<const R: usize, const F: usize, const S: usize> Scenario<R, F, S> {
         Ok(scenario)
     }
 
-    /// A day of a busy sector: the eight radars of [`Scenario::busy`] and [`DAY_AIRCRAFT`] aircraft over 24 hours
+    /// A day of a busy sector: the eight radars of [`Scenario::busy`] and `DAY_AIRCRAFT` aircraft over 24 hours
     /// from midnight. Seven in ten take off in one of two rush periods (07:00-10:00 and 16:00-19:00), the rest at
     /// any time; each flies 60 to 180 minutes at 6 to 12 km and 180 to 250 m/s, in legs of 4 to 12 minutes joined
     /// by turns at 1.5 degrees a second (of up to 120 degrees, or back towards the area's centre once it is more
-    /// than 120 km away), and lands before midnight. Two in three have a Mode S address; [`DAY_SHARED_CODE_AIRCRAFT`]
+    /// than 120 km away), and lands before midnight. Two in three have a Mode S address; `DAY_SHARED_CODE_AIRCRAFT`
     /// of the others share the codes 7000 and 2000, the rest have codes of their own. Needs `R >= 8, F >= 300,
     /// S >= 48` ([`super::DayScenario`]).
     pub fn day(seed: u64) -> Result<Self, SimError> {

@@ -79,7 +79,7 @@ enum Unknown {
 }
 
 /// Workspace: the cost caches, the base point of the pattern moves and the normal equations used for the final
-/// uncertainty, all of fixed size.
+/// uncertainty, in the buffers of `S`.
 #[derive(Clone, Debug)]
 pub struct HookeJeeves<const R: usize, S: Storage, const M: usize = TERMS> {
     caches: CostCaches<R, S>,

@@ -100,7 +100,7 @@ const STALL_TOLERANCE: f64 = 1e-9;
 /// Rounds of re-solving after terms were found unobservable and held at zero (one term per radar a round).
 const MAX_OBSERVABILITY_ROUNDS: usize = TERMS;
 
-/// Workspace of the solver: normal equations, the step and the trial estimate, all of fixed size, for the first
+/// Workspace of the solver: normal equations, the step and the trial estimate, in the buffers of `S`, for the first
 /// `M` terms of the error model (all by default; 1 for the azimuth bias alone, see
 /// [`super::stored_terms`]).
 #[derive(Clone, Debug)]

@@ -68,9 +68,9 @@ impl<const R: usize, S: Storage> Estimate<R, S> {
 
     /// As [`Estimate::from_plots`], with each plot first corrected for its radar's range and azimuth errors
     /// (`radar_errors`) and each Mode C height for its track's altitude offset (`altitude_offsets_m`, per track;
-    /// zero for the tracks past its end), both from
-    /// an earlier solve: they start there too, and the vertices start where the corrected plots put them, so that
-    /// a warm-started solve begins near its minimum on the segments the earlier one did not have.
+    /// zero for tracks beyond the slice), both from an earlier solve: they start there too, and the vertices start
+    /// where the corrected plots put them, so that a warm-started solve begins near its minimum on the segments
+    /// the earlier one did not have.
     ///
     /// Vertex `k` with `known_vertices[k]` set takes that position (an earlier solution's), and the others are
     /// fitted with it held: a plot between two known vertices is not even placed, so a warm start pays the

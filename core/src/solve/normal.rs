@@ -9,7 +9,7 @@
 //! is solved by Cholesky, and the vertex steps come from one back substitution. A vertex couples only to the
 //! radars whose plots touch it and, through the sweep, to those of the track's earlier vertices; the products run
 //! over those radars only. The cost is O(plots + vertices (k TERMS)^2 + (R TERMS)^3), k the radars a track sees,
-//! with no allocation: every block lives in fixed arrays sized by the problem's capacities. The vertex blocks hold
+//! every block in the caller's storage ([`crate::storage`]), sized to the problem. The vertex blocks hold
 //! term columns for the first `M` terms only ([`stored_terms`]), so a workspace for the azimuth bias alone is a
 //! sixth of the whole model's size.
 
@@ -386,8 +386,8 @@ pub(crate) struct CapSides {
 /// makes the cost disagree with the model, and the step is assembled (a plot beyond can come back from any
 /// distance: a new plot far from its track's extrapolated segment, so every one beyond is noted).
 const CAP_SIDES_MARGIN: f64 = 2.0;
-/// Plots noted, at most: a busy window of 131 000 plots has about a hundred within two sigmas inside the cap
-/// and a few tens beyond it.
+/// Plots noted, at most: a rush-hour window of the simulated day (up to 188 000 plots) has about a hundred
+/// within two sigmas inside the cap and a few tens beyond it.
 const CAP_SIDES_CAPACITY: usize = 1024;
 const BEYOND_CAP: u32 = 1 << 31;
 
@@ -697,6 +697,11 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
     /// Eliminates every track unknown from the damped system `N + lambda diag N` (in place: the vertex blocks
     /// are consumed) and returns the reduced term system. `None` when a pivot is not positive definite.
     pub fn reduce(&mut self, problem: &Problem<R, S>, lambda: f64) -> Option<Reduced<R, S>> {
+        debug_assert_eq!(
+            self.vertices.len(),
+            problem.vertex_count(),
+            "reduced before assembling this problem"
+        );
         self.consumed = true;
         let mut reduced: Reduced<R, S> = Reduced {
             terms: self.terms,

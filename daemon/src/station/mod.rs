@@ -17,8 +17,8 @@
 //! Each solve associates the plots new since the last one into the tracks carried over and takes the window's
 //! tracks ([`crate::associate`]), takes every aircraft seen by two or more radars, or by one radar and a
 //! reference, builds a core problem in storage grown to the window (kept from one solve to the next),
-//! warm-starts it from the last solution, solves, and
-//! combines each radar's window estimate with the combined estimate as of the window's first plot, a scalar
+//! warm-starts it from the last solution, solves, and combines each radar's window estimate with the combined
+//! estimate as of the window's first plot, a scalar
 //! Kalman step with a random walk of `bias_drift_deg_per_sqrt_h` ([`BiasFilter::combine`]; only independent
 //! estimates are combined, since successive windows share most of their plots).
 //!

@@ -105,7 +105,7 @@ pub(super) struct SolveOutcome {
     pub(super) time_bias_gauge: azbias_core::solve::TimeBiasGauge,
     pub(super) aircraft: usize,
     pub(super) plots: usize,
-    /// Plots of tracks the problem could not take (beyond its 16-bit vertex index).
+    /// Plots of tracks the problem could not take (beyond its 16-bit track or vertex index).
     pub(super) left_out_plots: usize,
     pub(super) solution: Solution,
 }
@@ -131,7 +131,6 @@ enum Capacity {
 
 struct Parts<const R: usize> {
     problem: Problem<R, Growable>,
-    estimate: Estimate<R, Growable>,
     lm: LevenbergMarquardt<R, Growable>,
     hooke_jeeves: Option<HookeJeeves<R, Growable>>,
 }
@@ -140,7 +139,6 @@ impl<const R: usize> Parts<R> {
     fn new(radars: &[Radar], config: ProblemConfig) -> Result<Box<Self>, ProblemError> {
         let problem = Problem::new(radars, config)?;
         Ok(Box::new(Parts {
-            estimate: Estimate::from_plots(&problem),
             problem,
             lm: LevenbergMarquardt::new(),
             hooke_jeeves: None,
@@ -220,8 +218,7 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
         }
     }
     let problem = &parts.problem;
-    let estimate = &mut parts.estimate;
-    *estimate = match warm {
+    let mut estimate = match warm {
         Some(warm) => warm_start(problem, warm, &continuing),
         None => cold_start(problem, input.initial_biases_rad),
     };
@@ -232,15 +229,15 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
             } else {
                 LmConfig::default()
             };
-            parts.lm.solve(problem, estimate, &config)
+            parts.lm.solve(problem, &mut estimate, &config)
         }
         SolverKind::HookeJeeves => {
             let solver = parts.hooke_jeeves.get_or_insert_with(HookeJeeves::new);
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(HOOKE_JEEVES_SEED);
-            solver.solve(problem, estimate, &HookeJeevesConfig::default(), &mut rng)
+            solver.solve(problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)
         }
     };
-    let solution = solution_of(problem, estimate, &keys, &report, input.keep_plots);
+    let solution = solution_of(problem, &estimate, &keys, &report, input.keep_plots);
     Ok(SolveOutcome {
         radars: report.radars.iter().copied().collect(),
         termination: report.termination,
