@@ -149,16 +149,20 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: &RadarErrors,
         offset_m: f64,
     ) -> PlotResidual {
-        self.residual_with_height(tracked, point, velocity, errors, offset_m, || {
-            self.height_and_gradient(point)
-        })
+        let mut residual = PlotResidual::empty();
+        let height = || self.height_and_gradient(point);
+        self.residual_with_height(tracked, point, velocity, errors, offset_m, height, &mut residual);
+        residual
     }
 
-    /// [`Self::residual`], with the track point's height above the ellipsoid and its gradient from `height`,
-    /// called only for the plots that need it (Mode C, position references). Inlined, with the maximum-likelihood
-    /// residual (the usual weighting), into each of its few callers: the calls that returned the whole residual
-    /// cost more than the code they save (1.4 % of a busy hour's instructions).
+    /// [`Self::residual`] into `residual`, with the track point's height above the ellipsoid and its gradient
+    /// from `height`, called only for the plots that need it (Mode C, position references). Inlined, with the
+    /// maximum-likelihood residual (the usual weighting), into each of its few callers: the calls that returned the
+    /// whole residual cost more than the code they save (1.4 % of a busy hour's instructions). Written in place:
+    /// returned by value, the assembly's residual with its blocks (600 bytes) was copied twice a plot (3.3 % of the
+    /// rush hours' instructions).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn residual_with_height<C: Components>(
         &self,
         tracked: &TrackedPlot,
@@ -167,7 +171,9 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: &RadarErrors,
         offset_m: f64,
         height: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> C {
+        residual: &mut C,
+    ) {
+        *residual = C::empty();
         match (
             self.radars()[usize::from(tracked.plot.radar)].radar.kind,
             self.config().weighting,
@@ -178,15 +184,24 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                     vertical_sigma_m,
                 },
                 Weighting::MaximumLikelihood,
-            ) => self.position_residual(tracked, point, velocity, horizontal_sigma_m, vertical_sigma_m, height),
+            ) => self.position_residual(
+                tracked,
+                point,
+                velocity,
+                (horizontal_sigma_m, vertical_sigma_m),
+                height,
+                residual,
+            ),
             // The geometric weighting counts every plot in metres.
             (SensorKind::PositionReference { .. }, Weighting::Geometric) => {
-                self.position_residual(tracked, point, velocity, 1.0, 1.0, height)
+                self.position_residual(tracked, point, velocity, (1.0, 1.0), height, residual)
             }
             (SensorKind::Radar, Weighting::MaximumLikelihood) => {
-                self.likelihood_residual(tracked, point, velocity, errors, offset_m, height)
+                self.likelihood_residual(tracked, point, velocity, errors, offset_m, height, residual)
             }
-            (SensorKind::Radar, Weighting::Geometric) => self.geometric_residual(tracked, point, velocity, errors),
+            (SensorKind::Radar, Weighting::Geometric) => {
+                self.geometric_residual(tracked, point, velocity, errors, residual)
+            }
         }
     }
 
@@ -198,10 +213,10 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
         velocity: &Vector3<f64>,
-        horizontal_sigma: f64,
-        vertical_sigma: f64,
+        (horizontal_sigma, vertical_sigma): (f64, f64),
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> C {
+        residual: &mut C,
+    ) {
         let plot = &tracked.plot;
         let reference = &self.radars()[usize::from(plot.radar)];
         let to_system = reference.rotation.transpose();
@@ -223,7 +238,6 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let (sin_c, cos_c) = (sin(central), cos(central));
         let outward = Vector3::new(cos_c * sin_a, cos_c * cos_a, -sin_c);
         let across = Vector3::new(cos_a, -sin_a, 0.0);
-        let mut residual = C::empty();
         for axis in [outward, across] {
             residual.push(
                 difference.dot(&axis) / horizontal_sigma,
@@ -242,11 +256,11 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             0.0,
             velocity,
         );
-        residual
     }
 
     /// Inlined: see [`Self::residual_with_height`].
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn likelihood_residual<C: Components>(
         &self,
         tracked: &TrackedPlot,
@@ -255,12 +269,12 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: &RadarErrors,
         offset_m: f64,
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> C {
+        residual: &mut C,
+    ) {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
         let local = radar.local(point);
-        let mut residual = C::empty();
 
         let range = norm(&local);
         let sigma_r = radar.radar.range_sigma_m;
@@ -311,7 +325,6 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                 velocity,
             );
         }
-        residual
     }
 
     fn geometric_residual<C: Components>(
@@ -320,7 +333,8 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         point: &Vector3<f64>,
         velocity: &Vector3<f64>,
         errors: &RadarErrors,
-    ) -> C {
+        residual: &mut C,
+    ) {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
@@ -344,7 +358,6 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let normal = Vector3::new(cos_a, -sin_a, 0.0);
         let along = l.dot(&direction);
         let across = l.dot(&normal);
-        let mut residual = C::empty();
 
         if plot.altitude.is_some() {
             let (sin_e, cos_e) = {
@@ -364,7 +377,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                     velocity,
                 );
             }
-            return residual;
+            return;
         }
 
         if along >= 0.0 {
@@ -395,6 +408,5 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             );
             residual.push(0.0, Vector3::zeros(), [0.0; TERMS], 0.0, &Vector3::zeros());
         }
-        residual
     }
 }

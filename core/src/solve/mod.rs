@@ -323,9 +323,9 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let point = estimate.track_point(self, tracked);
         // The values alone want no gradient of the height.
         let height = || (heights.height_at(self, estimate, &point), Vector3::zeros());
-        let squared = self
-            .track_point_residual::<ResidualValues>(estimate, tracked, &point, height)
-            .squared_norm();
+        let mut residual = ResidualValues::empty();
+        self.track_point_residual(estimate, tracked, &point, height, &mut residual);
+        let squared = residual.squared_norm();
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
     }
 
@@ -335,10 +335,10 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         (norm(&(end - start)) <= MAX_INTERPOLATED_CHORD_M).then(|| self.height_and_gradient(&((start + end) / 2.0)).0)
     }
 
-    /// The residual of `tracked` at its track point `point` of `estimate`, its height taken from `heights` (a
-    /// pass's segment cache at this same estimate): what every solver's pass over the plots evaluates. Inlined
-    /// into those few passes, as the residual is; the caller keeps the track point, since returning it with the
-    /// residual copied the residual out (3 % more instructions on the busy hour).
+    /// The residual of `tracked` at its track point `point` of `estimate` into `residual`, its height taken from
+    /// `heights` (a pass's segment cache at this same estimate): what every solver's pass over the plots
+    /// evaluates. Inlined into those few passes, as the residual is; the caller keeps the track point, since
+    /// returning it with the residual copied the residual out (3 % more instructions on the busy hour).
     #[inline(always)]
     pub(crate) fn chord_residual<C: Components>(
         &self,
@@ -346,12 +346,13 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         tracked: &TrackedPlot,
         point: &TrackPoint,
         heights: &mut SegmentHeights,
-    ) -> C {
-        self.track_point_residual(estimate, tracked, point, || heights.at(self, estimate, point))
+        residual: &mut C,
+    ) {
+        self.track_point_residual(estimate, tracked, point, || heights.at(self, estimate, point), residual);
     }
 
-    /// The residual of `tracked` at its track point `point` of `estimate`, with the height and its gradient there
-    /// from `height`.
+    /// The residual of `tracked` at its track point `point` of `estimate` into `residual`, with the height and
+    /// its gradient there from `height`.
     #[inline(always)]
     fn track_point_residual<C: Components>(
         &self,
@@ -359,10 +360,19 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         tracked: &TrackedPlot,
         point: &TrackPoint,
         height: impl FnOnce() -> (f64, Vector3<f64>),
-    ) -> C {
+        residual: &mut C,
+    ) {
         let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        self.residual_with_height(tracked, &point.position, &point.velocity, errors, offset, height)
+        self.residual_with_height(
+            tracked,
+            &point.position,
+            &point.velocity,
+            errors,
+            offset,
+            height,
+            residual,
+        );
     }
 
     /// The residual of `tracked` at `estimate`.

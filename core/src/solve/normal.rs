@@ -446,9 +446,9 @@ impl CapSides {
             .map(|&noted| {
                 let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
                 let point = estimate.track_point(problem, tracked);
-                let squared = problem
-                    .chord_residual::<ResidualValues>(estimate, tracked, &point, &mut heights)
-                    .squared_norm();
+                let mut residual = ResidualValues::empty();
+                problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
+                let squared = residual.squared_norm();
                 let plot_loss = loss.scaled(problem.plot_scale(tracked));
                 let (capped, weight) = plot_loss.apply(squared);
                 match (noted & BEYOND_CAP != 0, weight == 0.0) {
@@ -540,11 +540,12 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         // The blocks through slices held across the loops: through the buffers' own fields, every write to a
         // block made the next access load the buffer's pointer again.
         let (vertices, track_blocks) = (&mut self.vertices[..], &mut self.tracks[..]);
+        let mut plot = PlotBlocks::empty();
         for (index, tracked) in problem.plots().iter().enumerate() {
             let radar = usize::from(tracked.plot.radar);
             let track = usize::from(tracked.track);
             let point = estimate.track_point(problem, tracked);
-            let mut plot: PlotBlocks = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);
             let k = point.vertex;
             let squared = plot.squared_norm();
             let scale = problem.plot_scale(tracked);

@@ -368,7 +368,8 @@ impl<const R: usize> ResidualStatistics<R> {
         let mut heights = SegmentHeights::new();
         for tracked in problem.plots() {
             let point = estimate.track_point(problem, tracked);
-            let residual: ResidualValues = problem.chord_residual(estimate, tracked, &point, &mut heights);
+            let mut residual = ResidualValues::empty();
+            problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
             let squared = residual.squared_norm();
             let (plot_cost, weight) = problem.final_loss().scaled(problem.plot_scale(tracked)).apply(squared);
             cost += plot_cost;
