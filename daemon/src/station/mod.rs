@@ -333,7 +333,7 @@ impl Station {
             match solve::solve_dispatch(&input, &mut self.workspace) {
                 Ok(outcome) => Some(outcome),
                 Err(error) => {
-                    *self.counters.solve_errors.entry(format!("{error:?}")).or_default() += 1;
+                    *self.counters.solve_errors.entry(error.counter_name()).or_default() += 1;
                     None
                 }
             }

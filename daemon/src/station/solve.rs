@@ -168,8 +168,48 @@ fn problem_config(input: &SolveInput<'_>) -> ProblemConfig {
     }
 }
 
-/// Solves `input` in `workspace`, in the parts of the smallest radar capacity that holds its radars.
-pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
+/// Solves `input` in `workspace`; a panic in the solve is contained (see [`contained`]).
+pub(super) fn solve_dispatch(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, SolveError> {
+    contained(workspace, |workspace| solve_in_capacity(input, workspace))
+}
+
+/// Why a window was not solved.
+#[derive(Debug, PartialEq)]
+pub(super) enum SolveError {
+    /// The core refused the problem.
+    Problem(ProblemError),
+    /// The solve panicked: a bug, reported on standard error by the panic hook.
+    Panicked,
+}
+
+impl SolveError {
+    /// Its key in the report's `counters.solve_errors`.
+    pub(super) fn counter_name(&self) -> String {
+        match self {
+            SolveError::Problem(error) => format!("{error:?}"),
+            SolveError::Panicked => "Panicked".to_owned(),
+        }
+    }
+}
+
+/// Runs `solve` in `workspace`. A panic becomes [`SolveError::Panicked`] and leaves a new workspace (the old one
+/// may be half-written), so that a bug costs the station the window it struck and nothing else: the plots stay
+/// buffered, and the next period solves from scratch.
+fn contained(
+    workspace: &mut Workspace,
+    solve: impl FnOnce(&mut Workspace) -> Result<SolveOutcome, ProblemError>,
+) -> Result<SolveOutcome, SolveError> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| solve(workspace))) {
+        Ok(outcome) => outcome.map_err(SolveError::Problem),
+        Err(_) => {
+            *workspace = Workspace::default();
+            Err(SolveError::Panicked)
+        }
+    }
+}
+
+/// The solve in the parts of the smallest radar capacity that holds `input`'s radars.
+fn solve_in_capacity(input: &SolveInput<'_>, workspace: &mut Workspace) -> Result<SolveOutcome, ProblemError> {
     let config = problem_config(input);
     macro_rules! in_capacity {
         ($variant:ident, $radars:expr) => {{

@@ -89,3 +89,22 @@ fn old_polyline_is_interpolated_inside_its_span_only() {
     assert_eq!(at(99.9), None);
     assert_eq!(at(130.1), None);
 }
+
+#[test]
+fn a_panicking_solve_costs_its_window_only() {
+    let radars = [Radar::new(azbias_core::geo::Geodetic::from_degrees(56.7, 60.8, 280.0))];
+    let mut workspace = Workspace::default();
+    // A solve that built its parts, then hit a bug (the panic hook prints the message).
+    let panicked = contained(&mut workspace, |workspace| {
+        workspace.0 = Some(Capacity::Four(Parts::new(&radars, ProblemConfig::default())?));
+        panic!("a bug in the solve")
+    });
+    assert_eq!(panicked.err(), Some(SolveError::Panicked));
+    assert!(workspace.0.is_none(), "the half-written parts are dropped");
+    let refused = contained(&mut workspace, |_| Err(ProblemError::TooManyRadars));
+    assert_eq!(refused.err(), Some(SolveError::Problem(ProblemError::TooManyRadars)));
+    assert_eq!(
+        SolveError::Problem(ProblemError::TooManyRadars).counter_name(),
+        "TooManyRadars"
+    );
+}
