@@ -1,12 +1,11 @@
 //! Where a problem and its solvers keep what grows with the window: per-track, per-vertex and per-plot values.
 //!
-//! Every type that holds such values takes its buffers from a [`Storage`] chosen by the caller, and the core has
-//! no allocator of its own. [`Fixed`] gives heapless vectors of capacities fixed at compile time, for a processor
-//! without an allocator (the Cortex-M proof's paper-size problem, of a size known when it is built). With the
-//! `alloc` feature, `Growable` gives `alloc` vectors that grow with the window, for a host (the daemon): memory in
-//! proportion to the window's plots and vertices, and no limit on tracks, vertices or plots but the caller's own
-//! and the index widths of [`crate::problem::MAX_VERTICES`] and its neighbours. Without the feature the crate
-//! links no allocator.
+//! Every type that holds such values takes its buffers from a [`Storage`] chosen by the caller. [`Fixed`] gives
+//! heapless vectors of capacities fixed at compile time, for a processor without an allocator (the Cortex-M
+//! proof's paper-size problem, of a size known when it is built). With the `alloc` feature, `Growable` gives
+//! `alloc` vectors that grow with the window, for a host (the daemon): memory in proportion to the window's plots
+//! and vertices, and no limit on tracks, vertices or plots but the caller's own and the index widths of
+//! [`crate::problem::MAX_VERTICES`] and its neighbours. Without the feature the crate links no allocator.
 
 use core::fmt::Debug;
 use core::ops::{Deref, DerefMut};
