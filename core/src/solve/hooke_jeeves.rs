@@ -153,7 +153,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
         let (gauge, mut members) = time_gauge(problem, &free);
         let mut sweeps = 0;
         let (termination, cost, mut covariance) = loop {
-            hold_at_zero(estimate, &free);
+            hold_at_zero(problem, estimate, &free);
             let (termination, search_sweeps) = self.search(problem, estimate, config, &free, members.as_ref(), rng);
             sweeps += search_sweeps;
             self.normal.fixed = free.map(TermSet::complement);

@@ -165,7 +165,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
         let mut iterations = 0;
         let mut rounds = 0;
         let (termination, cost, mut covariance) = loop {
-            hold_at_zero(estimate, &free);
+            hold_at_zero(problem, estimate, &free);
             self.normal.fixed = free.map(TermSet::complement);
             let phase = self.phases(problem, estimate, config, config.warm_start && rounds == 0);
             iterations += phase.iterations;

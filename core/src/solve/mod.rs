@@ -10,7 +10,7 @@ pub mod lm;
 mod normal;
 pub mod report;
 
-use crate::math::wrap_pi;
+use crate::math::{cos, sin, wrap_pi};
 use crate::residual::{Components, ResidualValues};
 use nalgebra::Vector3;
 
@@ -18,7 +18,7 @@ use crate::plot::Altitude;
 use crate::problem::{
     norm, ChordHeights, Loss, Problem, TrackedPlot, Weighting, HEIGHT_PRIOR_SIGMA_M, MAX_INTERPOLATED_CHORD_M,
 };
-use crate::radar::{RadarErrors, SensorKind, TermSet};
+use crate::radar::{RadarErrors, SensorKind, Term, TermSet};
 use crate::storage::{Buffer, Storage};
 
 pub use normal::stored_terms;
@@ -212,13 +212,56 @@ pub(crate) fn wrap_azimuth_biases<const R: usize, S: Storage>(estimate: &mut Est
     }
 }
 
-/// Holds every term outside `free` at zero.
-pub(crate) fn hold_at_zero<const R: usize, S: Storage>(estimate: &mut Estimate<R, S>, free: &[TermSet; R]) {
-    for (errors, free) in estimate.radar_errors.iter_mut().zip(free) {
+/// Holds every term outside `free` at zero. What a newly held eccentricity or gain contributed on average over
+/// its radar's plots first moves into the azimuth or range bias, when that is free: the two are what it is
+/// collinear with when it is found unobservable, and together they may have wandered far (a lone aircraft's
+/// azimuth bias and eccentricity by tens of radians), so that zeroing the held term alone started the next round
+/// at a cost of 218 000 where the minimum was 1 600, and its first phase took 327 iterations to crawl back.
+pub(crate) fn hold_at_zero<const R: usize, S: Storage>(
+    problem: &Problem<R, S>,
+    estimate: &mut Estimate<R, S>,
+    free: &[TermSet; R],
+) {
+    for (radar, (errors, free)) in estimate.radar_errors.iter_mut().zip(free).enumerate() {
+        let held = |term: Term| !free.contains(term) && errors.get(term) != 0.0;
+        let moves_into_azimuth =
+            (held(Term::EccentricitySin) || held(Term::EccentricityCos)) && free.contains(Term::AzimuthBias);
+        let moves_into_range = held(Term::RangeGain) && free.contains(Term::RangeBias);
+        if moves_into_azimuth || moves_into_range {
+            let [sin_mean, cos_mean, range_mean] = plot_means(problem, radar);
+            if moves_into_azimuth {
+                let (a, b) = (errors.ecc_sin_rad, errors.ecc_cos_rad);
+                errors.azimuth_bias_rad += [
+                    (Term::EccentricitySin, a * sin_mean),
+                    (Term::EccentricityCos, b * cos_mean),
+                ]
+                .iter()
+                .filter(|(term, _)| !free.contains(*term))
+                .map(|(_, carried)| carried)
+                .sum::<f64>();
+            }
+            if moves_into_range {
+                errors.range_bias_m += errors.range_gain * range_mean;
+            }
+        }
         for term in free.complement().iter() {
             *errors.get_mut(term) = 0.0;
         }
     }
+}
+
+/// The means of sin and cos of the measured azimuth and of the measured range over `radar`'s plots.
+fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize) -> [f64; 3] {
+    let mut sums = [0.0; 3];
+    let mut count = 0usize;
+    for tracked in problem.plots().iter().filter(|p| usize::from(p.plot.radar) == radar) {
+        let plot = &tracked.plot;
+        sums[0] += sin(plot.azimuth_rad);
+        sums[1] += cos(plot.azimuth_rad);
+        sums[2] += plot.range_m;
+        count += 1;
+    }
+    sums.map(|sum| sum / count.max(1) as f64)
 }
 
 /// Takes the radars whose time bias is no longer free out of the time gauge's members.
@@ -483,5 +526,70 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// metres scaled to a typical 50 m measurement sigma for the geometric residual.
     fn prior_scale(&self) -> f64 {
         self.sigma_unit() / HEIGHT_PRIOR_SIGMA_M
+    }
+}
+
+#[cfg(all(test, feature = "sim"))]
+pub(crate) mod tests {
+    use super::*;
+    use crate::problem::ProblemConfig;
+    use crate::scenario::build_problem;
+    use crate::sim::{Scenario, TestOptions};
+    use crate::storage::Fixed;
+    use rand_core::SeedableRng;
+
+    pub(crate) type StraightProblem = Problem<4, Fixed<1, 256, 2048>>;
+
+    /// One straight flight over the test sites, noise seed 5, and its scenario (for the truth).
+    pub(crate) fn straight_flight() -> (Scenario<4, 1, 4>, StraightProblem) {
+        let scenario = Scenario::<4, 1, 4>::straight(&TestOptions::default(), 1).expect("scenario");
+        let problem = build_problem(
+            &scenario,
+            &rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5),
+            ProblemConfig::default(),
+        )
+        .expect("problem");
+        (scenario, problem)
+    }
+
+    /// A held eccentricity or gain leaves its mean contribution in the azimuth or range bias: the held estimate
+    /// costs a small fraction over the truth of what zeroing the terms alone costs.
+    #[test]
+    fn a_held_term_leaves_its_mean_in_the_bias() {
+        let (scenario, problem) = straight_flight();
+        let truth: [RadarErrors; 4] = core::array::from_fn(|i| {
+            scenario
+                .radars()
+                .get(i)
+                .map_or(RadarErrors::default(), |radar| radar.errors)
+        });
+        let at_truth = Estimate::from_corrected_plots(&problem, &truth, &[], &[]);
+        // Radar 0's eccentricity and gain have taken values that its azimuth and range biases compensate on
+        // average over its plots.
+        let [sin_mean, cos_mean, range_mean] = plot_means(&problem, 0);
+        let mut wandered = at_truth.clone();
+        let errors = &mut wandered.radar_errors[0];
+        errors.ecc_sin_rad += 0.003;
+        errors.ecc_cos_rad -= 0.002;
+        errors.azimuth_bias_rad -= 0.003 * sin_mean - 0.002 * cos_mean;
+        errors.range_gain += 0.001;
+        errors.range_bias_m -= 0.001 * range_mean;
+        let held_terms = TermSet::of(&[Term::EccentricitySin, Term::EccentricityCos, Term::RangeGain]);
+        let mut free = [TermSet::ALL; 4];
+        free[0] = free[0].without(held_terms);
+
+        let mut held = wandered.clone();
+        hold_at_zero(&problem, &mut held, &free);
+        let mut zeroed = wandered.clone();
+        for term in held_terms.iter() {
+            *zeroed.radar_errors[0].get_mut(term) = 0.0;
+        }
+        assert!(held_terms.iter().all(|term| held.radar_errors[0].get(term) == 0.0));
+        let truth_cost = problem.cost(&at_truth);
+        let (held_cost, zeroed_cost) = (problem.cost(&held), problem.cost(&zeroed));
+        assert!(
+            held_cost - truth_cost < 0.05 * (zeroed_cost - truth_cost),
+            "costs: truth {truth_cost}, held {held_cost}, zeroed {zeroed_cost}"
+        );
     }
 }

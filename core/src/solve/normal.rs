@@ -1131,17 +1131,7 @@ mod tests {
     #[cfg(feature = "sim")]
     #[test]
     fn the_kept_sides_cost_what_the_assembly_saw() {
-        use crate::scenario::build_problem;
-        use crate::sim::{Scenario, TestOptions};
-        use rand_core::SeedableRng;
-
-        let scenario = Scenario::<4, 1, 4>::straight(&TestOptions::default(), 1).expect("scenario");
-        let problem: Problem<4, Fixed<1, 256, 2048>> = build_problem(
-            &scenario,
-            &rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5),
-            crate::problem::ProblemConfig::default(),
-        )
-        .expect("problem");
+        let (_, problem) = crate::solve::tests::straight_flight();
         let solved = Estimate::from_plots(&problem);
         // Plot 0's segment moved east by `shift_m`, and the plot's residual norm (sigmas) there.
         let tracked = &problem.plots()[0];
