@@ -77,6 +77,12 @@ pub struct SimulateArgs {
     /// Mean false plots per radar and revolution (clutter).
     #[arg(long, default_value_t = 0.0)]
     false_plots_per_scan: f64,
+    /// Emit only from this time of day (s): a part of a long scenario, such as the day's rush hour.
+    #[arg(long)]
+    start_s: Option<f64>,
+    /// Emit only up to this time of day (s).
+    #[arg(long)]
+    end_s: Option<f64>,
     /// Write a recording here.
     #[arg(long)]
     recording: Option<PathBuf>,
@@ -261,6 +267,15 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     for radar in scenario.radars_mut() {
         radar.false_plots_per_scan = args.false_plots_per_scan;
     }
+    let (start_s, end_s) = (
+        args.start_s.unwrap_or(f64::NEG_INFINITY),
+        args.end_s.unwrap_or(f64::INFINITY),
+    );
+    if start_s.is_nan() || end_s.is_nan() || start_s >= end_s {
+        return Err(format!("--start-s {start_s} must be before --end-s {end_s}"));
+    }
+    scenario.start_s = scenario.start_s.max(start_s);
+    scenario.end_s = scenario.end_s.min(end_s);
     let radar_count = scenario.radars().len();
     if radar_count > 255 {
         return Err("more than 255 radars".into());
