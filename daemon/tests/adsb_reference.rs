@@ -505,14 +505,6 @@ fn simulate_with_adsb_and_estimate_end_to_end() {
         "{report}"
     );
     assert_eq!(report["counters"]["unknown_radar"], 0);
-    let keys = [
-        ("azimuth_bias_deg", "azimuth_bias_sigma_deg"),
-        ("ecc_sin_deg", "ecc_sin_sigma_deg"),
-        ("ecc_cos_deg", "ecc_cos_sigma_deg"),
-        ("range_bias_m", "range_bias_sigma_m"),
-        ("range_gain", "range_gain_sigma"),
-        ("time_bias_s", "time_bias_sigma_s"),
-    ];
     for (line, radar) in report["radars"]
         .as_array()
         .expect("radars")
@@ -520,7 +512,7 @@ fn simulate_with_adsb_and_estimate_end_to_end() {
         .zip(truth["radars"].as_array().expect("radars"))
     {
         assert_eq!(line["status"], "ok", "{line}");
-        for (key, sigma_key) in keys {
+        for (key, sigma_key) in live::TERM_KEYS {
             let value = line[key].as_f64().unwrap_or_else(|| panic!("{key}: {line}"));
             let sigma = line[sigma_key]
                 .as_f64()

@@ -8,10 +8,14 @@ use std::process::Command;
 
 use serde_json::Value;
 
+// The live tests' helpers: this test runs the binary and reads JSON as they do, and needs no feed.
+#[allow(dead_code)]
+mod live;
+
 /// The day preset, seed 2, from 09:20:00 for 30.5 minutes, solved once at the end (a period as long as the
 /// window).
 fn simulate(dir: &Path) {
-    let status = Command::new(env!("CARGO_BIN_EXE_azbias"))
+    let status = Command::new(live::AZBIAS)
         .args([
             "simulate",
             "--scenario",
@@ -39,7 +43,7 @@ fn simulate(dir: &Path) {
 }
 
 fn last_report(dir: &Path) -> Value {
-    let output = Command::new(env!("CARGO_BIN_EXE_azbias"))
+    let output = Command::new(live::AZBIAS)
         .args(["estimate", "--config", "rush.toml", "rush.pcap"])
         .current_dir(dir)
         .output()
@@ -49,21 +53,12 @@ fn last_report(dir: &Path) -> Value {
     serde_json::from_str(stdout.lines().last().expect("a report")).unwrap()
 }
 
-const TERMS: [(&str, &str); 6] = [
-    ("azimuth_bias_deg", "azimuth_bias_sigma_deg"),
-    ("ecc_sin_deg", "ecc_sin_sigma_deg"),
-    ("ecc_cos_deg", "ecc_cos_sigma_deg"),
-    ("range_bias_m", "range_bias_sigma_m"),
-    ("range_gain", "range_gain_sigma"),
-    ("time_bias_s", "time_bias_sigma_s"),
-];
-
 #[test]
 fn a_rush_hour_window_is_solved_whole() {
     let dir = tempfile::tempdir().unwrap();
     simulate(dir.path());
     let report = last_report(dir.path());
-    let truth: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("truth.json")).unwrap()).unwrap();
+    let truth = live::read_json(&dir.path().join("truth.json"));
 
     let association = &report["association"];
     let count = |value: &Value| value.as_u64().unwrap();
@@ -97,7 +92,7 @@ fn a_rush_hour_window_is_solved_whole() {
     let mut checked = 0;
     for radar in radars {
         let truth = true_radar(&radar["name"]);
-        for (key, sigma_key) in TERMS {
+        for (key, sigma_key) in live::TERM_KEYS {
             let (Some(value), Some(sigma)) = (radar[key].as_f64(), radar[sigma_key].as_f64()) else {
                 continue;
             };

@@ -12,6 +12,18 @@ use serde_json::Value;
 
 pub const AZBIAS: &str = env!("CARGO_BIN_EXE_azbias");
 
+/// The report's keys of a radar's error terms, each with its sigma's (docs/report-schema.md).
+// Used by the end-to-end accuracy tests; the feed tests include this module too.
+#[allow(dead_code)]
+pub const TERM_KEYS: [(&str, &str); 6] = [
+    ("azimuth_bias_deg", "azimuth_bias_sigma_deg"),
+    ("ecc_sin_deg", "ecc_sin_sigma_deg"),
+    ("ecc_cos_deg", "ecc_cos_sigma_deg"),
+    ("range_bias_m", "range_bias_sigma_m"),
+    ("range_gain", "range_gain_sigma"),
+    ("time_bias_s", "time_bias_sigma_s"),
+];
+
 /// A scratch directory, removed when dropped (kept if the test fails, for a look at the daemon's log).
 pub struct Scratch {
     pub path: PathBuf,
