@@ -155,7 +155,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         residual
     }
 
-    /// [`Self::residual`] into `residual`, with the track point's height above the ellipsoid and its gradient
+    /// [`Self::residual`], overwriting `residual`, with the track point's height above the ellipsoid and its gradient
     /// from `height`, called only for the plots that need it (Mode C, position references). Inlined, with the
     /// maximum-likelihood residual (the usual weighting), into each of its few callers: the calls that returned the
     /// whole residual cost more than the code they save (1.4 % of a busy hour's instructions). Written in place:

@@ -1,7 +1,7 @@
 //! A rush-hour window of the simulated day through `azbias simulate` and `azbias estimate`: 88 aircraft and
-//! 179 097 plots in one 30-minute window, beyond the 256 aircraft and 131 072 plots the solve once held at most.
-//! Every plot of every shared track must be solved (none left out as over capacity), and every term the report
-//! gives must be within 3 of its sigmas of the simulated truth.
+//! 179 097 plots in one 30-minute window, beyond the 131 072 plots the solve once held at most. Every plot of
+//! every shared track must be solved (none left out as over capacity, none dropped as degenerate), and every term
+//! the report gives must be within 3 of its sigmas of the simulated truth.
 
 use std::path::Path;
 use std::process::Command;
@@ -12,8 +12,8 @@ use serde_json::Value;
 #[allow(dead_code)]
 mod live;
 
-/// The day preset, seed 2, from 09:20:00 for 30.5 minutes, solved once at the end (a period as long as the
-/// window).
+/// The day preset, seed 2, from 09:20:00 for 30.5 minutes, with a period as long as the window: one solve of the
+/// window cold, once 30 minutes of plots are in, and the last report's at the recording's end, warm from it.
 fn simulate(dir: &Path) {
     let status = Command::new(live::AZBIAS)
         .args([

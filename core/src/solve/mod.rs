@@ -212,8 +212,9 @@ pub(crate) fn wrap_azimuth_biases<const R: usize, S: Storage>(estimate: &mut Est
     }
 }
 
-/// Holds every term outside `free` at zero. What a newly held eccentricity or gain contributed on average over
-/// its radar's plots first moves into the azimuth or range bias, when that is free: the two are what it is
+/// Holds every term outside `free` at zero. What a held eccentricity or gain still contributes on average over
+/// its radar's plots (unweighted: exact for the likelihood residual, whose sigmas are the radar's) first moves
+/// into the azimuth or range bias, when that is free: the two are what it is
 /// collinear with when it is found unobservable, and together they may have wandered far (a lone aircraft's
 /// azimuth bias and eccentricity by tens of radians), so that zeroing the held term alone started the next round
 /// at a cost of 218 000 where the minimum was 1 600, and its first phase took 327 iterations to crawl back.

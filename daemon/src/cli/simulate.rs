@@ -272,7 +272,10 @@ fn emit<const R: usize, const F: usize, const S: usize>(
         args.end_s.unwrap_or(f64::INFINITY),
     );
     if start_s.is_nan() || end_s.is_nan() || start_s >= end_s {
-        return Err(format!("--start-s {start_s} must be before --end-s {end_s}"));
+        return Err(format!(
+            "empty span ({}): --start-s must be before --end-s",
+            span_options(args)
+        ));
     }
     scenario.start_s = scenario.start_s.max(start_s);
     scenario.end_s = scenario.end_s.min(end_s);
@@ -312,6 +315,7 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     let mut pacer = Pacer::new(pacing(args));
     let mut failure: Option<String> = None;
     let mut per_radar = vec![0usize; radar_count];
+    let mut seen = vec![false; scenario.flights().len()];
     let mut first_time: Option<f64> = None;
     let mut last_time: Option<f64> = None;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
@@ -321,6 +325,9 @@ fn emit<const R: usize, const F: usize, const S: usize>(
                 return;
             }
             per_radar[usize::from(plot.plot.radar)] += 1;
+            if let Some(aircraft) = plot.aircraft {
+                seen[aircraft] = true;
+            }
             first_time.get_or_insert(plot.plot.time_s);
             last_time = Some(plot.plot.time_s);
             let result = packer.plot(&plot, &mut |packet| {
@@ -335,10 +342,14 @@ fn emit<const R: usize, const F: usize, const S: usize>(
     if let Some(e) = failure {
         return Err(e);
     }
+    if summary.plots == 0 && (args.start_s.is_some() || args.end_s.is_some()) {
+        return Err(format!("no plot of the scenario falls within {}", span_options(args)));
+    }
     packer.finish(&mut |packet| outputs.write(&packet))?;
     outputs.finish()?;
 
     let played = Played {
+        aircraft: seen.iter().filter(|seen| **seen).count(),
         plots: summary.plots,
         false_plots: summary.false_plots,
         north_markers: packer.north_markers(),
@@ -361,7 +372,8 @@ fn emit<const R: usize, const F: usize, const S: usize>(
         equipped_aircraft: scenario
             .flights()
             .iter()
-            .filter(|flight| flight.mode_s_address.is_some_and(|address| station.equips(address)))
+            .zip(&seen)
+            .filter(|(flight, seen)| **seen && flight.mode_s_address.is_some_and(|address| station.equips(address)))
             .count(),
     });
     if let Some(path) = &args.truth {
@@ -376,6 +388,16 @@ fn emit<const R: usize, const F: usize, const S: usize>(
 fn pacing(args: &SimulateArgs) -> Option<f64> {
     let live = args.udp.is_some() || args.serial.is_some();
     (live && !args.fast).then_some(args.speed)
+}
+
+/// The span options as given, for messages and the configuration's header.
+fn span_options(args: &SimulateArgs) -> String {
+    let given = [("--start-s", args.start_s), ("--end-s", args.end_s)];
+    let given: Vec<String> = given
+        .iter()
+        .filter_map(|(option, value)| value.map(|value| format!("{option} {value}")))
+        .collect();
+    given.join(" ")
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), String> {
@@ -480,8 +502,14 @@ fn simulated_config<const R: usize, const F: usize, const S: usize>(
 /// [`simulated_config`] as the file `azbias simulate --config` writes, with a line saying where it came from.
 fn config_file(args: &SimulateArgs, config: &Config) -> Result<String, String> {
     let scenario = format!("{:?}", args.scenario).to_lowercase();
+    let span = if args.start_s.is_some() || args.end_s.is_some() {
+        format!(" {}", span_options(args))
+    } else {
+        String::new()
+    };
     let header = format!(
-        "# Written by `azbias simulate --scenario {scenario} --seed {}`: the simulated radars and a matching feed.\n\n",
+        "# Written by `azbias simulate --scenario {scenario} --seed {}{span}`: the simulated radars and a matching \
+         feed.\n\n",
         args.seed
     );
     let tables = config.to_toml().map_err(|e| format!("configuration: {e}"))?;

@@ -334,6 +334,11 @@ impl Station {
                 Ok(outcome) => Some(outcome),
                 Err(error) => {
                     *self.counters.solve_errors.entry(error.counter_name()).or_default() += 1;
+                    // A bug met in a warm start would be met again from the same start: the next solve
+                    // starts cold, from the plots and the filters' biases.
+                    if error == solve::SolveError::Panicked {
+                        self.last_solution = None;
+                    }
                     None
                 }
             }

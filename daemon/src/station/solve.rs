@@ -192,9 +192,9 @@ impl SolveError {
     }
 }
 
-/// Runs `solve` in `workspace`. A panic becomes [`SolveError::Panicked`] and leaves a new workspace (the old one
-/// may be half-written), so that a bug costs the station the window it struck and nothing else: the plots stay
-/// buffered, and the next period solves from scratch.
+/// Runs `solve` in `workspace`. A panic becomes [`SolveError::Panicked`] and leaves a new workspace (the solve
+/// takes its parts out while it runs, so this is only a guard against one that did not), so that a bug costs the
+/// station the window it struck: the plots stay buffered, and the station starts the next solve cold.
 fn contained(
     workspace: &mut Workspace,
     solve: impl FnOnce(&mut Workspace) -> Result<SolveOutcome, ProblemError>,

@@ -91,3 +91,43 @@ fn only_live_outputs_are_paced() {
     );
     assert_eq!(pacing_of(&["--udp", "127.0.0.1:8600", "--fast"]), None);
 }
+
+/// `simulate` of `scenario` with these arguments, writing nothing but its truth.
+fn simulated(scenario: &str, arguments: &[&str]) -> Result<Truth, String> {
+    let args = Command::try_parse_from(
+        ["simulate", "--scenario", scenario]
+            .into_iter()
+            .chain(arguments.iter().copied()),
+    )
+    .unwrap()
+    .simulate;
+    simulate(&args)
+}
+
+#[test]
+fn a_span_emits_that_part_of_the_scenario_only() {
+    // The paper-size scenario: 3 aircraft of 15 minutes from 10:00.
+    let whole = simulated("paper", &[]).unwrap();
+    let part = simulated("paper", &["--start-s", "36300", "--end-s", "36600"]).unwrap();
+    let (start, end) = (part.start_tod_s.unwrap(), part.end_tod_s.unwrap());
+    assert!(start >= 36_300.0 && end <= 36_600.0, "{start} to {end}");
+    assert!(whole.start_tod_s.unwrap() < 36_300.0 && whole.end_tod_s.unwrap() > 36_600.0);
+    assert!(
+        part.plots > 0 && part.plots < whole.plots / 2,
+        "{} of {}",
+        part.plots,
+        whole.plots
+    );
+    let per_radar: usize = part.radars.iter().map(|radar| radar.plots).sum();
+    assert_eq!(per_radar, part.plots);
+    // The day's first 20 minutes: the few of its 300 aircraft flying then.
+    let night = simulated("day", &["--end-s", "1200"]).unwrap();
+    assert!((1..10).contains(&night.aircraft), "{} aircraft", night.aircraft);
+    // Outside the flights there is nothing to emit; a reversed span is refused before anything runs.
+    assert!(simulated("paper", &["--start-s", "80000"])
+        .unwrap_err()
+        .contains("no plot"));
+    assert!(simulated("paper", &["--start-s", "36600", "--end-s", "36300"])
+        .unwrap_err()
+        .contains("empty span"));
+}

@@ -64,6 +64,8 @@ pub(super) struct Truth {
 
 /// What a run of the scenario emitted.
 pub(super) struct Played {
+    /// Aircraft with at least one plot emitted.
+    pub(super) aircraft: usize,
     pub(super) plots: usize,
     pub(super) false_plots: usize,
     pub(super) north_markers: usize,
@@ -84,7 +86,7 @@ pub(super) fn truth<const R: usize, const F: usize, const S: usize>(
     Truth {
         scenario: format!("{:?}", args.scenario).to_lowercase(),
         seed: args.seed,
-        aircraft: scenario.flights().len(),
+        aircraft: played.aircraft,
         plots: played.plots,
         false_plots: played.false_plots,
         north_markers: played.north_markers,
