@@ -352,7 +352,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         plots: &[Plot],
         earlier_vertex_times: &[f64],
     ) -> Result<usize, ProblemError> {
-        if self.tracks.is_full() || self.tracks.len() >= MAX_TRACKS {
+        if self.tracks.len() >= self.tracks.max_len().min(MAX_TRACKS) {
             return Err(ProblemError::TooManyTracks);
         }
         if self.plots.len() + plots.len() > self.plots.max_len().min(MAX_PLOTS) {

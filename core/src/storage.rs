@@ -26,10 +26,6 @@ pub trait Buffer<X>: Deref<Target = [X]> + DerefMut + Clone + Debug + Default {
     fn clear(&mut self) {
         self.truncate(0);
     }
-
-    fn is_full(&self) -> bool {
-        self.len() >= self.max_len()
-    }
 }
 
 /// The buffers of a problem and its solvers: one kind per thing counted (tracks, track vertices, plots), so that

@@ -231,15 +231,16 @@ pub(crate) fn hold_at_zero<const R: usize, S: Storage>(
         if moves_into_azimuth || moves_into_range {
             let [sin_mean, cos_mean, range_mean] = plot_means(problem, radar);
             if moves_into_azimuth {
-                let (a, b) = (errors.ecc_sin_rad, errors.ecc_cos_rad);
-                errors.azimuth_bias_rad += [
-                    (Term::EccentricitySin, a * sin_mean),
-                    (Term::EccentricityCos, b * cos_mean),
-                ]
-                .iter()
-                .filter(|(term, _)| !free.contains(*term))
-                .map(|(_, carried)| carried)
-                .sum::<f64>();
+                // A free eccentricity term keeps its part.
+                let held_part = |term: Term, mean: f64| {
+                    if free.contains(term) {
+                        0.0
+                    } else {
+                        errors.get(term) * mean
+                    }
+                };
+                let carried = held_part(Term::EccentricitySin, sin_mean) + held_part(Term::EccentricityCos, cos_mean);
+                errors.azimuth_bias_rad += carried;
             }
             if moves_into_range {
                 errors.range_bias_m += errors.range_gain * range_mean;
