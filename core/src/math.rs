@@ -3,15 +3,20 @@
 pub(crate) use libm::{atan2, cbrt, cos, sin, sqrt};
 
 /// The angle brought into (-pi, pi], so that differences of azimuths wrap correctly through north.
+#[inline(always)]
 pub fn wrap_pi(angle_rad: f64) -> f64 {
     let two_pi = 2.0 * core::f64::consts::PI;
     // Differences of azimuths are within a turn of the interval: one addition there, the same result as the
-    // general form below (which would add the same multiple of two pi), without its software floor.
+    // general form below (which would add the same multiple of two pi), without its software floor. An azimuth
+    // in (-pi, pi] less one in [0, 2 pi) falls below the interval as often as in it.
     if angle_rad > -core::f64::consts::PI && angle_rad <= core::f64::consts::PI {
         return angle_rad;
     }
     if angle_rad > core::f64::consts::PI && angle_rad <= 3.0 * core::f64::consts::PI {
         return angle_rad - two_pi;
+    }
+    if angle_rad > -3.0 * core::f64::consts::PI && angle_rad <= -core::f64::consts::PI {
+        return angle_rad + two_pi;
     }
     let wrapped = angle_rad - two_pi * libm::floor((angle_rad + core::f64::consts::PI) / two_pi);
     // floor() puts exactly +pi at -pi; the half-open interval we promise is (-pi, pi].

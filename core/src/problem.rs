@@ -198,7 +198,8 @@ pub struct RadarGeometry {
 }
 
 impl RadarGeometry {
-    /// A system-frame point in this radar's ENU frame.
+    /// A system-frame point in this radar's ENU frame. Inlined: every plot evaluation calls it.
+    #[inline(always)]
     pub fn local(&self, system: &Vector3<f64>) -> Vector3<f64> {
         self.rotation * system + self.offset
     }

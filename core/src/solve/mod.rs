@@ -287,8 +287,8 @@ pub struct TrackPoint {
 }
 
 /// Heights above the ellipsoid along the segment of the last track point asked for, as a [`ChordHeights`]: a
-/// pass over a track's plots in time order computes three exact heights per segment, where one per plot took
-/// 13 % of the daemon's schedule on the busy hour. Segments longer than [`MAX_INTERPOLATED_CHORD_M`] stay exact.
+/// pass over a track's plots in time order computes two exact heights per segment (its start is the end of the
+/// segment before), where one per plot took 13 % of the daemon's schedule on the busy hour. Segments longer than [`MAX_INTERPOLATED_CHORD_M`] stay exact.
 pub(crate) struct SegmentHeights {
     vertex: usize,
     chord: Option<ChordHeights>,
@@ -329,12 +329,17 @@ impl SegmentHeights {
         estimate: &Estimate<R, S>,
         vertex: usize,
     ) {
+        // A pass in time order comes to this segment from the one before it, whose end vertex is this start.
+        let previous_end = match &self.chord {
+            Some(chord) if vertex == self.vertex.wrapping_add(1) => Some(chord.end),
+            _ => None,
+        };
         self.vertex = vertex;
         let (start, end) = (&estimate.vertices[vertex], &estimate.vertices[vertex + 1]);
         self.chord = problem
             .chord_middle_height(start, end)
             .map(|middle_height_m| ChordHeights {
-                start: problem.height_and_gradient(start),
+                start: previous_end.unwrap_or_else(|| problem.height_and_gradient(start)),
                 end: problem.height_and_gradient(end),
                 middle_height_m,
             });
