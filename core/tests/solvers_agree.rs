@@ -50,6 +50,7 @@ fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
         lm.cost,
         hj.cost
     );
+    let mut worst_sigmas: f64 = 0.0;
     for (i, (a, b)) in lm.radars.iter().zip(hj.radars.iter()).enumerate() {
         assert!(a.azimuth_bias_rad().is_some(), "radar {i}: {a:?}");
         assert_eq!(a.unobservable, b.unobservable, "radar {i}");
@@ -60,7 +61,9 @@ fn hooke_jeeves_reaches_the_levenberg_marquardt_minimum() {
                     (x - y).abs() < 0.05 * sigma,
                     "radar {i} {term:?}: LM {x} vs HJ {y}, sigma {sigma}"
                 );
+                worst_sigmas = worst_sigmas.max((x - y).abs() / sigma);
             }
         }
     }
+    eprintln!("every term within {worst_sigmas:e} of its sigma of LM's");
 }

@@ -6,7 +6,11 @@
 //! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).
 //! The heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes
 //! (its own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the
-//! direction of progress; when a sweep finds nothing, the steps are halved. Before each reduction a few random
+//! direction of progress; when a sweep finds nothing, the steps are halved. Two kinds of move, each tried as one more
+//! unknown, go along valleys that single unknowns could only crawl along: a Mode C track's lift (its vertices
+//! and its altitude offset together, [`Unknown::Lift`]) and a radar's eccentricity coefficient or gain moved about
+//! its mean over the radar's plots ([`CostCaches::bias_shares`]); on the paper-size problem with the whole error
+//! model they halve the exploratory sweeps (docs/algorithm.md). Before each reduction a few random
 //! perturbations drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search
 //! along the narrow valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two
 //! step sizes in a row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small
@@ -21,7 +25,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
+use super::{drop_held_from_gauge, hold_at_zero, plot_means, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
 use crate::problem::{ChordHeights, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 
@@ -73,9 +77,24 @@ impl Default for HookeJeevesConfig {
 /// Which unknown a move changes.
 #[derive(Clone, Copy, Debug)]
 enum Unknown {
-    Vertex { track: usize, vertex: usize, axis: usize },
-    Term { radar: usize, term: Term },
-    Offset { track: usize },
+    Vertex {
+        track: usize,
+        vertex: usize,
+        axis: usize,
+    },
+    Term {
+        radar: usize,
+        term: Term,
+    },
+    Offset {
+        track: usize,
+    },
+    /// Every vertex of a Mode C track raised along the system frame's up, and its altitude offset with them: the
+    /// track's Mode C residuals stay as they were. Alone, the offset and the vertices' heights each pull against
+    /// all of the track's altitudes, so single moves could only crawl along the valley where they change together.
+    Lift {
+        track: usize,
+    },
 }
 
 /// Workspace: the cost caches, the base point of the pattern moves and the normal equations used for the final
@@ -102,6 +121,11 @@ struct CostCaches<const R: usize, S: Storage> {
     /// With the mean-zero time gauge, the radar whose time bias is minus the sum of the others' (so every move
     /// keeps the gauge); its own time bias is not searched.
     gauge_dependent: Option<usize>,
+    /// Per radar, what a move of its eccentricity coefficients or range gain takes from its azimuth or range bias
+    /// per unit: the means of sin and cos of its plots' azimuths and of their ranges, zero where the bias is held.
+    /// The move then changes the radar's plots by the term's deviation from its mean, which the bias cannot
+    /// absorb, rather than mostly by what the bias would (see [`super::hold_at_zero`]).
+    bias_shares: [[f64; 3]; R],
 }
 
 impl<const R: usize, S: Storage, const M: usize> Default for HookeJeeves<R, S, M> {
@@ -128,6 +152,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
                     middles: [None; 2],
                 },
                 gauge_dependent: None,
+                bias_shares: [[0.0; 3]; R],
             },
             base: Estimate {
                 vertices: Default::default(),
@@ -195,6 +220,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
     ) -> (Termination, usize) {
         let caches = &mut self.caches;
         caches.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
+        caches.share_biases(problem, free);
         let mut scale = 1.0;
         let mut cost = caches.refresh(problem, estimate);
         let mut termination = if cost.is_finite() {
@@ -248,24 +274,30 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
 }
 
 impl<const R: usize, S: Storage> CostCaches<R, S> {
+    /// Sets [`Self::bias_shares`] for the `free` terms.
+    fn share_biases(&mut self, problem: &Problem<R, S>, free: &[TermSet; R]) {
+        for (radar, shares) in self.bias_shares.iter_mut().enumerate().take(problem.radars().len()) {
+            let [sin_mean, cos_mean, range_mean] = plot_means(problem, radar);
+            let azimuth_free = free[radar].contains(Term::AzimuthBias);
+            let range_free = free[radar].contains(Term::RangeBias);
+            *shares = [
+                if azimuth_free { sin_mean } else { 0.0 },
+                if azimuth_free { cos_mean } else { 0.0 },
+                if range_free { range_mean } else { 0.0 },
+            ];
+        }
+    }
+
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
     fn refresh(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
-        let heights = &mut self.heights;
-        heights.vertices.clear();
-        heights.middles.clear();
-        self.prior_costs.clear();
-        for (t, track) in problem.tracks().iter().enumerate() {
-            let vertices = track.vertices();
-            for k in vertices.clone() {
-                let height = problem.height_and_gradient(&estimate.vertices[k]).0;
-                let _ = heights.vertices.push(height);
-                let _ = self.prior_costs.push(problem.vertex_prior_cost_at_height(t, height));
-                let middle = if k + 1 < vertices.end {
-                    problem.chord_middle_height(&estimate.vertices[k], &estimate.vertices[k + 1])
-                } else {
-                    None
-                };
-                let _ = heights.middles.push(middle);
+        // Cannot fail: the problem's vertices fit the same storage.
+        let _ = self.heights.vertices.resize(problem.vertex_count(), 0.0);
+        let _ = self.heights.middles.resize(problem.vertex_count(), None);
+        let _ = self.prior_costs.resize(problem.vertex_count(), 0.0);
+        for t in 0..problem.tracks().len() {
+            self.heights.compute_track(problem, estimate, t);
+            for k in problem.tracks()[t].vertices() {
+                self.prior_costs[k] = problem.vertex_prior_cost_at_height(t, self.heights.vertices[k]);
             }
         }
         self.plot_costs.clear();
@@ -303,6 +335,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             }
             if track.has_pressure_altitude {
                 cost += self.try_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
+                cost += self.try_move(problem, estimate, Unknown::Lift { track: t }, steps.offset_m);
             }
         }
         for (radar, terms) in free.iter().enumerate().take(problem.radars().len()) {
@@ -320,13 +353,17 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
     /// cost (zero or negative).
     fn try_move(&mut self, problem: &Problem<R, S>, estimate: &mut Estimate<R, S>, unknown: Unknown, step: f64) -> f64 {
         for signed_step in [step, -step] {
-            self.shift(estimate, unknown, signed_step);
+            self.shift(problem, estimate, unknown, signed_step);
             let change = self.change_in_cost(problem, estimate, unknown);
             if change < 0.0 {
                 self.commit(problem, estimate, unknown);
                 return change;
             }
-            self.shift(estimate, unknown, -signed_step);
+            self.shift(problem, estimate, unknown, -signed_step);
+            if let Unknown::Lift { track } = unknown {
+                // Its trial computed the track's heights into the cache.
+                self.heights.compute_track(problem, estimate, track);
+            }
         }
         0.0
     }
@@ -355,6 +392,15 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                 change += self.trial_prior - self.prior_costs[vertex];
                 Some(&self.trial_heights)
             }
+            Unknown::Lift { track } => {
+                // Every height of the track changes: computed into the cache, and again there if the move fails.
+                self.heights.compute_track(problem, estimate, track);
+                for k in problem.tracks()[track].vertices() {
+                    change +=
+                        problem.vertex_prior_cost_at_height(track, self.heights.vertices[k]) - self.prior_costs[k];
+                }
+                None
+            }
             Unknown::Term { .. } | Unknown::Offset { .. } => None,
         };
         let mut heights = TrialHeights {
@@ -376,6 +422,11 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             plot_costs[j] = trial_costs[j]
         });
+        if let Unknown::Lift { track } = unknown {
+            for k in problem.tracks()[track].vertices() {
+                self.prior_costs[k] = problem.vertex_prior_cost_at_height(track, self.heights.vertices[k]);
+            }
+        }
         if let Unknown::Vertex { track, vertex, .. } = unknown {
             self.prior_costs[vertex] = self.trial_prior;
             let vertices = problem.tracks()[track].vertices();
@@ -463,6 +514,21 @@ struct MovedHeights {
     middles: [Option<f64>; 2],
 }
 
+impl<S: Storage> ChordCache<S> {
+    /// Computes the heights of track `track`'s vertices and segment middles at `estimate`.
+    fn compute_track<const R: usize>(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, track: usize) {
+        let vertices = problem.tracks()[track].vertices();
+        for k in vertices.clone() {
+            self.vertices[k] = problem.height_and_gradient(&estimate.vertices[k]).0;
+            self.middles[k] = if k + 1 < vertices.end {
+                problem.chord_middle_height(&estimate.vertices[k], &estimate.vertices[k + 1])
+            } else {
+                None
+            };
+        }
+    }
+}
+
 /// A trial's heights: those of `cache`, but what the `moved` vertex changes.
 struct TrialHeights<'a, S: Storage> {
     cache: &'a ChordCache<S>,
@@ -534,6 +600,7 @@ fn for_each_touched<const R: usize, S: Storage>(
                 }
             }
         }
+        Unknown::Lift { track } => problem.tracks()[track].plots().for_each(f),
     }
 }
 
@@ -604,17 +671,32 @@ impl Steps {
 }
 
 impl<const R: usize, S: Storage> CostCaches<R, S> {
-    /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way).
-    fn shift(&self, estimate: &mut Estimate<R, S>, unknown: Unknown, delta: f64) {
+    /// Moves `unknown` by `delta` (a gauged time bias moves the dependent radar's the other way; an eccentricity
+    /// coefficient or a gain takes its [`Self::bias_shares`] from the bias).
+    fn shift(&self, problem: &Problem<R, S>, estimate: &mut Estimate<R, S>, unknown: Unknown, delta: f64) {
         match unknown {
             Unknown::Vertex { vertex, axis, .. } => estimate.vertices[vertex][axis] += delta,
             Unknown::Term { radar, term } => {
-                *estimate.radar_errors[radar].get_mut(term) += delta;
+                let errors = &mut estimate.radar_errors[radar];
+                *errors.get_mut(term) += delta;
+                let [sin_share, cos_share, range_share] = self.bias_shares[radar];
+                match term {
+                    Term::EccentricitySin => errors.azimuth_bias_rad -= delta * sin_share,
+                    Term::EccentricityCos => errors.azimuth_bias_rad -= delta * cos_share,
+                    Term::RangeGain => errors.range_bias_m -= delta * range_share,
+                    Term::AzimuthBias | Term::RangeBias | Term::TimeBias => {}
+                }
                 if let (Term::TimeBias, Some(dependent)) = (term, self.gauge_dependent) {
                     estimate.radar_errors[dependent].time_bias_s -= delta;
                 }
             }
             Unknown::Offset { track } => estimate.altitude_offsets_m[track] += delta,
+            Unknown::Lift { track } => {
+                for vertex in &mut estimate.vertices[problem.tracks()[track].vertices()] {
+                    vertex.z += delta;
+                }
+                estimate.altitude_offsets_m[track] += delta;
+            }
         }
     }
 }
@@ -654,6 +736,81 @@ mod tests {
         let ends = [90.0, 89.9995, 80.0, 80.0, 79.9999, 79.9998];
         let stops: [bool; 6] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
         assert_eq!(stops, [false, false, false, false, false, true]);
+    }
+
+    /// A Mode C track raised 40 m together with its altitude offset keeps its Mode C residuals, so that a single
+    /// vertex or the offset moved back alone pulls against all of them and fails: only the lift brings it down.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_lift_brings_a_raised_track_back_down() {
+        extern crate std;
+        use crate::paper::{paper_problem, PaperHookeJeeves, PaperLm};
+        use crate::solve::lm::LmConfig;
+        use std::boxed::Box;
+
+        let problem = Box::new(paper_problem(1).expect("problem"));
+        let mut estimate = Estimate::from_plots(&*problem);
+        PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
+        let minimum = estimate.clone();
+        let track = problem
+            .tracks()
+            .iter()
+            .position(|t| t.has_pressure_altitude)
+            .expect("a Mode C track");
+        let raised_m = 40.0;
+        for vertex in &mut estimate.vertices[problem.tracks()[track].vertices()] {
+            vertex.z += raised_m;
+        }
+        estimate.altitude_offsets_m[track] += raised_m;
+        let search = &mut Box::new(PaperHookeJeeves::new()).caches;
+        let free = free_terms(&*problem, stored_terms::<1>());
+        let mut cost = search.refresh(&problem, &estimate);
+        // Lifts of 10 m, vertex moves of 40 m.
+        let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.2);
+        for _ in 0..6 {
+            cost = search.explore(&problem, &mut estimate, cost, &steps, &free);
+        }
+        let left_m = estimate.altitude_offsets_m[track] - minimum.altitude_offsets_m[track];
+        assert!(libm::fabs(left_m) < 10.0, "{left_m} m of the {raised_m} m left");
+    }
+
+    /// An eccentricity coefficient or a gain moves about its mean: the bias takes its share, so that the mean
+    /// correction over the radar's plots stays.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_term_moved_about_its_mean_leaves_the_mean_correction() {
+        use crate::solve::tests::straight_flight;
+
+        let (_, problem) = straight_flight();
+        let mut estimate = Estimate::from_plots(&problem);
+        let mut caches = HookeJeeves::<4, _>::new().caches;
+        caches.share_biases(&problem, &free_terms(&problem, TermSet::ALL));
+        let radar = 1;
+        let mean_corrections = |estimate: &Estimate<4, _>| {
+            let errors = &estimate.radar_errors[radar];
+            let plots = || problem.plots().iter().filter(|p| usize::from(p.plot.radar) == radar);
+            let count = plots().count() as f64;
+            let azimuth: f64 = plots().map(|p| errors.azimuth_error_rad(p.plot.azimuth_rad)).sum();
+            let range: f64 = plots()
+                .map(|p| errors.range_bias_m + errors.range_gain * p.plot.range_m)
+                .sum();
+            (azimuth / count, range / count)
+        };
+        let before = mean_corrections(&estimate);
+        for (term, step) in [
+            (Term::EccentricitySin, 1e-3),
+            (Term::EccentricityCos, -2e-3),
+            (Term::RangeGain, 3e-4),
+        ] {
+            caches.shift(&problem, &mut estimate, Unknown::Term { radar, term }, step);
+        }
+        let after = mean_corrections(&estimate);
+        assert!(
+            libm::fabs(after.0 - before.0) < 1e-15,
+            "azimuth {before:?} -> {after:?}"
+        );
+        assert!(libm::fabs(after.1 - before.1) < 1e-9, "range {before:?} -> {after:?}");
+        assert_ne!(estimate.radar_errors[radar].azimuth_bias_rad, 0.0);
     }
 
     /// The trials take the heights they do not change from a cache. Near the minimum, where a sweep moves some

@@ -253,7 +253,7 @@ pub(crate) fn hold_at_zero<const R: usize, S: Storage>(
 }
 
 /// The means of sin and cos of the measured azimuth and of the measured range over `radar`'s plots.
-fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize) -> [f64; 3] {
+pub(crate) fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize) -> [f64; 3] {
     let mut sums = [0.0; 3];
     let mut count = 0usize;
     for tracked in problem.plots().iter().filter(|p| usize::from(p.plot.radar) == radar) {
