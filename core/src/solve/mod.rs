@@ -288,7 +288,8 @@ pub struct TrackPoint {
 
 /// Heights above the ellipsoid along the segment of the last track point asked for, as a [`ChordHeights`]: a
 /// pass over a track's plots in time order computes two exact heights per segment (its start is the end of the
-/// segment before), where one per plot took 13 % of the daemon's schedule on the busy hour. Segments longer than [`MAX_INTERPOLATED_CHORD_M`] stay exact.
+/// segment before), where one per plot took 13 % of the daemon's schedule on the busy hour. Segments longer than
+/// [`MAX_INTERPOLATED_CHORD_M`] stay exact.
 pub(crate) struct SegmentHeights {
     vertex: usize,
     chord: Option<ChordHeights>,
