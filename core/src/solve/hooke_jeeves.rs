@@ -38,7 +38,10 @@ pub struct HookeJeevesConfig {
     pub bias_step_rad: f64,
     /// First step of range biases (m).
     pub range_bias_step_m: f64,
-    /// First step of range gains.
+    /// First step of range gains: a few of a paper-size problem's sigmas (1.0e-4 to 1.5e-4) and the size of real
+    /// radars' largest gains, as the other first steps are a few to twenty of their sigmas. At 1e-4 the gain
+    /// crawled: it was kept three times an exploratory sweep, more than any other term, and the search took 26 %
+    /// more of them (docs/algorithm.md).
     pub range_gain_step: f64,
     /// First step of time-stamp biases (s).
     pub time_bias_step_s: f64,
@@ -63,7 +66,7 @@ impl Default for HookeJeevesConfig {
             position_step_m: 200.0,
             bias_step_rad: 0.1f64.to_radians(),
             range_bias_step_m: 50.0,
-            range_gain_step: 1e-4,
+            range_gain_step: 5e-4,
             time_bias_step_s: 0.1,
             offset_step_m: 50.0,
             step_reduction_limit: 1e-6,
