@@ -730,6 +730,8 @@ fn symmetric_unit<G: RngCore>(rng: &mut G) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
+
     use super::*;
 
     #[test]
@@ -741,19 +743,30 @@ mod tests {
         assert_eq!(stops, [false, false, false, false, false, true]);
     }
 
+    /// The paper-size problem (boxed: a few hundred kilobytes) and LM's minimum of it.
+    #[cfg(feature = "sim")]
+    fn paper_minimum() -> (
+        std::boxed::Box<crate::paper::PaperProblem>,
+        Estimate<4, crate::paper::PaperStorage>,
+    ) {
+        use crate::paper::{paper_problem, PaperLm};
+        use crate::solve::lm::LmConfig;
+
+        let problem = std::boxed::Box::new(paper_problem(1).expect("problem"));
+        let mut estimate = Estimate::from_plots(&*problem);
+        PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
+        (problem, estimate)
+    }
+
     /// A Mode C track raised 40 m together with its altitude offset keeps its Mode C residuals, so that a single
     /// vertex or the offset moved back alone pulls against all of them and fails: only the lift brings it down.
     #[cfg(feature = "sim")]
     #[test]
     fn a_lift_brings_a_raised_track_back_down() {
-        extern crate std;
-        use crate::paper::{paper_problem, PaperHookeJeeves, PaperLm};
-        use crate::solve::lm::LmConfig;
+        use crate::paper::PaperHookeJeeves;
         use std::boxed::Box;
 
-        let problem = Box::new(paper_problem(1).expect("problem"));
-        let mut estimate = Estimate::from_plots(&*problem);
-        PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
+        let (problem, mut estimate) = paper_minimum();
         let minimum = estimate.clone();
         let track = problem
             .tracks()
@@ -822,14 +835,10 @@ mod tests {
     #[cfg(feature = "sim")]
     #[test]
     fn a_sweep_leaves_the_cost_caches_as_a_refresh_finds_them() {
-        extern crate std;
-        use crate::paper::{paper_problem, PaperHookeJeeves, PaperLm};
-        use crate::solve::lm::LmConfig;
+        use crate::paper::PaperHookeJeeves;
         use std::boxed::Box;
 
-        let problem = Box::new(paper_problem(1).expect("problem"));
-        let mut estimate = Estimate::from_plots(&*problem);
-        PaperLm::new().solve(&problem, &mut estimate, &LmConfig::default());
+        let (problem, mut estimate) = paper_minimum();
         let minimum = estimate.clone();
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());

@@ -1093,7 +1093,6 @@ fn cholesky_invert<const R: usize>(matrix: &mut TermMatrix<R>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::storage::Fixed;
 
     #[test]
     fn cholesky_inverse_of_a_known_matrix() {
@@ -1131,6 +1130,8 @@ mod tests {
     #[cfg(feature = "sim")]
     #[test]
     fn the_kept_sides_cost_what_the_assembly_saw() {
+        use crate::storage::Fixed;
+
         let (_, problem) = crate::solve::tests::straight_flight();
         let solved = Estimate::from_plots(&problem);
         // Plot 0's segment moved east by `shift_m`, and the plot's residual norm (sigmas) there.
