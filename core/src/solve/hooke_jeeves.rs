@@ -32,7 +32,8 @@ use crate::radar::{Term, TermSet, TERMS};
 /// Settings of a Hooke–Jeeves solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HookeJeevesConfig {
-    /// First step of vertex coordinates (m).
+    /// First step of vertex coordinates (m): a few of a paper-size vertex's sigmas (15-40 m), as far as the
+    /// plots-only start is typically off.
     pub position_step_m: f64,
     /// First step of the azimuth bias and of each eccentricity coefficient (rad).
     pub bias_step_rad: f64,
@@ -45,7 +46,10 @@ pub struct HookeJeevesConfig {
     pub range_gain_step: f64,
     /// First step of time-stamp biases (s).
     pub time_bias_step_s: f64,
-    /// First step of altitude offsets (m).
+    /// First step of altitude offsets, and of the lifts that move a track with its offset (m): Mode C is tens to
+    /// hundreds of metres from the height above the ellipsoid. With the lifts, 100 m for this and for the vertices
+    /// took 11 % fewer exploratory sweeps than 50 m and 200 m on the azimuth-only paper problem and 23 % fewer on
+    /// the whole model, fewer on each of five noise seeds (docs/algorithm.md).
     pub offset_step_m: f64,
     /// Stop once the steps have shrunk by this factor.
     pub step_reduction_limit: f64,
@@ -63,12 +67,12 @@ pub struct HookeJeevesConfig {
 impl Default for HookeJeevesConfig {
     fn default() -> Self {
         HookeJeevesConfig {
-            position_step_m: 200.0,
+            position_step_m: 100.0,
             bias_step_rad: 0.1f64.to_radians(),
             range_bias_step_m: 50.0,
             range_gain_step: 5e-4,
             time_bias_step_s: 0.1,
-            offset_step_m: 50.0,
+            offset_step_m: 100.0,
             step_reduction_limit: 1e-6,
             converged_cost_decrease: 1e-3,
             max_sweeps: 20_000,
@@ -781,8 +785,8 @@ mod tests {
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());
         let mut cost = search.refresh(&problem, &estimate);
-        // Lifts of 10 m, vertex moves of 40 m.
-        let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.2);
+        // Lifts and vertex moves of 10 m.
+        let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.1);
         for _ in 0..6 {
             cost = search.explore(&problem, &mut estimate, cost, &steps, &free);
         }
