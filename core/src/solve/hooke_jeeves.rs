@@ -8,8 +8,8 @@
 //! (its own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the
 //! direction of progress; when a sweep finds nothing, the steps are halved. Two kinds of move, each tried as one more
 //! unknown, go along valleys that single unknowns could only crawl along: a Mode C track's lift (its vertices
-//! and its altitude offset together, [`Unknown::Lift`]) and a radar's eccentricity coefficient or gain moved about
-//! its mean over the radar's plots ([`CostCaches::bias_shares`]); on the paper-size problem with the whole error
+//! and its altitude offset together, `Unknown::Lift`) and a radar's eccentricity coefficient or gain moved about
+//! its mean over the radar's plots (`CostCaches::bias_shares`); on the paper-size problem with the whole error
 //! model they halve the exploratory sweeps (docs/algorithm.md). Before each reduction a few random
 //! perturbations drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search
 //! along the narrow valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two
@@ -97,7 +97,8 @@ enum Unknown {
         track: usize,
     },
     /// Every vertex of a Mode C track raised along the system frame's up, and its altitude offset with them: the
-    /// track's Mode C residuals stay as they were. Alone, the offset and the vertices' heights each pull against
+    /// track's Mode C residuals stay nearly as they were (the frame's up leans from the local vertical away from
+    /// its origin; the trial's cost is exact anyway). Alone, the offset and the vertices' heights each pull against
     /// all of the track's altitudes, so single moves could only crawl along the valley where they change together.
     Lift {
         track: usize,
