@@ -25,7 +25,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{drop_held_from_gauge, hold_at_zero, plot_means, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
+use super::{bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
 use crate::problem::{ChordHeights, Problem};
 use crate::radar::{Term, TermSet, TERMS};
 
@@ -130,9 +130,8 @@ struct CostCaches<const R: usize, S: Storage> {
     /// keeps the gauge); its own time bias is not searched.
     gauge_dependent: Option<usize>,
     /// Per radar, what a move of its eccentricity coefficients or range gain takes from its azimuth or range bias
-    /// per unit: the means of sin and cos of its plots' azimuths and of their ranges, zero where the bias is held.
-    /// The move then changes the radar's plots by the term's deviation from its mean, which the bias cannot
-    /// absorb, rather than mostly by what the bias would (see [`super::hold_at_zero`]).
+    /// per unit ([`super::bias_shares`]). The move then changes the radar's plots by the term's deviation from its
+    /// mean, which the bias cannot absorb, rather than mostly by what the bias would.
     bias_shares: [[f64; 3]; R],
 }
 
@@ -285,14 +284,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
     /// Sets [`Self::bias_shares`] for the `free` terms.
     fn share_biases(&mut self, problem: &Problem<R, S>, free: &[TermSet; R]) {
         for (radar, shares) in self.bias_shares.iter_mut().enumerate().take(problem.radars().len()) {
-            let [sin_mean, cos_mean, range_mean] = plot_means(problem, radar);
-            let azimuth_free = free[radar].contains(Term::AzimuthBias);
-            let range_free = free[radar].contains(Term::RangeBias);
-            *shares = [
-                if azimuth_free { sin_mean } else { 0.0 },
-                if azimuth_free { cos_mean } else { 0.0 },
-                if range_free { range_mean } else { 0.0 },
-            ];
+            *shares = bias_shares(problem, radar, free[radar]);
         }
     }
 

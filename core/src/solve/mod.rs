@@ -229,21 +229,23 @@ pub(crate) fn hold_at_zero<const R: usize, S: Storage>(
             (held(Term::EccentricitySin) || held(Term::EccentricityCos)) && free.contains(Term::AzimuthBias);
         let moves_into_range = held(Term::RangeGain) && free.contains(Term::RangeBias);
         if moves_into_azimuth || moves_into_range {
-            let [sin_mean, cos_mean, range_mean] = plot_means(problem, radar);
+            let [sin_share, cos_share, range_share] = bias_shares(problem, radar, *free);
+            // A free term keeps its part.
+            let held_part = |term: Term, share: f64| {
+                if free.contains(term) {
+                    0.0
+                } else {
+                    errors.get(term) * share
+                }
+            };
+            let into_azimuth =
+                held_part(Term::EccentricitySin, sin_share) + held_part(Term::EccentricityCos, cos_share);
+            let into_range = held_part(Term::RangeGain, range_share);
             if moves_into_azimuth {
-                // A free eccentricity term keeps its part.
-                let held_part = |term: Term, mean: f64| {
-                    if free.contains(term) {
-                        0.0
-                    } else {
-                        errors.get(term) * mean
-                    }
-                };
-                let carried = held_part(Term::EccentricitySin, sin_mean) + held_part(Term::EccentricityCos, cos_mean);
-                errors.azimuth_bias_rad += carried;
+                errors.azimuth_bias_rad += into_azimuth;
             }
             if moves_into_range {
-                errors.range_bias_m += errors.range_gain * range_mean;
+                errors.range_bias_m += into_range;
             }
         }
         for term in free.complement().iter() {
@@ -252,8 +254,26 @@ pub(crate) fn hold_at_zero<const R: usize, S: Storage>(
     }
 }
 
+/// What `radar`'s azimuth and range biases take of a unit of its eccentricity coefficients and of its gain: the
+/// part of each that the bias is collinear with, the means of sin and cos of its plots' measured azimuths and of
+/// their ranges; zero where the bias is not among the `free` terms. Held terms leave it in the bias
+/// ([`hold_at_zero`]), and Hooke–Jeeves moves the terms about it.
+pub(crate) fn bias_shares<const R: usize, S: Storage>(
+    problem: &Problem<R, S>,
+    radar: usize,
+    free: TermSet,
+) -> [f64; 3] {
+    let [sin_mean, cos_mean, range_mean] = plot_means(problem, radar);
+    let (azimuth_free, range_free) = (free.contains(Term::AzimuthBias), free.contains(Term::RangeBias));
+    [
+        if azimuth_free { sin_mean } else { 0.0 },
+        if azimuth_free { cos_mean } else { 0.0 },
+        if range_free { range_mean } else { 0.0 },
+    ]
+}
+
 /// The means of sin and cos of the measured azimuth and of the measured range over `radar`'s plots.
-pub(crate) fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize) -> [f64; 3] {
+fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize) -> [f64; 3] {
     let mut sums = [0.0; 3];
     let mut count = 0usize;
     for tracked in problem.plots().iter().filter(|p| usize::from(p.plot.radar) == radar) {
