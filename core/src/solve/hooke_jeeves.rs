@@ -6,7 +6,7 @@
 //! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).
 //! The heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes
 //! (its own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the
-//! direction of progress; when a sweep finds nothing, the steps are halved. Two kinds of move, each tried as one more
+//! direction of progress; when a sweep finds nothing, the steps shrink. Two kinds of move, each tried as one more
 //! unknown, go along valleys that single unknowns could only crawl along: a Mode C track's lift (its vertices
 //! and its altitude offset together, `Unknown::Lift`) and a radar's eccentricity coefficient or gain moved about
 //! its mean over the radar's plots (`CostCaches::bias_shares`); on the paper-size problem with the whole error
@@ -51,13 +51,17 @@ pub struct HookeJeevesConfig {
     /// took 11 % fewer exploratory sweeps than 50 m and 200 m on the azimuth-only paper problem and 23 % fewer on
     /// the whole model, fewer on each of five noise seeds (docs/algorithm.md).
     pub offset_step_m: f64,
+    /// What the steps are multiplied by when a sweep and the random trials found nothing. A fifth rather than
+    /// the usual half: 19 % fewer exploratory sweeps over six noise seeds of the whole-model paper problem and
+    /// 22 % fewer of the azimuth-only one, and a minimum closer to LM's (docs/algorithm.md).
+    pub step_reduction: f64,
     /// Stop once the steps have shrunk by this factor.
     pub step_reduction_limit: f64,
     /// Stop, before that, once two step sizes in a row have each lowered the cost, by less than this. The cost
     /// is a sum of squared residuals in sigmas: near the minimum, a point whose cost exceeds the minimum's by `e`
     /// has every unknown within `sqrt(e)` of its standard deviation from the minimum's, and a step size gains
     /// about what is left (see docs/algorithm.md). Two in a row, since a step too large for the distance left can
-    /// gain a sliver by hopping across the minimum; the next, half as large, then gains the rest.
+    /// gain a sliver by hopping across the minimum; the next, smaller, then gains the rest.
     pub converged_cost_decrease: f64,
     pub max_sweeps: usize,
     /// Random perturbations tried before each step reduction.
@@ -73,6 +77,7 @@ impl Default for HookeJeevesConfig {
             range_gain_step: 5e-4,
             time_bias_step_s: 0.1,
             offset_step_m: 100.0,
+            step_reduction: 0.2,
             step_reduction_limit: 1e-6,
             converged_cost_decrease: 1e-3,
             max_sweeps: 20_000,
@@ -268,7 +273,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
                 continue;
             }
             let gained_little = small_gains.end_step_size(cost);
-            scale *= 0.5;
+            scale *= config.step_reduction;
             if scale < config.step_reduction_limit || gained_little {
                 termination = Termination::Converged;
             }
