@@ -10,7 +10,10 @@
 //! unknown, go along valleys that single unknowns could only crawl along: a Mode C track's lift (its vertices
 //! and its altitude offset together, `Unknown::Lift`) and a radar's eccentricity coefficient or gain moved about
 //! its mean over the radar's plots (`CostCaches::bias_shares`); on the paper-size problem with the whole error
-//! model they halve the exploratory sweeps (docs/algorithm.md). Before each reduction a few random
+//! model they halve the exploratory sweeps (docs/algorithm.md). A move tried both ways and failed is not tried
+//! again until something its cost depends on moves, or the steps change ([`FailedMoves`]): late in a step size
+//! a sweep and its pattern jumps move a few vertices, and the rest would only repeat their failures. Before each
+//! reduction a few random
 //! perturbations drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search
 //! along the narrow valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two
 //! step sizes in a row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small
@@ -138,6 +141,10 @@ struct CostCaches<const R: usize, S: Storage> {
     /// per unit ([`super::bias_shares`]). The move then changes the radar's plots by the term's deviation from its
     /// mean, which the bias cannot absorb, rather than mostly by what the bias would.
     bias_shares: [[f64; 3]; R],
+    /// The moves known to fail at the point being explored, and at the point a pattern jump was made from while
+    /// the jump's point is explored.
+    failed: FailedMoves<R, S>,
+    failed_before_jump: FailedMoves<R, S>,
 }
 
 impl<const R: usize, S: Storage, const M: usize> Default for HookeJeeves<R, S, M> {
@@ -165,6 +172,8 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
                 },
                 gauge_dependent: None,
                 bias_shares: [[0.0; 3]; R],
+                failed: FailedMoves::new(),
+                failed_before_jump: FailedMoves::new(),
             },
             base: Estimate {
                 vertices: Default::default(),
@@ -234,7 +243,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
         caches.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
         caches.share_biases(problem, free);
         let mut scale = 1.0;
-        let mut cost = caches.refresh(problem, estimate);
+        let mut cost = caches.start(problem, estimate);
         let mut termination = if cost.is_finite() {
             Termination::IterationLimit
         } else {
@@ -254,9 +263,12 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
                 loop {
                     let pattern = &mut self.base;
                     to_pattern_point(pattern, estimate);
+                    caches.failed_before_jump.clone_from(&caches.failed);
+                    caches.failed.forget_jump(problem, estimate, pattern);
                     let jumped_cost = caches.refresh(problem, pattern);
                     let explored = caches.explore(problem, pattern, jumped_cost, &steps, free);
                     if explored >= best_cost {
+                        core::mem::swap(&mut caches.failed, &mut caches.failed_before_jump);
                         break;
                     }
                     // The explored pattern point is the new point, the one the jump was made from the new base.
@@ -274,6 +286,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             }
             let gained_little = small_gains.end_step_size(cost);
             scale *= config.step_reduction;
+            caches.failed.forget_all(problem);
             if scale < config.step_reduction_limit || gained_little {
                 termination = Termination::Converged;
             }
@@ -291,6 +304,12 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         for (radar, shares) in self.bias_shares.iter_mut().enumerate().take(problem.radars().len()) {
             *shares = bias_shares(problem, radar, free[radar]);
         }
+    }
+
+    /// Starts a search at `estimate`, no move known to fail; returns the cost.
+    fn start(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
+        self.failed.forget_all(problem);
+        self.refresh(problem, estimate)
     }
 
     /// Recomputes the cost caches at `estimate`; returns the whole cost.
@@ -330,7 +349,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         for (t, track) in problem.tracks().iter().enumerate() {
             for vertex in track.vertices() {
                 for axis in 0..3 {
-                    cost += self.try_move(
+                    cost += self.explore_move(
                         problem,
                         estimate,
                         Unknown::Vertex { track: t, vertex, axis },
@@ -339,8 +358,8 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                 }
             }
             if track.has_pressure_altitude {
-                cost += self.try_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
-                cost += self.try_move(problem, estimate, Unknown::Lift { track: t }, steps.offset_m);
+                cost += self.explore_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
+                cost += self.explore_move(problem, estimate, Unknown::Lift { track: t }, steps.offset_m);
             }
         }
         for (radar, terms) in free.iter().enumerate().take(problem.radars().len()) {
@@ -348,10 +367,30 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                 if term == Term::TimeBias && self.gauge_dependent == Some(radar) {
                     continue;
                 }
-                cost += self.try_move(problem, estimate, Unknown::Term { radar, term }, steps.of(term));
+                cost += self.explore_move(problem, estimate, Unknown::Term { radar, term }, steps.of(term));
             }
         }
         cost
+    }
+
+    /// [`Self::try_move`], unless the move is known to fail; returns the change in cost.
+    fn explore_move(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        unknown: Unknown,
+        step: f64,
+    ) -> f64 {
+        if self.failed.contains(unknown) {
+            return 0.0;
+        }
+        let change = self.try_move(problem, estimate, unknown, step);
+        if change < 0.0 {
+            self.failed.forget_moved(problem, unknown);
+        } else {
+            self.failed.insert(unknown);
+        }
+        change
     }
 
     /// Tries `+step` then `-step` on one unknown, keeps the first that lowers the cost; returns the change in
@@ -493,6 +532,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             }
         }
         if best_cost < cost {
+            self.failed.forget_all(problem);
             self.refresh(problem, estimate)
         } else {
             cost
@@ -606,6 +646,105 @@ fn for_each_touched<const R: usize, S: Storage>(
             }
         }
         Unknown::Lift { track } => problem.tracks()[track].plots().for_each(f),
+    }
+}
+
+/// The moves tried both ways with the current steps and failed, since nothing their cost depends on moved: trying
+/// one again would evaluate the same plots at the same point, so a sweep passes it by. Late in a step size a sweep
+/// and its pattern jumps move a few vertices, and every other move is known to fail.
+///
+/// What a move's cost depends on: a vertex's, on its track's neighbouring vertices (its segments' plots and
+/// heights), the track's altitude offset and every radar's terms (the plots it touches, and with a time bias which
+/// they are); an offset's or a lift's, on its track and every term; a term's, on everything. A move forgets the
+/// failures that depend on what it moved.
+#[derive(Clone, Debug)]
+struct FailedMoves<const R: usize, S: Storage> {
+    /// Per vertex, a bit per axis.
+    vertices: S::Vertices<u8>,
+    /// Per track, [`Self::OFFSET`] and [`Self::LIFT`].
+    tracks: S::Tracks<u8>,
+    terms: [TermSet; R],
+}
+
+impl<const R: usize, S: Storage> FailedMoves<R, S> {
+    const OFFSET: u8 = 1;
+    const LIFT: u8 = 2;
+
+    fn new() -> Self {
+        FailedMoves {
+            vertices: Default::default(),
+            tracks: Default::default(),
+            terms: [TermSet::NONE; R],
+        }
+    }
+
+    fn forget_all(&mut self, problem: &Problem<R, S>) {
+        // Cannot fail: the problem's vertices and tracks fit the same storage.
+        self.vertices.clear();
+        let _ = self.vertices.resize(problem.vertex_count(), 0);
+        self.tracks.clear();
+        let _ = self.tracks.resize(problem.tracks().len(), 0);
+        self.terms = [TermSet::NONE; R];
+    }
+
+    fn contains(&self, unknown: Unknown) -> bool {
+        match unknown {
+            Unknown::Vertex { vertex, axis, .. } => self.vertices[vertex] & (1 << axis) != 0,
+            Unknown::Offset { track } => self.tracks[track] & Self::OFFSET != 0,
+            Unknown::Lift { track } => self.tracks[track] & Self::LIFT != 0,
+            Unknown::Term { radar, term } => self.terms[radar].contains(term),
+        }
+    }
+
+    fn insert(&mut self, unknown: Unknown) {
+        match unknown {
+            Unknown::Vertex { vertex, axis, .. } => self.vertices[vertex] |= 1 << axis,
+            Unknown::Offset { track } => self.tracks[track] |= Self::OFFSET,
+            Unknown::Lift { track } => self.tracks[track] |= Self::LIFT,
+            Unknown::Term { radar, term } => self.terms[radar].insert(term),
+        }
+    }
+
+    /// Forgets the failures that depend on `unknown`, which has just moved.
+    fn forget_moved(&mut self, problem: &Problem<R, S>, unknown: Unknown) {
+        match unknown {
+            Unknown::Vertex { track, vertex, .. } => {
+                let vertices = problem.tracks()[track].vertices();
+                let neighbours = vertex.saturating_sub(1).max(vertices.start)..(vertex + 2).min(vertices.end);
+                self.vertices[neighbours].fill(0);
+                self.forget_track(track);
+            }
+            Unknown::Offset { track } | Unknown::Lift { track } => {
+                self.vertices[problem.tracks()[track].vertices()].fill(0);
+                self.forget_track(track);
+            }
+            Unknown::Term { .. } => self.forget_all(problem),
+        }
+    }
+
+    /// What every move of `track` forgets beyond the vertices: its offset's and lift's failures and every term's.
+    fn forget_track(&mut self, track: usize) {
+        self.tracks[track] = 0;
+        self.terms = [TermSet::NONE; R];
+    }
+
+    /// Forgets the failures that depend on what differs between `from` and the point `to` jumped to from it.
+    fn forget_jump(&mut self, problem: &Problem<R, S>, from: &Estimate<R, S>, to: &Estimate<R, S>) {
+        if from.radar_errors != to.radar_errors {
+            self.forget_all(problem);
+            return;
+        }
+        for (track, entry) in problem.tracks().iter().enumerate() {
+            if from.altitude_offsets_m[track] != to.altitude_offsets_m[track] {
+                self.forget_moved(problem, Unknown::Offset { track });
+                continue;
+            }
+            for vertex in entry.vertices() {
+                if from.vertices[vertex] != to.vertices[vertex] {
+                    self.forget_moved(problem, Unknown::Vertex { track, vertex, axis: 0 });
+                }
+            }
+        }
     }
 }
 
@@ -782,7 +921,7 @@ mod tests {
         estimate.altitude_offsets_m[track] += raised_m;
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());
-        let mut cost = search.refresh(&problem, &estimate);
+        let mut cost = search.start(&problem, &estimate);
         // Lifts and vertex moves of 10 m.
         let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.1);
         for _ in 0..6 {
@@ -844,7 +983,7 @@ mod tests {
         let minimum = estimate.clone();
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());
-        let cost = search.refresh(&problem, &estimate);
+        let cost = search.start(&problem, &estimate);
         let steps = Steps::scaled(&HookeJeevesConfig::default(), 1e-5);
         let explored = search.explore(&problem, &mut estimate, cost, &steps, &free);
         let moved = (minimum.vertices.iter().zip(&estimate.vertices))
@@ -860,5 +999,87 @@ mod tests {
         assert_eq!(explored_caches.heights.middles, search.heights.middles);
         assert_eq!(explored_caches.plot_costs, search.plot_costs);
         assert_eq!(explored_caches.prior_costs, search.prior_costs);
+    }
+
+    /// A sweep passes by the moves found to fail since nothing they depend on moved: over sweeps of one step
+    /// size, each followed by a pattern jump, every one must end where a sweep trying every move ends. The biases
+    /// are held, since a bias that moves makes every failure forgotten: the vertices, offsets and lifts decide
+    /// what is.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn sweeps_passing_by_known_failures_end_where_full_sweeps_do() {
+        use crate::paper::PaperHookeJeeves;
+        use std::boxed::Box;
+
+        let (problem, _) = paper_minimum();
+        let mut estimate = Estimate::from_plots(&*problem);
+        let search = &mut Box::new(PaperHookeJeeves::new()).caches;
+        let free = [TermSet::NONE; 4];
+        let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.2);
+        let mut cost = search.start(&problem, &estimate);
+        let mut passed_by = 0;
+        for sweep in 0..12 {
+            let mut base = estimate.clone();
+            passed_by += search.failed.vertices.iter().map(|bits| bits.count_ones()).sum::<u32>();
+            let mut full = (search.clone(), estimate.clone());
+            let full_cost = full.0.start(&problem, &full.1);
+            let full_cost = full.0.explore(&problem, &mut full.1, full_cost, &steps, &free);
+            cost = search.explore(&problem, &mut estimate, cost, &steps, &free);
+            let farthest_m = (full.1.vertices.iter().zip(&estimate.vertices))
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(farthest_m < 1e-9, "sweep {sweep}: vertices up to {farthest_m} m apart");
+            assert!(
+                libm::fabs(full_cost - cost) < 1e-9,
+                "sweep {sweep}: {full_cost} against {cost}"
+            );
+            to_pattern_point(&mut base, &estimate);
+            search.failed.forget_jump(&problem, &estimate, &base);
+            estimate = base;
+            cost = search.refresh(&problem, &estimate);
+        }
+        assert!(0 < passed_by, "no move passed by");
+    }
+
+    /// A pattern jump forgets the failures that depend on what it moved, and only those.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_jump_forgets_the_failures_around_what_it_moved() {
+        let (problem, from) = paper_minimum();
+        let mut failed = FailedMoves::new();
+        failed.forget_all(&problem);
+        let every_move = || {
+            let tracks = problem.tracks().iter().enumerate();
+            tracks.flat_map(|(track, t)| {
+                let vertices = t
+                    .vertices()
+                    .flat_map(move |vertex| (0..3).map(move |axis| Unknown::Vertex { track, vertex, axis }));
+                vertices.chain([Unknown::Offset { track }, Unknown::Lift { track }])
+            })
+        };
+        every_move().for_each(|unknown| failed.insert(unknown));
+        failed.insert(Unknown::Term {
+            radar: 0,
+            term: Term::AzimuthBias,
+        });
+        let (track, vertices) = (1, problem.tracks()[1].vertices());
+        let moved = vertices.start + 5;
+        let mut to = from.clone();
+        to.vertices[moved].y += 1.0;
+        failed.forget_jump(&problem, &from, &to);
+
+        for unknown in every_move() {
+            let forgotten = match unknown {
+                Unknown::Vertex { vertex, .. } => vertex + 1 >= moved && vertex <= moved + 1,
+                Unknown::Offset { track: t } | Unknown::Lift { track: t } => t == track,
+                Unknown::Term { .. } => unreachable!(),
+            };
+            assert_eq!(failed.contains(unknown), !forgotten, "{unknown:?}");
+        }
+        assert!(failed.terms.iter().all(|terms| terms.is_empty()));
+
+        to.radar_errors[2].azimuth_bias_rad += 1e-6;
+        failed.forget_jump(&problem, &from, &to);
+        assert!(every_move().all(|unknown| !failed.contains(unknown)));
     }
 }
