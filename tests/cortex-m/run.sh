@@ -14,7 +14,7 @@ elf="$here/target/thumbv7em-none-eabihf/release/azbias-cortex-m"
 
 # The host's answer is built and computed while QEMU runs: QEMU emulates one core, and the host build takes the
 # other.
-(cd "$root" && cargo run --quiet --release -p azbias-core --features sim --example paper_size 1) >"$host_out" &
+(cd "$root" && cargo run --quiet --release -p azbias-cortex-m-host 1) >"$host_out" &
 host_pid=$!
 timeout 2700 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
     -semihosting-config enable=on,target=native -kernel "$elf" >"$target_out"

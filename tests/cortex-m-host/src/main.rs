@@ -1,6 +1,5 @@
 //! Solves the paper-size problem on the host and prints what `tests/cortex-m` prints on the emulated Cortex-M4,
-//! so the two can be compared line by line. Usage: `cargo run --release -p azbias-core --features sim --example
-//! paper_size [SEED]`.
+//! so the two can be compared line by line. Usage: `cargo run --release -p azbias-cortex-m-host [SEED]`.
 
 fn main() {
     let seed = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1);
