@@ -17,6 +17,7 @@
 //! A position reference's plot (ADS-B, [`SensorKind::PositionReference`]) is a 3-D point without radar terms:
 //! its residual is the track point less the reported point, horizontally and in height, each over its sigma.
 
+use core::cell::OnceCell;
 use nalgebra::Vector3;
 
 use crate::geo::SPHERE_RADIUS_M;
@@ -127,6 +128,18 @@ impl Components for ResidualValues {
     fn values(&self) -> &[f64] {
         &self.values[..self.len]
     }
+}
+
+/// The track point in the plot's radar's frame, and its range and azimuth (`theta`) from the radar, with the sine
+/// and cosine of that azimuth: what the maximum-likelihood residual takes from the point.
+#[derive(Clone, Copy, Debug)]
+struct SeenFromRadar {
+    local: Vector3<f64>,
+    range: f64,
+    horizontal_squared: f64,
+    theta: f64,
+    sin_t: f64,
+    cos_t: f64,
 }
 
 /// Derivatives of one component with respect to the terms, all zero but the listed ones.
@@ -258,6 +271,41 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         );
     }
 
+    /// The values of `tracked`'s residual at `point` for each of two radar errors and altitude offsets (a trial's
+    /// two signs), the track point's height from `height_m`, asked for once and only if a residual needs it: each
+    /// equal to what [`Self::residual_with_height`] gives. Under maximum likelihood the point's range and azimuth
+    /// from the radar, most of the work, are computed once.
+    pub(crate) fn residual_values_for_both(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        errors: [&RadarErrors; 2],
+        offsets_m: [f64; 2],
+        mut height_m: impl FnMut() -> f64,
+    ) -> [ResidualValues; 2] {
+        let mut residuals = [ResidualValues::empty(); 2];
+        let known_height_m = OnceCell::new();
+        let mut height = || (*known_height_m.get_or_init(&mut height_m), Vector3::zeros());
+        match (
+            self.radars()[usize::from(tracked.plot.radar)].radar.kind,
+            self.config().weighting,
+        ) {
+            (SensorKind::Radar, Weighting::MaximumLikelihood) => {
+                let seen = self.seen_from_radar(tracked, point);
+                for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
+                    self.likelihood_residual_seen(tracked, &seen, velocity, errors, offset_m, &mut height, residual);
+                }
+            }
+            _ => {
+                for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
+                    self.residual_with_height(tracked, point, velocity, errors, offset_m, &mut height, residual);
+                }
+            }
+        }
+        residuals
+    }
+
     /// Inlined: see [`Self::residual_with_height`].
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
@@ -271,12 +319,60 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
+        let seen = self.seen_from_radar(tracked, point);
+        self.likelihood_residual_seen(
+            tracked,
+            &seen,
+            velocity,
+            errors,
+            offset_m,
+            height_and_gradient,
+            residual,
+        );
+    }
+
+    /// Where the plot's radar sees the track point, whatever its errors.
+    #[inline(always)]
+    fn seen_from_radar(&self, tracked: &TrackedPlot, point: &Vector3<f64>) -> SeenFromRadar {
+        let local = self.radars()[usize::from(tracked.plot.radar)].local(point);
+        let horizontal_squared = local.x * local.x + local.y * local.y;
+        // sin and cos of the azimuth straight from the position: equal to sin(theta), cos(theta) to rounding, and
+        // two transcendental calls fewer on the hottest path of both solvers.
+        let horizontal = sqrt(horizontal_squared);
+        SeenFromRadar {
+            local,
+            range: norm(&local),
+            horizontal_squared,
+            theta: atan2(local.x, local.y),
+            sin_t: local.x / horizontal,
+            cos_t: local.y / horizontal,
+        }
+    }
+
+    /// The maximum-likelihood residual of the track point `seen` from the plot's radar.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn likelihood_residual_seen<C: Components>(
+        &self,
+        tracked: &TrackedPlot,
+        seen: &SeenFromRadar,
+        velocity: &Vector3<f64>,
+        errors: &RadarErrors,
+        offset_m: f64,
+        height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
+        residual: &mut C,
+    ) {
         let plot = &tracked.plot;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
-        let local = radar.local(point);
-
-        let range = norm(&local);
+        let SeenFromRadar {
+            local,
+            range,
+            horizontal_squared,
+            theta,
+            sin_t,
+            cos_t,
+        } = *seen;
         let sigma_r = radar.radar.range_sigma_m;
         let gain = 1.0 + errors.range_gain;
         residual.push(
@@ -287,12 +383,6 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             velocity,
         );
 
-        let horizontal_squared = local.x * local.x + local.y * local.y;
-        let theta = atan2(local.x, local.y);
-        // sin and cos of the azimuth straight from the position: equal to sin(theta), cos(theta) to rounding, and
-        // two transcendental calls fewer on the hottest path of both solvers.
-        let horizontal = sqrt(horizontal_squared);
-        let (sin_t, cos_t) = (local.x / horizontal, local.y / horizontal);
         let sigma_a = radar.radar.azimuth_sigma_rad;
         let predicted = theta + errors.azimuth_bias_rad + errors.ecc_sin_rad * sin_t + errors.ecc_cos_rad * cos_t;
         // d(predicted)/d(theta): the eccentricity turns with the azimuth.

@@ -30,7 +30,7 @@ use super::report::{
 };
 use super::{bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
 use crate::problem::{ChordHeights, Problem};
-use crate::radar::{Term, TermSet, TERMS};
+use crate::radar::{RadarErrors, Term, TermSet, TERMS};
 
 /// Settings of a Hooke–Jeeves solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,6 +111,18 @@ enum Unknown {
     Lift {
         track: usize,
     },
+}
+
+impl Unknown {
+    /// A move of a radar's term other than its time bias, or of a track's altitude offset, changes how plots are
+    /// measured or what their Mode C says, not where the tracks are at their times.
+    fn leaves_track_points(self) -> bool {
+        match self {
+            Unknown::Term { term, .. } => term != Term::TimeBias,
+            Unknown::Offset { .. } => true,
+            Unknown::Vertex { .. } | Unknown::Lift { .. } => false,
+        }
+    }
 }
 
 /// Workspace: the cost caches, the base point of the pattern moves and the normal equations used for the final
@@ -396,6 +408,9 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
     /// Tries `+step` then `-step` on one unknown, keeps the first that lowers the cost; returns the change in
     /// cost (zero or negative).
     fn try_move(&mut self, problem: &Problem<R, S>, estimate: &mut Estimate<R, S>, unknown: Unknown, step: f64) -> f64 {
+        if unknown.leaves_track_points() {
+            return self.try_both_signs(problem, estimate, unknown, step);
+        }
         for signed_step in [step, -step] {
             self.shift(problem, estimate, unknown, signed_step);
             let change = self.change_in_cost(problem, estimate, unknown);
@@ -410,6 +425,69 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             }
         }
         0.0
+    }
+
+    /// [`Self::try_move`] for a move that leaves every track point where it is: both signs evaluated in one pass
+    /// over the plots it touches, which computes each plot's track point and what its radar sees of it once. The
+    /// signs' points are those that trying one after the other reaches (the minus sign's from the plus sign's
+    /// moved back), and so are the outcome and the point left.
+    fn try_both_signs(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        unknown: Unknown,
+        step: f64,
+    ) -> f64 {
+        let sign_point = |estimate: &Estimate<R, S>| SignPoint {
+            radar_errors: estimate.radar_errors,
+            offset_m: match unknown {
+                Unknown::Offset { track } => Some(estimate.altitude_offsets_m[track]),
+                _ => None,
+            },
+        };
+        self.shift(problem, estimate, unknown, step);
+        let plus = sign_point(estimate);
+        self.shift(problem, estimate, unknown, -step);
+        self.shift(problem, estimate, unknown, -step);
+        let minus = sign_point(estimate);
+        self.shift(problem, estimate, unknown, step);
+
+        let mut changes = [0.0; 2];
+        let mut heights = TrialHeights {
+            cache: &self.heights,
+            moved: None,
+        };
+        let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
+        for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
+            let tracked = &problem.plots()[j];
+            let (radar, track) = (usize::from(tracked.plot.radar), usize::from(tracked.track));
+            let offset_m = |sign: &SignPoint<R>| sign.offset_m.unwrap_or(estimate.altitude_offsets_m[track]);
+            let costs = problem.plot_costs_for_both(
+                estimate,
+                j,
+                &mut heights,
+                [&plus.radar_errors[radar], &minus.radar_errors[radar]],
+                [offset_m(&plus), offset_m(&minus)],
+            );
+            trial_costs[j] = costs[0];
+            for (change, cost) in changes.iter_mut().zip(costs) {
+                *change += cost - plot_costs[j];
+            }
+        });
+        let [plus_change, minus_change] = changes;
+        if plus_change < 0.0 {
+            plus.set(estimate, unknown);
+            self.commit(problem, estimate, unknown);
+            plus_change
+        } else if minus_change < 0.0 {
+            minus.set(estimate, unknown);
+            // The pass kept the plus sign's costs.
+            let change = self.change_in_cost(problem, estimate, unknown);
+            self.commit(problem, estimate, unknown);
+            change
+        } else {
+            0.0
+        }
     }
 
     /// Cost change of the plots (and prior) that `unknown` touches, with their new costs left in the trial cache.
@@ -536,6 +614,24 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             self.refresh(problem, estimate)
         } else {
             cost
+        }
+    }
+}
+
+/// One sign's point of a move that leaves the track points where they are: every radar's errors, and the track's
+/// altitude offset if the move is an offset's.
+#[derive(Clone, Copy, Debug)]
+struct SignPoint<const R: usize> {
+    radar_errors: [RadarErrors; R],
+    offset_m: Option<f64>,
+}
+
+impl<const R: usize> SignPoint<R> {
+    /// Moves `estimate` to this point of `unknown`'s move.
+    fn set<S: Storage>(&self, estimate: &mut Estimate<R, S>, unknown: Unknown) {
+        estimate.radar_errors = self.radar_errors;
+        if let (Unknown::Offset { track }, Some(offset_m)) = (unknown, self.offset_m) {
+            estimate.altitude_offsets_m[track] = offset_m;
         }
     }
 }

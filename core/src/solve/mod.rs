@@ -400,6 +400,26 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
     }
 
+    /// [`Self::plot_cost`] for each of two radar errors and altitude offsets of the plot's track (a trial's two
+    /// signs), where its track point does not depend on them: the track point, its height and what the plot's
+    /// radar sees of it are computed once.
+    pub(crate) fn plot_costs_for_both(
+        &self,
+        estimate: &Estimate<R, S>,
+        index: usize,
+        heights: &mut impl PlotHeights<R, S>,
+        errors: [&RadarErrors; 2],
+        offsets_m: [f64; 2],
+    ) -> [f64; 2] {
+        let tracked = &self.plots()[index];
+        let point = estimate.track_point(self, tracked);
+        let height_m = || heights.height_at(self, estimate, &point);
+        let residuals =
+            self.residual_values_for_both(tracked, &point.position, &point.velocity, errors, offsets_m, height_m);
+        let loss = self.final_loss().scaled(self.plot_scale(tracked));
+        residuals.map(|residual| loss.apply(residual.squared_norm()).0)
+    }
+
     /// Height at the middle of the chord from `start` to `end` (system frame), for [`ChordHeights`]; `None` for a
     /// chord longer than [`MAX_INTERPOLATED_CHORD_M`], along which heights stay exact.
     pub(crate) fn chord_middle_height(&self, start: &Vector3<f64>, end: &Vector3<f64>) -> Option<f64> {
@@ -578,6 +598,56 @@ pub(crate) mod tests {
         )
         .expect("problem");
         (scenario, problem)
+    }
+
+    /// A trial's two signs evaluated in one pass cost each what the plot costs at that sign's point, to the bit:
+    /// Hooke–Jeeves's cost caches rely on it. Under maximum likelihood (the geometry shared) and the geometric
+    /// weighting (evaluated twice).
+    #[test]
+    fn the_costs_of_both_signs_are_each_signs_own() {
+        let scenario = Scenario::<4, 1, 4>::straight(&TestOptions::default(), 1).expect("scenario");
+        for weighting in [Weighting::MaximumLikelihood, Weighting::Geometric] {
+            let config = ProblemConfig {
+                weighting,
+                ..ProblemConfig::default()
+            };
+            let noise = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+            let problem: StraightProblem = build_problem(&scenario, &noise, config).expect("problem");
+            let estimate = Estimate::from_plots(&problem);
+            let mut signs = [estimate.clone(), estimate.clone()];
+            for (sign, delta) in signs.iter_mut().zip([1.0, -2.0]) {
+                for errors in sign.radar_errors.iter_mut() {
+                    errors.azimuth_bias_rad += 1e-4 * delta;
+                    errors.ecc_sin_rad += 2e-4 * delta;
+                    errors.ecc_cos_rad -= 1e-4 * delta;
+                    errors.range_bias_m += 20.0 * delta;
+                    errors.range_gain += 1e-4 * delta;
+                }
+                sign.altitude_offsets_m[0] += 30.0 * delta;
+            }
+            let (mut mode_c, mut apart) = (0, 0);
+            for (j, tracked) in problem.plots().iter().enumerate() {
+                let radar = usize::from(tracked.plot.radar);
+                let both = problem.plot_costs_for_both(
+                    &estimate,
+                    j,
+                    &mut SegmentHeights::new(),
+                    [&signs[0].radar_errors[radar], &signs[1].radar_errors[radar]],
+                    [signs[0].altitude_offsets_m[0], signs[1].altitude_offsets_m[0]],
+                );
+                let each = signs
+                    .each_ref()
+                    .map(|sign| problem.plot_cost(sign, j, &mut SegmentHeights::new()));
+                assert_eq!(both, each, "{weighting:?} plot {j}");
+                apart += usize::from(both[0] != both[1]);
+                mode_c += usize::from(tracked.plot.altitude.is_some());
+            }
+            assert!(mode_c > 0, "no Mode C plot to move the offset of");
+            assert!(
+                apart > problem.plots().len() / 2,
+                "{weighting:?}: {apart} plots' signs cost differently"
+            );
+        }
     }
 
     /// A held eccentricity or gain leaves its mean contribution in the azimuth or range bias: the held estimate
