@@ -16,9 +16,16 @@ elf="$here/target/thumbv7em-none-eabihf/release/azbias-cortex-m"
 # other.
 (cd "$root" && cargo run --quiet --release -p azbias-cortex-m-host 1) >"$host_out" &
 host_pid=$!
+qemu_status=0
 timeout 2700 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
-    -semihosting-config enable=on,target=native -kernel "$elf" >"$target_out"
+    -semihosting-config enable=on,target=native -kernel "$elf" >"$target_out" || qemu_status=$?
+# Waited for whatever QEMU did, so that no host build outlives the script.
 wait "$host_pid"
+if [ "$qemu_status" -ne 0 ]; then
+    echo "FAIL: QEMU exited with status $qemu_status" >&2
+    cat "$target_out"
+    exit "$qemu_status"
+fi
 
 echo "--- Cortex-M4 (QEMU) ---"
 cat "$target_out"

@@ -11,11 +11,11 @@
 //! and its altitude offset together, `Unknown::Lift`) and a radar's eccentricity coefficient or gain moved about
 //! its mean over the radar's plots (`CostCaches::bias_shares`); on the paper-size problem with the whole error
 //! model they halve the exploratory sweeps (docs/algorithm.md). A move tried both ways and failed is not tried
-//! again until something its cost depends on moves, or the steps change ([`FailedMoves`]): late in a step size
-//! a sweep and its pattern jumps move a few vertices, and the rest would only repeat their failures. Before each
-//! reduction a few random
-//! perturbations drawn from the caller's RNG (scaled to the current steps) are tried, which is what gets the search
-//! along the narrow valleys where single-coordinate moves all fail. Seed in, same answer out. The search stops once two
+//! again until something its cost depends on moves, a random perturbation pays or the steps change
+//! (`FailedMoves`): late in a step size a sweep and its pattern jumps move a few vertices, and the rest would
+//! only repeat their failures. Before each reduction a few random perturbations drawn from the caller's RNG
+//! (scaled to the current steps) are tried, which is what gets the search along the narrow valleys where
+//! single-coordinate moves all fail. Seed in, same answer out. The search stops once two
 //! step sizes in a row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small
 //! fraction of one sigma squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
@@ -263,6 +263,10 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
         };
         let mut sweeps = 0;
         let mut small_gains = SmallGains::new(config.converged_cost_decrease, cost);
+        debug_assert!(
+            0.0 < config.step_reduction && config.step_reduction < 1.0,
+            "steps that do not shrink never converge"
+        );
         while termination == Termination::IterationLimit && sweeps < config.max_sweeps {
             sweeps += 1;
             let steps = Steps::scaled(config, scale);
@@ -438,18 +442,11 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         unknown: Unknown,
         step: f64,
     ) -> f64 {
-        let sign_point = |estimate: &Estimate<R, S>| SignPoint {
-            radar_errors: estimate.radar_errors,
-            offset_m: match unknown {
-                Unknown::Offset { track } => Some(estimate.altitude_offsets_m[track]),
-                _ => None,
-            },
-        };
         self.shift(problem, estimate, unknown, step);
-        let plus = sign_point(estimate);
+        let plus = SignPoint::of(estimate, unknown);
         self.shift(problem, estimate, unknown, -step);
         self.shift(problem, estimate, unknown, -step);
-        let minus = sign_point(estimate);
+        let minus = SignPoint::of(estimate, unknown);
         self.shift(problem, estimate, unknown, step);
 
         let mut changes = [0.0; 2];
@@ -461,13 +458,12 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             let tracked = &problem.plots()[j];
             let (radar, track) = (usize::from(tracked.plot.radar), usize::from(tracked.track));
-            let offset_m = |sign: &SignPoint<R>| sign.offset_m.unwrap_or(estimate.altitude_offsets_m[track]);
             let costs = problem.plot_costs_for_both(
                 estimate,
                 j,
                 &mut heights,
-                [&plus.radar_errors[radar], &minus.radar_errors[radar]],
-                [offset_m(&plus), offset_m(&minus)],
+                [plus.errors(estimate, radar), minus.errors(estimate, radar)],
+                [plus.offset_m(estimate, track), minus.offset_m(estimate, track)],
             );
             trial_costs[j] = costs[0];
             for (change, cost) in changes.iter_mut().zip(costs) {
@@ -476,11 +472,11 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         });
         let [plus_change, minus_change] = changes;
         if plus_change < 0.0 {
-            plus.set(estimate, unknown);
+            plus.set(estimate);
             self.commit(problem, estimate, unknown);
             plus_change
         } else if minus_change < 0.0 {
-            minus.set(estimate, unknown);
+            minus.set(estimate);
             // The pass kept the plus sign's costs.
             let change = self.change_in_cost(problem, estimate, unknown);
             self.commit(problem, estimate, unknown);
@@ -618,20 +614,52 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
     }
 }
 
-/// One sign's point of a move that leaves the track points where they are: every radar's errors, and the track's
-/// altitude offset if the move is an offset's.
+/// One sign's point of a move that leaves the track points where they are: what the move changes.
 #[derive(Clone, Copy, Debug)]
-struct SignPoint<const R: usize> {
-    radar_errors: [RadarErrors; R],
-    offset_m: Option<f64>,
+enum SignPoint {
+    /// A term's move: the radar's errors (the term and the bias share it moves).
+    Errors { radar: usize, errors: RadarErrors },
+    /// An offset's move: the track's altitude offset.
+    Offset { track: usize, offset_m: f64 },
 }
 
-impl<const R: usize> SignPoint<R> {
-    /// Moves `estimate` to this point of `unknown`'s move.
-    fn set<S: Storage>(&self, estimate: &mut Estimate<R, S>, unknown: Unknown) {
-        estimate.radar_errors = self.radar_errors;
-        if let (Unknown::Offset { track }, Some(offset_m)) = (unknown, self.offset_m) {
-            estimate.altitude_offsets_m[track] = offset_m;
+impl SignPoint {
+    /// The point `estimate` is at, for a move of `unknown`, one of those [`Unknown::leaves_track_points`].
+    fn of<const R: usize, S: Storage>(estimate: &Estimate<R, S>, unknown: Unknown) -> Self {
+        match unknown {
+            Unknown::Term { radar, .. } => SignPoint::Errors {
+                radar,
+                errors: estimate.radar_errors[radar],
+            },
+            Unknown::Offset { track } => SignPoint::Offset {
+                track,
+                offset_m: estimate.altitude_offsets_m[track],
+            },
+            Unknown::Vertex { .. } | Unknown::Lift { .. } => unreachable!("the move moves track points"),
+        }
+    }
+
+    /// Radar `radar`'s errors at this point; `estimate`'s where the move leaves them.
+    fn errors<'a, const R: usize, S: Storage>(&'a self, estimate: &'a Estimate<R, S>, radar: usize) -> &'a RadarErrors {
+        match self {
+            SignPoint::Errors { radar: moved, errors } if *moved == radar => errors,
+            _ => &estimate.radar_errors[radar],
+        }
+    }
+
+    /// Track `track`'s altitude offset at this point; `estimate`'s where the move leaves it.
+    fn offset_m<const R: usize, S: Storage>(&self, estimate: &Estimate<R, S>, track: usize) -> f64 {
+        match self {
+            SignPoint::Offset { track: moved, offset_m } if *moved == track => *offset_m,
+            _ => estimate.altitude_offsets_m[track],
+        }
+    }
+
+    /// Moves `estimate` to this point.
+    fn set<const R: usize, S: Storage>(&self, estimate: &mut Estimate<R, S>) {
+        match *self {
+            SignPoint::Errors { radar, errors } => estimate.radar_errors[radar] = errors,
+            SignPoint::Offset { track, offset_m } => estimate.altitude_offsets_m[track] = offset_m,
         }
     }
 }
@@ -746,7 +774,8 @@ fn for_each_touched<const R: usize, S: Storage>(
 }
 
 /// The moves tried both ways with the current steps and failed, since nothing their cost depends on moved: trying
-/// one again would evaluate the same plots at the same point, so a sweep passes it by. Late in a step size a sweep
+/// one again would evaluate the same plots at the same point, so a sweep passes it by. (The same point to
+/// rounding: a failed trial moves back in rounded arithmetic, `(x + s) - s`, which a move passed by does not.) Late in a step size a sweep
 /// and its pattern jumps move a few vertices, and every other move is known to fail.
 ///
 /// What a move's cost depends on: a vertex's, on its track's neighbouring vertices (its segments' plots and

@@ -10,7 +10,7 @@ use azbias_core::solve::Estimate;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 
-/// Same seed as `tests/cortex-m/run.sh` gives the host example.
+/// Same seed as `tests/cortex-m/run.sh` gives the host's side (`tests/cortex-m-host`).
 const SEED: u64 = 1;
 
 #[entry]
