@@ -80,6 +80,15 @@ impl LmConfig {
 /// Relative cost tolerance of the first (Huber) phase of a solve.
 const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
 
+/// The first phase's [`LmConfig::untried_step_sigmas`]: after an accepted step, a nearly undamped one that moves
+/// no term by more than this many of its standard deviations ends the phase untried. The phase only has to bring
+/// the estimate where the final loss tells outliers apart, and a term's standard deviation is a small fraction
+/// of a plot's (the plots it is estimated from average theirs down): three of them move a plot's residual by a
+/// fraction of its own sigma, and the final phase's first assembly, at the step's end, is the trial the phase would
+/// have made. On the whole-model paper problem's noise seeds 1 to 8: 4 iterations a solve instead of 6, every
+/// term within 1.5e-3 of its sigma of the strict settings' solution (4.2e-3 before; docs/performance.md).
+const FIRST_PHASE_UNTRIED_STEP_SIGMAS: f64 = 3.0;
+
 /// How closely a warm start's first step must lower the cost as the Gauss–Newton model predicts, in units of
 /// chi-square (squared plot sigmas), to be taken without an assembly at its end, the plots it carried across the
 /// outlier cap counted on the side the model kept them ([`CapSides`]). Set on the day benchmark before crossings
@@ -218,6 +227,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             // The first phase only has to bring the estimate where the final loss tells outliers apart.
             let rough = LmConfig {
                 relative_cost_tolerance: FIRST_PHASE_TOLERANCE.max(config.relative_cost_tolerance),
+                untried_step_sigmas: FIRST_PHASE_UNTRIED_STEP_SIGMAS.max(config.untried_step_sigmas),
                 ..*config
             };
             let phase = self.minimise(problem, estimate, &rough, loss, false);
