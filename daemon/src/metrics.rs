@@ -5,7 +5,7 @@
 //! them with `prometheus-client` into a fresh registry, so the answer is a pure function of what the daemon last
 //! reported ([`render`]) and scrapes never touch the station.
 //!
-//! The HTTP side ([`http`]) is one thread that takes one connection at a time: it reads at most [`MAX_REQUEST_BYTES`] within
+//! The HTTP side (`http`) is one thread that takes one connection at a time: it reads at most [`MAX_REQUEST_BYTES`] within
 //! [`REQUEST_DEADLINE`], parses them with `httparse`, answers and closes. Anything else gets an error answer: `400`
 //! for what is not HTTP, `431` for a request too large, `408` for one too slow, `404` elsewhere than `/metrics`,
 //! `405` for other methods. Nothing a client sends reaches the feeds or the station, and no request grows memory

@@ -1,5 +1,5 @@
 //! The diagnostic pictures, drawn with `plotters` into SVG: [`draw`] for `estimate --svg` (one solve) and
-//! [`history`] for `azbias plot` (a daemon's report history).
+//! [`history`](fn@history) for `azbias plot` (a daemon's report history).
 //!
 //! `estimate --svg` shows what an alignment engineer checks, from the window's own plots: the map (sites, each
 //! radar's plots as measured and after correction, the solved tracks), then one row per radar with the azimuth

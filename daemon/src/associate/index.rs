@@ -22,7 +22,7 @@ pub(super) trait Candidates {
 /// A grid cell of one code: (code, east index, north index).
 type Cell = (u16, i64, i64);
 
-/// The searches of [`Associator::associate`], neither of them quadratic.
+/// The searches of [`Associator::associate`](super::Associator::associate), neither of them quadratic.
 ///
 /// Plots: live tracks with a code are filed by code and by the grid cell of their anchor (the prediction at
 /// their last plot); a plot's candidates are the tracks of its code in the 3x3 cells around it. A cell is as wide

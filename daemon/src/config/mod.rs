@@ -20,7 +20,7 @@
 //! - `[checkpoint]`: `path`, `interval_s`.
 //! - `[metrics]` (optional; absent: no endpoint): `address`, where `azbias run` serves OpenMetrics at `/metrics`.
 //!
-//! The file as written is [`file`], its checks [`check`], the messages [`diagnostic`]. The file types are private;
+//! The file as written is `file`, its checks `check`, the messages `diagnostic`. The file types are private;
 //! what the rest of the daemon sees are the checked [`Config`] values: the station's own configuration
 //! ([`StationConfig`], defined by the engine, which never looks back at this module) and the daemon's parts, whose
 //! feeds are already the feed threads' [`FeedSpec`]s (a parsed socket address, ...).

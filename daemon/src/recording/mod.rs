@@ -4,7 +4,7 @@
 //! [`read`] yields [`Chunk`]s: the file offset of an ASTERIX payload (one or more data blocks), the recorder's time
 //! stamp where the format has one, and the payload itself. The payload is not parsed here; [`crate::decode`] hands
 //! it to the codec. [`read_file`] runs the same readers over a file in windows, in bounded memory, with the same
-//! result (see [`windowed`] for how).
+//! result (see `windowed` for how).
 //!
 //! Damage does not end a reading: the reader reports a [`RecordingError`] at the offset of the bad structure,
 //! looks for the next position where two consecutive frames are well formed (one frame, if it ends exactly at the
@@ -14,7 +14,7 @@
 //! and classic pcap or pcapng captures (Ethernet, Linux SLL, raw IP or BSD loopback links; IPv4/IPv6 UDP) whose
 //! UDP payloads are either data blocks or ORADIS frames.
 //!
-//! Writing is in [`write`] (simulated plots as CAT048, raw and pcap recordings) and [`multiplex`] (records into
+//! Writing is in [`write`](mod@write) (simulated plots as CAT048, raw and pcap recordings) and [`multiplex`] (records into
 //! blocks and payloads).
 
 mod final_;
@@ -146,7 +146,7 @@ pub struct Evidence {
     pub reaches_end: bool,
     /// Decoded categories seen in well-formed payloads (bit per category).
     categories: [u64; 4],
-    /// Distinct SAC/SIC pairs seen, up to [`Evidence::MAX_SOURCES`].
+    /// Distinct SAC/SIC pairs seen, up to `Evidence::MAX_SOURCES`.
     pub sources: usize,
 }
 

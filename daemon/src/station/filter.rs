@@ -26,7 +26,7 @@ impl BiasFilter {
     /// and the two are independent (successive windows overlap: adding each to the last combined estimate would
     /// count the shared plots over and over). The prior's variance grows by the random walk
     /// `drift_rad2_per_s * dt` first. Without a prior the window's estimate stands alone; one beyond
-    /// [`FILTER_RESET_SIGMAS`] of the prior restarts from it (the radar was realigned, or the prior was wrong).
+    /// `FILTER_RESET_SIGMAS` of the prior restarts from it (the radar was realigned, or the prior was wrong).
     pub fn combine(
         prior: Option<BiasFilter>,
         bias_rad: f64,

@@ -5,7 +5,7 @@
 //! - [`Station::ingest`] takes one payload (a UDP datagram, a deframed serial frame, a recording chunk: one or
 //!   more ASTERIX data blocks), decodes it with the core codec, turns CAT048/CAT001 target reports of configured
 //!   radars into plots, and CAT021 ADS-B reports of configured references into the references' plots
-//!   ([`ingest`]), and buffers them. Plots from unknown SAC/SIC, duplicates (redundant feeds), plots without a
+//!   (`ingest`), and buffers them. Plots from unknown SAC/SIC, duplicates (redundant feeds), plots without a
 //!   time, and decode errors (by kind) are counted in [`Counters`]; nothing in a payload can make it panic.
 //! - [`Station::poll`] says when a solve is due and does it. The schedule runs on the plots' own time of day
 //!   (made continuous across midnight), so a recording replayed faster than real time gives the reports it gave
