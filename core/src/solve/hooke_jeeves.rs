@@ -15,9 +15,9 @@
 //! (`FailedMoves`): late in a step size a sweep and its pattern jumps move a few vertices, and the rest would
 //! only repeat their failures. Before each reduction a few random perturbations drawn from the caller's RNG
 //! (scaled to the current steps) are tried, which is what gets the search along the narrow valleys where
-//! single-coordinate moves all fail. Seed in, same answer out. The search stops once two
-//! step sizes in a row have each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small
-//! fraction of one sigma squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
+//! single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a row have
+//! each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small fraction of one sigma
+//! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use crate::storage::{Buffer, Storage};
 use nalgebra::Vector3;
@@ -322,6 +322,13 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         }
     }
 
+    /// Sets the prior costs of track `track`'s vertices from their cached heights.
+    fn prior_costs_from_heights(&mut self, problem: &Problem<R, S>, track: usize) {
+        for k in problem.tracks()[track].vertices() {
+            self.prior_costs[k] = problem.vertex_prior_cost_at_height(track, self.heights.vertices[k]);
+        }
+    }
+
     /// Starts a search at `estimate`, no move known to fail; returns the cost.
     fn start(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
         self.failed.forget_all(problem);
@@ -336,9 +343,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         let _ = self.prior_costs.resize(problem.vertex_count(), 0.0);
         for t in 0..problem.tracks().len() {
             self.heights.compute_track(problem, estimate, t);
-            for k in problem.tracks()[t].vertices() {
-                self.prior_costs[k] = problem.vertex_prior_cost_at_height(t, self.heights.vertices[k]);
-            }
+            self.prior_costs_from_heights(problem, t);
         }
         self.plot_costs.clear();
         self.trial_costs.clear();
@@ -541,9 +546,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             plot_costs[j] = trial_costs[j]
         });
         if let Unknown::Lift { track } = unknown {
-            for k in problem.tracks()[track].vertices() {
-                self.prior_costs[k] = problem.vertex_prior_cost_at_height(track, self.heights.vertices[k]);
-            }
+            self.prior_costs_from_heights(problem, track);
         }
         if let Unknown::Vertex { track, vertex, .. } = unknown {
             self.prior_costs[vertex] = self.trial_prior;
@@ -775,8 +778,8 @@ fn for_each_touched<const R: usize, S: Storage>(
 
 /// The moves tried both ways with the current steps and failed, since nothing their cost depends on moved: trying
 /// one again would evaluate the same plots at the same point, so a sweep passes it by. (The same point to
-/// rounding: a failed trial moves back in rounded arithmetic, `(x + s) - s`, which a move passed by does not.) Late in a step size a sweep
-/// and its pattern jumps move a few vertices, and every other move is known to fail.
+/// rounding: a failed trial moves back in rounded arithmetic, `(x + s) - s`, which a move passed by does not.)
+/// Late in a step size a sweep and its pattern jumps move a few vertices, and every other move is known to fail.
 ///
 /// What a move's cost depends on: a vertex's, on its track's neighbouring vertices (its segments' plots and
 /// heights), the track's altitude offset and every radar's terms (the plots it touches, and with a time bias which
