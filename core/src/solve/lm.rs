@@ -86,7 +86,10 @@ const FIRST_PHASE_TOLERANCE: f64 = 1e-6;
 /// of a plot's (the plots it is estimated from average theirs down): three of them move a plot's residual by a
 /// fraction of its own sigma, and the final phase's first assembly, at the step's end, is the trial the phase would
 /// have made. On the whole-model paper problem's noise seeds 1 to 8: 4 iterations a solve instead of 6, every
-/// term within 1.5e-3 of its sigma of the strict settings' solution (4.2e-3 before; docs/performance.md).
+/// term within 1.5e-3 of its sigma of the strict settings' solution (4.2e-3 before). With the paper scenario's
+/// own errors (`solvers_agree`, seeds 42, 1, 2, 3) 4 instead of 5, but ending 1.0e-4 to 1.4e-4 of chi-square
+/// above the strict solution, every term within 9.2e-3 of its sigma (1.3e-3 before): the final phase then stops
+/// on the absolute tolerance (1e-4, about 1.4 % of a sigma) one step sooner (docs/performance.md).
 const FIRST_PHASE_UNTRIED_STEP_SIGMAS: f64 = 3.0;
 
 /// How closely a warm start's first step must lower the cost as the Gauss–Newton model predicts, in units of
