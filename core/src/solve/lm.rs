@@ -64,10 +64,11 @@ impl LmConfig {
         }
     }
 
-    /// The settings for a start at an earlier solution of nearly the same data: no first phase, and little
-    /// damping. Damping that starts at the cold start's 1e-4 of the diagonal and falls by a third per accepted
-    /// step holds back the directions the data determine least, so a start already at the minimum would take a
-    /// step per factor of three it gains there.
+    /// The settings for a start at an earlier solution of nearly the same data: no first phase, and damping
+    /// small enough to solve undamped until a step is rejected ([`NEGLIGIBLE_DAMPING`]). Damping that starts at
+    /// the cold start's 1e-4 of the diagonal and falls by a third per accepted step holds back the directions the
+    /// data determine least, so a start already at the minimum would take a step per factor of three it gains
+    /// there.
     pub fn warm() -> Self {
         LmConfig {
             warm_start: true,
@@ -120,19 +121,20 @@ pub struct LevenbergMarquardt<const R: usize, S: Storage, const M: usize = TERMS
     normal: NormalEquations<R, S, M>,
     step: Estimate<R, S>,
     trial: Estimate<R, S>,
-    /// The reduced term matrix of the last solve since the last assembly, when its damping was at most
-    /// [`NEGLIGIBLE_DAMPING`]: the covariance's information at the estimate, without assembling and eliminating
+    /// The reduced term matrix of the last solve since the last assembly, when it was undamped (see
+    /// [`NEGLIGIBLE_DAMPING`]): the covariance's information at the estimate, without assembling and eliminating
     /// the same system again.
     information: Option<TermMatrix<R>>,
     /// The plots beyond the outlier cap or near it at the last assembly, with their sides.
     cap_sides: CapSides,
 }
 
-/// Damping below which a solve's reduced term matrix serves as the undamped one: it adds this fraction of each
-/// pivot's own information, so a term keeping a fraction `f` of its information has its variance off by about
-/// `1e-5 / f`: 1e-4 for a term keeping a tenth, 1 % for the least determined one still called observable (the
-/// observability test's 1e-3), which an unobservable term (`f` near zero) cannot pass on the damping's 1e-5. A
-/// cold solve ends near this damping, and so skips one assembly and elimination for its covariance.
+/// Damping at or below which a step is solved undamped (Gauss–Newton). Such damping holds back no direction the
+/// data determine, but it does bias the solve's reduced term matrix, which could otherwise serve the
+/// covariance and save an assembly and elimination at the solution: damping every pivot, the vertices' too,
+/// lowers each term's variance by far more than its own pivot's share (on the whole-model paper problem a
+/// damping of 3.7e-6 gave sigmas 0.72 % small, 1.1e-5 gave 2.1 %). Undamped, the matrix is the covariance's
+/// information exactly.
 const NEGLIGIBLE_DAMPING: f64 = 1e-5;
 
 impl<const R: usize, S: Storage, const M: usize> Default for LevenbergMarquardt<R, S, M> {
@@ -277,11 +279,13 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
         let mut damping = config.initial_damping;
         let mut iterations = 0;
         let mut accepted = false;
+        // Whether a step solved undamped was rejected in this phase: the damping's own steps decide from then on,
+        // since at the same point an undamped solve would give the rejected step again.
+        let mut undamped_rejected = false;
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
             iterations += 1;
-            let information = self.normal.solve(problem, damping, &mut self.step);
-            let solved = information.is_some();
-            self.information = information.filter(|_| damping <= NEGLIGIBLE_DAMPING);
+            let undamped = damping <= NEGLIGIBLE_DAMPING && !undamped_rejected;
+            let solved = self.solve_step(problem, if undamped { 0.0 } else { damping });
             // At the minimum every step is lost to rounding and would be rejected until the damping ran away:
             // an undamped step that promises no decrease worth a trial ends the phase here.
             let unit = problem.sigma_unit();
@@ -302,6 +306,9 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
                 // The model's decrease, twice `predicted` (see `predicted_decrease`) for a step this nearly
                 // undamped.
                 cost -= 2.0 * predicted;
+                // Taken on the model's word, the step counts as accepted: the damping falls as after any, and
+                // a next phase starts from there.
+                damping = (damping / 3.0).max(1e-15);
                 termination = Termination::Converged;
                 break;
             }
@@ -342,6 +349,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
                     termination = Termination::Converged;
                 }
             } else {
+                undamped_rejected |= undamped;
                 damping *= 8.0;
                 self.assemble(problem, estimate, loss);
                 if damping > MAX_DAMPING {
@@ -369,14 +377,26 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             .assemble_noting(problem, estimate, loss, &mut self.cap_sides)
     }
 
+    /// Solves the assembled system for `self.step` at `damping`, and keeps the reduced term matrix of an undamped
+    /// solve as the covariance's information. False when the system is not positive definite.
+    fn solve_step(&mut self, problem: &Problem<R, S>, damping: f64) -> bool {
+        let information = self.normal.solve(problem, damping, &mut self.step);
+        let solved = information.is_some();
+        self.information = information.filter(|_| damping == 0.0);
+        solved
+    }
+
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton
     /// step promises no decrease beyond rounding, stalled otherwise.
     fn runaway_verdict(&mut self, problem: &Problem<R, S>, config: &LmConfig, cost: f64) -> Termination {
-        let information = self.normal.solve(problem, config.initial_damping, &mut self.step);
-        let Some(information) = information else {
-            return Termination::Stalled;
+        let damping = if config.initial_damping <= NEGLIGIBLE_DAMPING {
+            0.0
+        } else {
+            config.initial_damping
         };
-        self.information = Some(information).filter(|_| config.initial_damping <= NEGLIGIBLE_DAMPING);
+        if !self.solve_step(problem, damping) {
+            return Termination::Stalled;
+        }
         let predicted = self.normal.predicted_decrease(problem, &self.step);
         if predicted <= STALL_TOLERANCE * cost.max(f64::MIN_POSITIVE) + config.relative_cost_tolerance * cost {
             Termination::Converged
