@@ -147,6 +147,33 @@ fn warm_start_at_the_solution_stops_at_once() {
     }
 }
 
+/// The reported sigmas are the covariance's at the solution whatever damping the solve came down with: a cold
+/// solve (damping from 1e-4, falling by a third a step) and a warm one restarted at its solution (damping 1e-8)
+/// report the same sigmas to 1e-4 of each. A solve's reduced term matrix serves the covariance only when it was
+/// solved undamped; the same matrix damped by 3.7e-6 gave sigmas 0.7 % small on the paper problem.
+#[test]
+fn sigmas_do_not_depend_on_the_damping_a_solve_ended_with() {
+    let problem = problem(33);
+    let mut solver = Box::new(Solver::new());
+    let mut estimate = Estimate::from_plots(&*problem);
+    let cold = solver.solve(&problem, &mut estimate, &LmConfig::default());
+    let warm = solver.solve(&problem, &mut estimate, &LmConfig::warm());
+    assert!(cold.termination.was_successful() && warm.termination.was_successful());
+    let mut compared = 0;
+    for (i, (a, b)) in cold.radars.iter().zip(&warm.radars).enumerate() {
+        for term in Term::ALL {
+            if let (Some(x), Some(y)) = (a.sigma(term), b.sigma(term)) {
+                assert!(
+                    (x / y - 1.0).abs() < 1e-4,
+                    "radar {i} {term:?}: sigma {x} cold, {y} warm"
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 20, "{compared} sigmas compared");
+}
+
 /// A warm start a step from the minimum (every term moved by half its sigma) takes the
 /// Gauss–Newton step on its cost alone, which matches the model there, and so ends in one iteration, at the
 /// minimum a fully converged solve finds.
