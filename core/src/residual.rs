@@ -338,14 +338,14 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let horizontal_squared = local.x * local.x + local.y * local.y;
         // sin and cos of the azimuth straight from the position: equal to sin(theta), cos(theta) to rounding, and
         // two transcendental calls fewer on the hottest path of both solvers.
-        let horizontal = sqrt(horizontal_squared);
+        let inverse_horizontal = 1.0 / sqrt(horizontal_squared);
         SeenFromRadar {
             local,
             range: norm(&local),
             horizontal_squared,
             theta: atan2(local.x, local.y),
-            sin_t: local.x / horizontal,
-            cos_t: local.y / horizontal,
+            sin_t: local.x * inverse_horizontal,
+            cos_t: local.y * inverse_horizontal,
         }
     }
 
@@ -373,43 +373,43 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             sin_t,
             cos_t,
         } = *seen;
-        let sigma_r = radar.radar.range_sigma_m;
+        let per_sigma_r = 1.0 / radar.radar.range_sigma_m;
         let gain = 1.0 + errors.range_gain;
         residual.push(
-            (gain * range + errors.range_bias_m - plot.range_m) / sigma_r,
-            to_system * (local * (gain / (range * sigma_r))),
-            terms_with(&[(Term::RangeBias, 1.0 / sigma_r), (Term::RangeGain, range / sigma_r)]),
+            (gain * range + errors.range_bias_m - plot.range_m) * per_sigma_r,
+            to_system * (local * (gain * per_sigma_r / range)),
+            terms_with(&[(Term::RangeBias, per_sigma_r), (Term::RangeGain, range * per_sigma_r)]),
             0.0,
             velocity,
         );
 
-        let sigma_a = radar.radar.azimuth_sigma_rad;
+        let per_sigma_a = 1.0 / radar.radar.azimuth_sigma_rad;
         let predicted = theta + errors.azimuth_bias_rad + errors.ecc_sin_rad * sin_t + errors.ecc_cos_rad * cos_t;
         // d(predicted)/d(theta): the eccentricity turns with the azimuth.
         let slope = 1.0 + errors.ecc_sin_rad * cos_t - errors.ecc_cos_rad * sin_t;
-        let d_theta = Vector3::new(local.y, -local.x, 0.0) / horizontal_squared;
+        let d_theta = Vector3::new(local.y, -local.x, 0.0) * (slope * per_sigma_a / horizontal_squared);
         residual.push(
-            wrap_pi(predicted - plot.azimuth_rad) / sigma_a,
-            to_system * (d_theta * (slope / sigma_a)),
+            wrap_pi(predicted - plot.azimuth_rad) * per_sigma_a,
+            to_system * d_theta,
             terms_with(&[
-                (Term::AzimuthBias, 1.0 / sigma_a),
-                (Term::EccentricitySin, sin_t / sigma_a),
-                (Term::EccentricityCos, cos_t / sigma_a),
+                (Term::AzimuthBias, per_sigma_a),
+                (Term::EccentricitySin, sin_t * per_sigma_a),
+                (Term::EccentricityCos, cos_t * per_sigma_a),
             ]),
             0.0,
             velocity,
         );
 
         if let Some(altitude) = plot.altitude {
-            let sigma_h = self.config().altitude_sigma_m;
+            let per_sigma_h = 1.0 / self.config().altitude_sigma_m;
             let (height, d_height) = height_and_gradient();
             let (target, d_offset) = match altitude {
-                Altitude::Pressure { metres } => (metres + offset_m, -1.0 / sigma_h),
+                Altitude::Pressure { metres } => (metres + offset_m, -per_sigma_h),
                 Altitude::Geometric { metres } => (metres, 0.0),
             };
             residual.push(
-                (height - target) / sigma_h,
-                d_height / sigma_h,
+                (height - target) * per_sigma_h,
+                d_height * per_sigma_h,
                 [0.0; TERMS],
                 d_offset,
                 velocity,
