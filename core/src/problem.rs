@@ -12,7 +12,7 @@ use crate::storage::{Buffer, Storage};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::geo::{Geodetic, LocalFrame};
-use crate::math::{cos, sin, sqrt};
+use crate::math::{atan2, cos, sin, sqrt, wrap_pi};
 use crate::plot::{Altitude, Plot};
 use crate::radar::{Radar, SensorKind};
 
@@ -254,15 +254,110 @@ impl Track {
 /// A stored plot with where its time stamp falls on its track: in the segment from vertex `vertex` to
 /// `vertex + 1`. A radar's time-stamp bias moves the plot along the track, possibly into a neighbouring segment:
 /// [`Problem::locate`] finds where it falls for a given bias.
+///
+/// The plot's fields are laid out flat rather than as a [`Plot`], whose altitude and radar index take 16 bytes
+/// of padding between them: 56 bytes a plot with the azimuth's direction below, as many as a [`Plot`] and the
+/// track fields took without it, which keeps the paper-size problem and a solver's workspace within a radar-site
+/// processor's 256 KiB.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackedPlot {
-    pub plot: Plot,
+    pub time_s: f64,
+    pub range_m: f64,
+    pub azimuth_rad: f64,
+    /// The altitude's metres, when `altitude_kind` says there is one.
+    altitude_m: f64,
+    altitude_kind: AltitudeKind,
+    pub radar: u8,
     pub track: u16,
     pub vertex: u16,
     /// Elevation of the measured 3-D point for the geometric residual and a position reference's plots (plots
-    /// with an altitude only). Single precision: 3 cm at 300 km, far below any plot's noise, and 8 bytes a plot
-    /// fewer, which keeps the paper-size problem and a solver's workspace within a radar-site processor's 256 KiB.
+    /// with an altitude only). Single precision: 3 cm at 300 km, far below any plot's noise.
     pub elevation_rad: f32,
+    /// Sine and cosine of the azimuth rounded to single precision: a direction `a0` within 6e-8 rad of the
+    /// azimuth, from which the residual's azimuth difference is a small angle (see
+    /// [`Self::azimuth_from_direction_rad`]).
+    azimuth_direction: [f32; 2],
+    /// The azimuth less the direction's angle `a0` (within 6e-8 rad, so single precision keeps it to 4e-15 rad).
+    azimuth_less_direction_rad: f32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum AltitudeKind {
+    None,
+    Pressure,
+    Geometric,
+}
+
+impl TrackedPlot {
+    /// `plot` on track `track`, with the elevation of its measured point; its segment is set once the track's
+    /// vertices are placed.
+    fn new(plot: &Plot, track: u16, elevation_rad: f64) -> Self {
+        let (altitude_kind, altitude_m) = match plot.altitude {
+            None => (AltitudeKind::None, 0.0),
+            Some(Altitude::Pressure { metres }) => (AltitudeKind::Pressure, metres),
+            Some(Altitude::Geometric { metres }) => (AltitudeKind::Geometric, metres),
+        };
+        let direction = [sin(plot.azimuth_rad) as f32, cos(plot.azimuth_rad) as f32];
+        let direction_rad = atan2(f64::from(direction[0]), f64::from(direction[1]));
+        TrackedPlot {
+            time_s: plot.time_s,
+            range_m: plot.range_m,
+            azimuth_rad: plot.azimuth_rad,
+            altitude_m,
+            altitude_kind,
+            radar: plot.radar,
+            track,
+            vertex: 0,
+            elevation_rad: elevation_rad as f32,
+            azimuth_direction: direction,
+            azimuth_less_direction_rad: wrap_pi(plot.azimuth_rad - direction_rad) as f32,
+        }
+    }
+
+    #[inline(always)]
+    pub fn altitude(&self) -> Option<Altitude> {
+        match self.altitude_kind {
+            AltitudeKind::None => None,
+            AltitudeKind::Pressure => Some(Altitude::Pressure {
+                metres: self.altitude_m,
+            }),
+            AltitudeKind::Geometric => Some(Altitude::Geometric {
+                metres: self.altitude_m,
+            }),
+        }
+    }
+
+    /// The plot as it was given.
+    pub fn plot(&self) -> Plot {
+        Plot {
+            radar: self.radar,
+            time_s: self.time_s,
+            range_m: self.range_m,
+            azimuth_rad: self.azimuth_rad,
+            altitude: self.altitude(),
+        }
+    }
+
+    /// The azimuth of local horizontal coordinates `(east, north)` less the plot's azimuth, in (-pi, pi]: the
+    /// residual's angle without a full `atan2` where it is small. Rotated by the direction `a0`, the point's
+    /// angle from `a0` is `atan(across / along)`, which for an angle within 1/64 rad (0.9 degrees: every plot
+    /// near its track) the odd series to the ninth power gives to rounding (the next term is below 1e-20 of
+    /// it); beyond, `atan2` does. Both are exact in the direction's own angle `a0`, whatever its single
+    /// precision did to its length, and the stored difference to the azimuth adds the rest.
+    #[inline(always)]
+    pub fn azimuth_from_direction_rad(&self, east: f64, north: f64) -> f64 {
+        let [sin_a, cos_a] = self.azimuth_direction.map(f64::from);
+        let along = north * cos_a + east * sin_a;
+        let across = east * cos_a - north * sin_a;
+        let from_direction = if along > 0.0 && libm::fabs(across) <= along * (1.0 / 64.0) {
+            let t = across / along;
+            let t2 = t * t;
+            t * (1.0 + t2 * (-1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0)))))
+        } else {
+            atan2(across, along)
+        };
+        wrap_pi(from_direction - f64::from(self.azimuth_less_direction_rad))
+    }
 }
 
 /// Radars, tracks and plots: at most `R` radars, and tracks, vertices and plots in the buffers of `S`.
@@ -389,16 +484,13 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                 (_, None) => 0.0,
             };
             // Cannot fail: capacity was checked above. Segment and weight are set once vertices are placed.
-            let _ = self.plots.push(TrackedPlot {
-                plot: *plot,
-                track: track_index as u16,
-                vertex: 0,
-                elevation_rad: elevation_rad as f32,
-            });
+            let _ = self
+                .plots
+                .push(TrackedPlot::new(plot, track_index as u16, elevation_rad));
         }
-        self.plots[first_plot..].sort_unstable_by(|a, b| a.plot.time_s.total_cmp(&b.plot.time_s));
+        self.plots[first_plot..].sort_unstable_by(|a, b| a.time_s.total_cmp(&b.time_s));
         let stored = &self.plots[first_plot..];
-        if stored[stored.len() - 1].plot.time_s <= stored[0].plot.time_s {
+        if stored[stored.len() - 1].time_s <= stored[0].time_s {
             self.plots.truncate(first_plot);
             return Err(ProblemError::TrackTooShort);
         }
@@ -408,7 +500,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let mut times: S::Vertices<f64> = Default::default();
         let push_time = |times: &mut S::Vertices<f64>, t: f64| times.push(t).map_err(|_| ProblemError::TooManyVertices);
         let chord_allowance_m = self.chord_allowance_m(stored);
-        let (first_time, last_time) = (stored[0].plot.time_s, stored[stored.len() - 1].plot.time_s);
+        let (first_time, last_time) = (stored[0].time_s, stored[stored.len() - 1].time_s);
         // The earlier first and last vertices sat at that window's end plots, not where the track needed them.
         let mut earlier = earlier_vertex_times
             .get(1..earlier_vertex_times.len().saturating_sub(1))
@@ -426,7 +518,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                 in_segment += 1;
                 let remaining = stored.len() - 1 - i;
                 let segment_start = times[times.len() - 1];
-                let (time, next_time) = (stored[i].plot.time_s, stored[i + 1].plot.time_s);
+                let (time, next_time) = (stored[i].time_s, stored[i + 1].time_s);
                 let may_end = remaining >= MIN_PLOTS_PER_SEGMENT && next_time > time;
                 let boundary = if earlier.peek().is_some() {
                     // An earlier vertex between this plot and the next, if its segment still holds enough plots
@@ -474,7 +566,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let segments = times.len() - 1;
         let mut segment = 0;
         for tracked in self.plots[first_plot..].iter_mut() {
-            while segment + 1 < segments && tracked.plot.time_s >= times[segment + 1] {
+            while segment + 1 < segments && tracked.time_s >= times[segment + 1] {
                 segment += 1;
             }
             tracked.vertex = (first_vertex + segment) as u16;
@@ -492,14 +584,14 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let mut altitude_sum = 0.0;
         let mut altitude_count = 0;
         for tracked in track_plots {
-            if let Some(altitude) = tracked.plot.altitude {
+            if let Some(altitude) = tracked.altitude() {
                 altitude_sum += altitude.metres();
                 altitude_count += 1;
             }
         }
         let has_pressure_altitude = track_plots
             .iter()
-            .any(|p| matches!(p.plot.altitude, Some(Altitude::Pressure { .. })));
+            .any(|p| matches!(p.altitude(), Some(Altitude::Pressure { .. })));
         let _ = self.tracks.push(Track {
             first_vertex,
             vertex_count: times.len(),
@@ -538,7 +630,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let mut allowance = MAX_CHORD_ERROR_M;
         for tracked in plots {
             if let SensorKind::PositionReference { horizontal_sigma_m, .. } =
-                self.radars[usize::from(tracked.plot.radar)].radar.kind
+                self.radars[usize::from(tracked.radar)].radar.kind
             {
                 allowance = allowance.min(horizontal_sigma_m / 3.0);
             }
@@ -552,12 +644,12 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// Position references are not used: their bad reports (a faulty position source, kilometres off, at 1 Hz)
     /// would make vertices where there is no manoeuvre, so that a few bad reports changed the whole track model.
     fn acceleration_at(&self, plots: &[TrackedPlot], time_s: f64) -> f64 {
-        let from = plots.partition_point(|p| p.plot.time_s < time_s - ACCELERATION_WINDOW_S);
-        let to = plots.partition_point(|p| p.plot.time_s <= time_s + ACCELERATION_WINDOW_S);
+        let from = plots.partition_point(|p| p.time_s < time_s - ACCELERATION_WINDOW_S);
+        let to = plots.partition_point(|p| p.time_s <= time_s + ACCELERATION_WINDOW_S);
         let window = &plots[from..to];
         let mut counts = [0usize; R];
         for tracked in window {
-            counts[usize::from(tracked.plot.radar)] += 1;
+            counts[usize::from(tracked.radar)] += 1;
         }
         let is_radar = |r: &usize| self.radars.get(*r).is_some_and(|g| g.radar.kind == SensorKind::Radar);
         let Some(radar) = (0..R).filter(is_radar).max_by_key(|r| counts[*r]) else {
@@ -569,10 +661,10 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             let mut noise_squares = 0.0;
             for tracked in window
                 .iter()
-                .filter(|p| usize::from(p.plot.radar) == radar && (p.plot.time_s < time_s) == before)
+                .filter(|p| usize::from(p.radar) == radar && (p.time_s < time_s) == before)
             {
-                fit.add(tracked.plot.time_s - time_s, self.rough_position(tracked));
-                let cross_range = tracked.plot.range_m * geometry.azimuth_sigma_rad;
+                fit.add(tracked.time_s - time_s, self.rough_position(tracked));
+                let cross_range = tracked.range_m * geometry.azimuth_sigma_rad;
                 noise_squares += geometry.range_sigma_m * geometry.range_sigma_m + cross_range * cross_range;
             }
             // The fitted velocity's variance from the plots' own noise (summed over the horizontal axes):
@@ -613,9 +705,9 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// Where a plot puts its aircraft before any estimation: its altitude, or the assumed height, fixes the
     /// elevation.
     fn rough_position(&self, tracked: &TrackedPlot) -> Vector3<f64> {
-        let plot = &tracked.plot;
+        let plot = tracked;
         let radar = &self.radars[usize::from(plot.radar)];
-        let height = plot.altitude.map_or(ASSUMED_HEIGHT_M, |a| a.metres());
+        let height = plot.altitude().map_or(ASSUMED_HEIGHT_M, |a| a.metres());
         radar.system_from_polar(
             plot.range_m,
             plot.azimuth_rad,
@@ -675,7 +767,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     #[inline(always)]
     pub fn locate(&self, tracked: &TrackedPlot, time_bias_s: f64) -> (usize, f64) {
         let track = &self.tracks[usize::from(tracked.track)];
-        let time = tracked.plot.time_s - time_bias_s;
+        let time = tracked.time_s - time_bias_s;
         let last_segment = track.first_vertex + track.vertex_count - 2;
         let mut k = usize::from(tracked.vertex);
         while k > track.first_vertex && time < self.vertex_times[k] {
@@ -700,13 +792,13 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             0
         } else {
             let from = self.vertex_times[vertex - 1] - max_time_bias_s;
-            plots.partition_point(|p| p.plot.time_s < from)
+            plots.partition_point(|p| p.time_s < from)
         };
         let end = if vertex == last {
             plots.len()
         } else {
             let to = self.vertex_times[vertex + 1] + max_time_bias_s;
-            plots.partition_point(|p| p.plot.time_s <= to)
+            plots.partition_point(|p| p.time_s <= to)
         };
         track.first_plot + start..track.first_plot + end
     }
@@ -715,7 +807,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     pub fn plots_per_radar(&self) -> [usize; R] {
         let mut counts = [0; R];
         for tracked in self.plots.iter() {
-            counts[usize::from(tracked.plot.radar)] += 1;
+            counts[usize::from(tracked.radar)] += 1;
         }
         counts
     }
@@ -811,4 +903,62 @@ pub fn system_frame(radars: &[Radar]) -> LocalFrame {
 /// Norm of a 3-vector without nalgebra's `ComplexField` dispatch (which is slow in unoptimised builds).
 pub(crate) fn norm(v: &Vector3<f64>) -> f64 {
     sqrt(v.x * v.x + v.y * v.y + v.z * v.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::PI;
+
+    /// The azimuth difference from the plot's single-precision direction equals `atan2` less the azimuth to
+    /// rounding, near the plot and far from it (where `atan2` takes over), through north and behind the radar.
+    #[test]
+    fn azimuth_from_the_direction_is_atan2_less_the_azimuth() {
+        let mut worst: f64 = 0.0;
+        for i in 0..720 {
+            // Azimuths off the single-precision grid, and both ends of [0, 2 pi).
+            let azimuth = match i {
+                0 => 0.0,
+                1 => 2.0 * PI - 1e-12,
+                _ => f64::from(i) * (2.0 * PI / 720.0) + 1e-3 * libm::sin(f64::from(i)),
+            };
+            let plot = Plot {
+                radar: 0,
+                time_s: 0.0,
+                range_m: 1e5,
+                azimuth_rad: azimuth,
+                altitude: None,
+            };
+            let tracked = TrackedPlot::new(&plot, 0, 0.0);
+            for offset in [0.0, 1e-6, -3e-4, 0.01, -0.0155, 0.0157, 0.2, -1.5, 3.0, PI] {
+                let theta = azimuth + offset;
+                let range = 1.5e5;
+                let (east, north) = (range * sin(theta), range * cos(theta));
+                let expected = wrap_pi(atan2(east, north) - azimuth);
+                let error = (tracked.azimuth_from_direction_rad(east, north) - expected).abs();
+                // The same angle either side of the half turn.
+                worst = worst.max(error.min((error - 2.0 * PI).abs()));
+            }
+        }
+        assert!(worst < 1e-14, "worst {worst:e} rad");
+    }
+
+    #[test]
+    fn a_tracked_plot_keeps_its_plot_in_as_many_bytes_as_before() {
+        for altitude in [
+            None,
+            Some(Altitude::Pressure { metres: 9144.0 }),
+            Some(Altitude::Geometric { metres: 10_100.5 }),
+        ] {
+            let plot = Plot {
+                radar: 3,
+                time_s: 43_200.125,
+                range_m: 123_456.5,
+                azimuth_rad: 1.25,
+                altitude,
+            };
+            assert_eq!(TrackedPlot::new(&plot, 7, 0.01).plot(), plot);
+        }
+        assert_eq!(core::mem::size_of::<TrackedPlot>(), 56);
+    }
 }

@@ -130,14 +130,15 @@ impl Components for ResidualValues {
     }
 }
 
-/// The track point in the plot's radar's frame, and its range and azimuth (`theta`) from the radar, with the sine
-/// and cosine of that azimuth: what the maximum-likelihood residual takes from the point.
+/// The track point in the plot's radar's frame, its range from the radar and its azimuth `theta` less the plot's,
+/// with the sine and cosine of `theta`: what the maximum-likelihood residual takes from the point.
 #[derive(Clone, Copy, Debug)]
 struct SeenFromRadar {
     local: Vector3<f64>,
     range: f64,
     horizontal_squared: f64,
-    theta: f64,
+    /// `theta` less the plot's azimuth, in (-pi, pi].
+    theta_from_plot: f64,
     sin_t: f64,
     cos_t: f64,
 }
@@ -188,7 +189,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     ) {
         *residual = C::empty();
         match (
-            self.radars()[usize::from(tracked.plot.radar)].radar.kind,
+            self.radars()[usize::from(tracked.radar)].radar.kind,
             self.config().weighting,
         ) {
             (
@@ -230,7 +231,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
-        let plot = &tracked.plot;
+        let plot = tracked;
         let reference = &self.radars()[usize::from(plot.radar)];
         let to_system = reference.rotation.transpose();
         let (sin_a, cos_a) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
@@ -260,7 +261,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                 velocity,
             );
         }
-        let reported_height = plot.altitude.map_or(0.0, |altitude| altitude.metres());
+        let reported_height = plot.altitude().map_or(0.0, |altitude| altitude.metres());
         let (height, d_height) = height_and_gradient();
         residual.push(
             (height - reported_height) / vertical_sigma,
@@ -288,7 +289,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let known_height_m = OnceCell::new();
         let mut height = || (*known_height_m.get_or_init(&mut height_m), Vector3::zeros());
         match (
-            self.radars()[usize::from(tracked.plot.radar)].radar.kind,
+            self.radars()[usize::from(tracked.radar)].radar.kind,
             self.config().weighting,
         ) {
             (SensorKind::Radar, Weighting::MaximumLikelihood) => {
@@ -334,7 +335,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// Where the plot's radar sees the track point, whatever its errors.
     #[inline(always)]
     fn seen_from_radar(&self, tracked: &TrackedPlot, point: &Vector3<f64>) -> SeenFromRadar {
-        let local = self.radars()[usize::from(tracked.plot.radar)].local(point);
+        let local = self.radars()[usize::from(tracked.radar)].local(point);
         let horizontal_squared = local.x * local.x + local.y * local.y;
         // sin and cos of the azimuth straight from the position: equal to sin(theta), cos(theta) to rounding, and
         // two transcendental calls fewer on the hottest path of both solvers.
@@ -343,7 +344,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             local,
             range: norm(&local),
             horizontal_squared,
-            theta: atan2(local.x, local.y),
+            theta_from_plot: tracked.azimuth_from_direction_rad(local.x, local.y),
             sin_t: local.x * inverse_horizontal,
             cos_t: local.y * inverse_horizontal,
         }
@@ -362,14 +363,14 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
-        let plot = &tracked.plot;
+        let plot = tracked;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
         let SeenFromRadar {
             local,
             range,
             horizontal_squared,
-            theta,
+            theta_from_plot,
             sin_t,
             cos_t,
         } = *seen;
@@ -384,12 +385,12 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         );
 
         let per_sigma_a = 1.0 / radar.radar.azimuth_sigma_rad;
-        let predicted = theta + errors.azimuth_bias_rad + errors.ecc_sin_rad * sin_t + errors.ecc_cos_rad * cos_t;
-        // d(predicted)/d(theta): the eccentricity turns with the azimuth.
+        let azimuth_error = errors.azimuth_bias_rad + errors.ecc_sin_rad * sin_t + errors.ecc_cos_rad * cos_t;
+        // d(theta + azimuth error)/d(theta): the eccentricity turns with the azimuth.
         let slope = 1.0 + errors.ecc_sin_rad * cos_t - errors.ecc_cos_rad * sin_t;
         let d_theta = Vector3::new(local.y, -local.x, 0.0) * (slope * per_sigma_a / horizontal_squared);
         residual.push(
-            wrap_pi(predicted - plot.azimuth_rad) * per_sigma_a,
+            wrap_pi(theta_from_plot + azimuth_error) * per_sigma_a,
             to_system * d_theta,
             terms_with(&[
                 (Term::AzimuthBias, per_sigma_a),
@@ -400,7 +401,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             velocity,
         );
 
-        if let Some(altitude) = plot.altitude {
+        if let Some(altitude) = plot.altitude() {
             let per_sigma_h = 1.0 / self.config().altitude_sigma_m;
             let (height, d_height) = height_and_gradient();
             let (target, d_offset) = match altitude {
@@ -425,7 +426,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: &RadarErrors,
         residual: &mut C,
     ) {
-        let plot = &tracked.plot;
+        let plot = tracked;
         let radar = &self.radars()[usize::from(plot.radar)];
         let to_system = radar.rotation.transpose();
         let l = radar.local(point);
@@ -449,7 +450,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let along = l.dot(&direction);
         let across = l.dot(&normal);
 
-        if plot.altitude.is_some() {
+        if plot.altitude().is_some() {
             let (sin_e, cos_e) = {
                 let elevation = f64::from(tracked.elevation_rad);
                 (sin(elevation), cos(elevation))

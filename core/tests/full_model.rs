@@ -129,7 +129,7 @@ fn reference_radar_ties_the_others_absolutely() {
         .unwrap(),
     );
     for track in truth_problem.tracks() {
-        let plots: Vec<_> = truth_problem.plots()[track.plots()].iter().map(|p| p.plot).collect();
+        let plots: Vec<_> = truth_problem.plots()[track.plots()].iter().map(|p| p.plot()).collect();
         problem.add_track(&plots).unwrap();
     }
     let report = solve(&problem, &mut Box::new(Solver::new()));
@@ -273,7 +273,7 @@ fn turn_plots_fit_as_well_as_straight_ones() {
     for tracked in problem.plots() {
         let squared = problem.plot_residual(&estimate, tracked).squared_norm();
         // Stamps carry the time bias (at most 0.15 s here): a margin keeps the classification on the truth's side.
-        let time = tracked.plot.time_s;
+        let time = tracked.time_s;
         let sum = if time > turn_from + 1.0 && time < turn_to - 1.0 {
             &mut turn
         } else if time < turn_from - 1.0 || time > turn_to + 1.0 {

@@ -143,11 +143,8 @@ fn reference_plot_round_trips_to_its_position() {
     let estimate = Estimate::from_plots(&problem);
     for (tracked, position) in problem.plots().iter().zip(&positions) {
         let reference = &problem.radars()[1];
-        let stored = reference.system_from_polar(
-            tracked.plot.range_m,
-            tracked.plot.azimuth_rad,
-            f64::from(tracked.elevation_rad),
-        );
+        let stored =
+            reference.system_from_polar(tracked.range_m, tracked.azimuth_rad, f64::from(tracked.elevation_rad));
         let truth = problem.frame().enu_from_geodetic(position);
         assert!((stored - truth).norm() < 1e-2, "{} m off", (stored - truth).norm());
     }
@@ -241,11 +238,7 @@ fn radars_and_adsb_and_mode_3a_only_aircraft_in_one_problem() {
     let radar_only_tracks = problem
         .tracks()
         .iter()
-        .filter(|track| {
-            problem.plots()[track.plots()]
-                .iter()
-                .all(|tracked| tracked.plot.radar < 4)
-        })
+        .filter(|track| problem.plots()[track.plots()].iter().all(|tracked| tracked.radar < 4))
         .count();
     assert!(radar_only_tracks > 0, "every track has ADS-B");
     assert_eq!(assert_within_three_sigma(&report, &scenario), 4 * 6);

@@ -70,9 +70,9 @@ fn check_derivatives(weighting: Weighting) {
     let offset = 75.0;
     let velocity = Vector3::new(180.0, -120.0, 6.0);
     for tracked in problem.plots() {
-        let radar = &problem.radars()[usize::from(tracked.plot.radar)];
+        let radar = &problem.radars()[usize::from(tracked.radar)];
         // A point near the plot's measured position, off the circle so no component is at a kink.
-        let point = radar.system_from_polar(tracked.plot.range_m + 420.0, tracked.plot.azimuth_rad + 0.01, 0.1)
+        let point = radar.system_from_polar(tracked.range_m + 420.0, tracked.azimuth_rad + 0.01, 0.1)
             + Vector3::new(120.0, -80.0, 60.0);
         let at = problem.residual(tracked, &point, &velocity, &errors, offset);
         for c in 0..at.len {
@@ -142,9 +142,9 @@ fn time_bias_moves_plots_along_the_track() {
     for tracked in problem.plots() {
         // Biases that keep each plot in its segment and that move it across a vertex (never onto one, a kink).
         for bias in [0.3, -2.2, 7.3] {
-            estimate.radar_errors[usize::from(tracked.plot.radar)].time_bias_s = bias;
+            estimate.radar_errors[usize::from(tracked.radar)].time_bias_s = bias;
             let point = estimate.track_point(&problem, tracked);
-            let corrected = tracked.plot.time_s - bias;
+            let corrected = tracked.time_s - bias;
             let (start, end) = (vertex_times[point.vertex], vertex_times[point.vertex + 1]);
             let inside = corrected >= start && corrected <= end;
             let at_an_end = point.vertex == 0 || point.vertex + 2 == vertex_times.len();
@@ -152,7 +152,7 @@ fn time_bias_moves_plots_along_the_track() {
             let analytic = problem.plot_residual(&estimate, tracked);
             let h = 1e-4;
             let mut at = |b: f64| {
-                estimate.radar_errors[usize::from(tracked.plot.radar)].time_bias_s = b;
+                estimate.radar_errors[usize::from(tracked.radar)].time_bias_s = b;
                 problem.plot_residual(&estimate, tracked)
             };
             let (plus, minus) = (at(bias + h), at(bias - h));
@@ -238,7 +238,7 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
     let radar = problem.radars()[0];
     let bias = 0.003;
     for tracked in problem.plots() {
-        let corrected = tracked.plot.azimuth_rad - bias;
+        let corrected = tracked.azimuth_rad - bias;
         // Points in front, beside, above and behind the radar relative to this plot's azimuth.
         for (range, azimuth_offset, elevation) in [
             (91_000.0, 0.01, 0.05),
@@ -250,7 +250,7 @@ fn geometric_residual_is_the_distance_to_the_half_circle() {
             let system = radar.system_from_polar(range, corrected + azimuth_offset, elevation);
             let local = radar.local(&system);
             let rho = residual(&problem, tracked, &system, bias).squared_norm().sqrt();
-            let expected = brute_force_distance(&local, tracked.plot.range_m, corrected);
+            let expected = brute_force_distance(&local, tracked.range_m, corrected);
             assert!((rho - expected).abs() < 1e-4, "rho {rho} vs brute force {expected}");
         }
     }

@@ -51,7 +51,7 @@ fn start_from_the_plots_fits_the_track_ends_too() {
         .iter()
         .map(|r| r.radar.azimuth_sigma_rad)
         .fold(0.0, f64::max);
-    let farthest = problem.plots().iter().map(|p| p.plot.range_m).fold(0.0, f64::max);
+    let farthest = problem.plots().iter().map(|p| p.range_m).fold(0.0, f64::max);
     let bound_m = farthest * (3.0 * azimuth_sigma + 0.15f64.to_radians());
     let mut worst_end: f64 = 0.0;
     let mut worst_interior: f64 = 0.0;
@@ -75,7 +75,7 @@ fn continuing_track_keeps_the_earlier_vertices() {
     let track = &whole.tracks()[0];
     let plots: Vec<_> = whole.plots()[track.plots()]
         .iter()
-        .map(|tracked| tracked.plot)
+        .map(|tracked| tracked.plot())
         .collect();
     let (first, last) = (plots[0].time_s, plots[plots.len() - 1].time_s);
     let cut = first + 0.3 * (last - first);
@@ -114,7 +114,7 @@ fn continuing_track_keeps_the_earlier_vertices() {
     let plots_in = |k: usize| {
         problem.plots()[after_track.plots()]
             .iter()
-            .filter(|tracked| tracked.plot.time_s >= after_times[k] && tracked.plot.time_s < after_times[k + 1])
+            .filter(|tracked| tracked.time_s >= after_times[k] && tracked.time_s < after_times[k + 1])
             .count()
     };
     assert!(plots_in(0) >= 3, "first segment: {} plots", plots_in(0));

@@ -462,7 +462,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
         for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
             let tracked = &problem.plots()[j];
-            let (radar, track) = (usize::from(tracked.plot.radar), usize::from(tracked.track));
+            let (radar, track) = (usize::from(tracked.radar), usize::from(tracked.track));
             let costs = problem.plot_costs_for_both(
                 estimate,
                 j,
@@ -759,7 +759,7 @@ fn for_each_touched<const R: usize, S: Storage>(
         Unknown::Term { radar, term } => {
             let dependent = gauge_dependent.filter(|_| term == Term::TimeBias);
             for (j, tracked) in problem.plots().iter().enumerate() {
-                let plot_radar = usize::from(tracked.plot.radar);
+                let plot_radar = usize::from(tracked.radar);
                 if plot_radar == radar || Some(plot_radar) == dependent {
                     f(j);
                 }
@@ -767,7 +767,7 @@ fn for_each_touched<const R: usize, S: Storage>(
         }
         Unknown::Offset { track } => {
             for j in problem.tracks()[track].plots() {
-                if problem.plots()[j].plot.altitude.is_some() {
+                if problem.plots()[j].altitude().is_some() {
                     f(j);
                 }
             }
@@ -1073,11 +1073,11 @@ mod tests {
         let radar = 1;
         let mean_corrections = |estimate: &Estimate<4, _>| {
             let errors = &estimate.radar_errors[radar];
-            let plots = || problem.plots().iter().filter(|p| usize::from(p.plot.radar) == radar);
+            let plots = || problem.plots().iter().filter(|p| usize::from(p.radar) == radar);
             let count = plots().count() as f64;
-            let azimuth: f64 = plots().map(|p| errors.azimuth_error_rad(p.plot.azimuth_rad)).sum();
+            let azimuth: f64 = plots().map(|p| errors.azimuth_error_rad(p.azimuth_rad)).sum();
             let range: f64 = plots()
-                .map(|p| errors.range_bias_m + errors.range_gain * p.plot.range_m)
+                .map(|p| errors.range_bias_m + errors.range_gain * p.range_m)
                 .sum();
             (azimuth / count, range / count)
         };

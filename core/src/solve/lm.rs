@@ -65,7 +65,7 @@ impl LmConfig {
     }
 
     /// The settings for a start at an earlier solution of nearly the same data: no first phase, and damping
-    /// small enough to solve undamped until a step is rejected ([`NEGLIGIBLE_DAMPING`]). Damping that starts at
+    /// small enough (1e-5 or less) that steps are solved undamped until one is rejected. Damping that starts at
     /// the cold start's 1e-4 of the diagonal and falls by a third per accepted step holds back the directions the
     /// data determine least, so a start already at the minimum would take a step per factor of three it gains
     /// there.

@@ -102,10 +102,10 @@ impl<const R: usize, S: Storage> Estimate<R, S> {
             if start.is_some() && end.is_some() {
                 continue;
             }
-            let plot = &tracked.plot;
+            let plot = tracked;
             let radar = &problem.radars()[usize::from(plot.radar)];
             let offset = offsets[usize::from(tracked.track)];
-            let elevation = match plot.altitude {
+            let elevation = match plot.altitude() {
                 Some(Altitude::Pressure { metres }) if offset != 0.0 => {
                     radar.elevation_for_height(plot.range_m, metres + offset)
                 }
@@ -189,7 +189,7 @@ impl<const R: usize, S: Storage> Estimate<R, S> {
     /// passes over the plots, which call it once a plot: the call returned the point through memory.
     #[inline(always)]
     pub fn track_point(&self, problem: &Problem<R, S>, tracked: &TrackedPlot) -> TrackPoint {
-        let time_bias = self.radar_errors[usize::from(tracked.plot.radar)].time_bias_s;
+        let time_bias = self.radar_errors[usize::from(tracked.radar)].time_bias_s;
         let (vertex, weight) = problem.locate(tracked, time_bias);
         let (start, end) = (self.vertices[vertex], self.vertices[vertex + 1]);
         let times = problem.vertex_times();
@@ -276,8 +276,8 @@ pub(crate) fn bias_shares<const R: usize, S: Storage>(
 fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize) -> [f64; 3] {
     let mut sums = [0.0; 3];
     let mut count = 0usize;
-    for tracked in problem.plots().iter().filter(|p| usize::from(p.plot.radar) == radar) {
-        let plot = &tracked.plot;
+    for tracked in problem.plots().iter().filter(|p| usize::from(p.radar) == radar) {
+        let plot = tracked;
         sums[0] += sin(plot.azimuth_rad);
         sums[1] += cos(plot.azimuth_rad);
         sums[2] += plot.range_m;
@@ -453,7 +453,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
-        let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
+        let errors = &estimate.radar_errors[usize::from(tracked.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
         self.residual_with_height(
             tracked,
@@ -469,7 +469,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// The residual of `tracked` at `estimate`.
     pub fn plot_residual(&self, estimate: &Estimate<R, S>, tracked: &TrackedPlot) -> crate::residual::PlotResidual {
         let point = estimate.track_point(self, tracked);
-        let errors = &estimate.radar_errors[usize::from(tracked.plot.radar)];
+        let errors = &estimate.radar_errors[usize::from(tracked.radar)];
         let offset = estimate.altitude_offsets_m[usize::from(tracked.track)];
         self.residual(tracked, &point.position, &point.velocity, errors, offset)
     }
@@ -512,9 +512,9 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         match self.config().weighting {
             Weighting::MaximumLikelihood => 1.0,
             Weighting::Geometric => {
-                let radar = &self.radars()[usize::from(tracked.plot.radar)].radar;
+                let radar = &self.radars()[usize::from(tracked.radar)].radar;
                 let sigma = match radar.kind {
-                    SensorKind::Radar => radar.range_sigma_m.max(tracked.plot.range_m * radar.azimuth_sigma_rad),
+                    SensorKind::Radar => radar.range_sigma_m.max(tracked.range_m * radar.azimuth_sigma_rad),
                     SensorKind::PositionReference {
                         horizontal_sigma_m,
                         vertical_sigma_m,
@@ -627,7 +627,7 @@ pub(crate) mod tests {
             }
             let (mut mode_c, mut apart) = (0, 0);
             for (j, tracked) in problem.plots().iter().enumerate() {
-                let radar = usize::from(tracked.plot.radar);
+                let radar = usize::from(tracked.radar);
                 let both = problem.plot_costs_for_both(
                     &estimate,
                     j,
@@ -640,7 +640,7 @@ pub(crate) mod tests {
                     .map(|sign| problem.plot_cost(sign, j, &mut SegmentHeights::new()));
                 assert_eq!(both, each, "{weighting:?} plot {j}");
                 apart += usize::from(both[0] != both[1]);
-                mode_c += usize::from(tracked.plot.altitude.is_some());
+                mode_c += usize::from(tracked.altitude().is_some());
             }
             assert!(mode_c > 0, "no Mode C plot to move the offset of");
             assert!(

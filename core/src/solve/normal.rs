@@ -542,7 +542,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         let (vertices, track_blocks) = (&mut self.vertices[..], &mut self.tracks[..]);
         let mut plot = PlotBlocks::empty();
         for (index, tracked) in problem.plots().iter().enumerate() {
-            let radar = usize::from(tracked.plot.radar);
+            let radar = usize::from(tracked.radar);
             let track = usize::from(tracked.track);
             let point = estimate.track_point(problem, tracked);
             problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);

@@ -328,7 +328,7 @@ impl<const R: usize> ResidualStatistics<R> {
         squared: f64,
         outlier: bool,
     ) {
-        let radar_index = usize::from(tracked.plot.radar);
+        let radar_index = usize::from(tracked.radar);
         if outlier {
             self.outliers[radar_index] += 1;
             return;
@@ -345,15 +345,15 @@ impl<const R: usize> ResidualStatistics<R> {
                 let local = radar.local(&point.position);
                 let theta = atan2(local.x, local.y);
                 (
-                    errors.measured_range_m(norm(&local)) - tracked.plot.range_m,
-                    wrap_pi(theta + errors.azimuth_error_rad(theta) - tracked.plot.azimuth_rad),
+                    errors.measured_range_m(norm(&local)) - tracked.range_m,
+                    wrap_pi(theta + errors.azimuth_error_rad(theta) - tracked.azimuth_rad),
                 )
             }
         };
         self.range_squares[radar_index] += range_error * range_error;
         self.azimuth_squares[radar_index] += azimuth_error * azimuth_error;
         self.inlier_squares += squared;
-        self.residual_count += 2 + usize::from(tracked.plot.altitude.is_some());
+        self.residual_count += 2 + usize::from(tracked.altitude().is_some());
     }
 
     pub(crate) fn add_prior(&mut self, cost: f64) {

@@ -428,7 +428,7 @@ fn solution_of<const R: usize>(
                 .iter()
                 .filter(|_| keep_plots)
                 .map(|tracked| {
-                    let plot = &tracked.plot;
+                    let plot = tracked;
                     let radar = &geometries[usize::from(plot.radar)];
                     let local = radar.local(&estimate.track_point(problem, tracked).position);
                     let elevation = local.z.atan2(local.x.hypot(local.y));
