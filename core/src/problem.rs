@@ -255,7 +255,7 @@ impl Track {
 /// `vertex + 1`. A radar's time-stamp bias moves the plot along the track, possibly into a neighbouring segment:
 /// [`Problem::locate`] finds where it falls for a given bias.
 ///
-/// The plot's fields are laid out flat rather than as a [`Plot`], whose altitude and radar index take 16 bytes
+/// The plot's fields are laid out flat rather than as a [`Plot`], whose altitude and radar index take 14 bytes
 /// of padding between them: 56 bytes a plot with the azimuth's direction below, as many as a [`Plot`] and the
 /// track fields took without it, which keeps the paper-size problem and a solver's workspace within a radar-site
 /// processor's 256 KiB.
@@ -705,13 +705,12 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// Where a plot puts its aircraft before any estimation: its altitude, or the assumed height, fixes the
     /// elevation.
     fn rough_position(&self, tracked: &TrackedPlot) -> Vector3<f64> {
-        let plot = tracked;
-        let radar = &self.radars[usize::from(plot.radar)];
-        let height = plot.altitude().map_or(ASSUMED_HEIGHT_M, |a| a.metres());
+        let radar = &self.radars[usize::from(tracked.radar)];
+        let height = tracked.altitude().map_or(ASSUMED_HEIGHT_M, |a| a.metres());
         radar.system_from_polar(
-            plot.range_m,
-            plot.azimuth_rad,
-            radar.elevation_for_height(plot.range_m, height),
+            tracked.range_m,
+            tracked.azimuth_rad,
+            radar.elevation_for_height(tracked.range_m, height),
         )
     }
 

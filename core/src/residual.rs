@@ -231,23 +231,22 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
-        let plot = tracked;
-        let reference = &self.radars()[usize::from(plot.radar)];
+        let reference = &self.radars()[usize::from(tracked.radar)];
         let to_system = reference.rotation.transpose();
-        let (sin_a, cos_a) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
+        let (sin_a, cos_a) = (sin(tracked.azimuth_rad), cos(tracked.azimuth_rad));
         let (sin_e, cos_e) = {
             let elevation = f64::from(tracked.elevation_rad);
             (sin(elevation), cos(elevation))
         };
-        let ground = plot.range_m * cos_e;
-        let measured = Vector3::new(ground * sin_a, ground * cos_a, plot.range_m * sin_e);
+        let ground = tracked.range_m * cos_e;
+        let measured = Vector3::new(ground * sin_a, ground * cos_a, tracked.range_m * sin_e);
         let difference = reference.local(point) - measured;
         // The horizontal plane at the reported point is the site's tilted by the central angle between them
         // (on a sphere: a basis off the ellipsoid's by 1e-4 rad at most, which only mixes a sliver of the
         // already small difference between axes); the height is exact.
         let central = atan2(
             ground,
-            SPHERE_RADIUS_M + reference.radar.site.height_m + plot.range_m * sin_e,
+            SPHERE_RADIUS_M + reference.radar.site.height_m + tracked.range_m * sin_e,
         );
         let (sin_c, cos_c) = (sin(central), cos(central));
         let outward = Vector3::new(cos_c * sin_a, cos_c * cos_a, -sin_c);
@@ -261,7 +260,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
                 velocity,
             );
         }
-        let reported_height = plot.altitude().map_or(0.0, |altitude| altitude.metres());
+        let reported_height = tracked.altitude().map_or(0.0, |altitude| altitude.metres());
         let (height, d_height) = height_and_gradient();
         residual.push(
             (height - reported_height) / vertical_sigma,
@@ -363,8 +362,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height_and_gradient: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
-        let plot = tracked;
-        let radar = &self.radars()[usize::from(plot.radar)];
+        let radar = &self.radars()[usize::from(tracked.radar)];
         let to_system = radar.rotation.transpose();
         let SeenFromRadar {
             local,
@@ -377,7 +375,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let per_sigma_r = 1.0 / radar.radar.range_sigma_m;
         let gain = 1.0 + errors.range_gain;
         residual.push(
-            (gain * range + errors.range_bias_m - plot.range_m) * per_sigma_r,
+            (gain * range + errors.range_bias_m - tracked.range_m) * per_sigma_r,
             to_system * (local * (gain * per_sigma_r / range)),
             terms_with(&[(Term::RangeBias, per_sigma_r), (Term::RangeGain, range * per_sigma_r)]),
             0.0,
@@ -401,7 +399,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
             velocity,
         );
 
-        if let Some(altitude) = plot.altitude() {
+        if let Some(altitude) = tracked.altitude() {
             let per_sigma_h = 1.0 / self.config().altitude_sigma_m;
             let (height, d_height) = height_and_gradient();
             let (target, d_offset) = match altitude {
@@ -426,14 +424,13 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: &RadarErrors,
         residual: &mut C,
     ) {
-        let plot = tracked;
-        let radar = &self.radars()[usize::from(plot.radar)];
+        let radar = &self.radars()[usize::from(tracked.radar)];
         let to_system = radar.rotation.transpose();
         let l = radar.local(point);
-        let (sin_m, cos_m) = (sin(plot.azimuth_rad), cos(plot.azimuth_rad));
-        let corrected = errors.corrected_azimuth_rad(plot.azimuth_rad);
+        let (sin_m, cos_m) = (sin(tracked.azimuth_rad), cos(tracked.azimuth_rad));
+        let corrected = errors.corrected_azimuth_rad(tracked.azimuth_rad);
         let gain = 1.0 + errors.range_gain;
-        let range = errors.corrected_range_m(plot.range_m);
+        let range = errors.corrected_range_m(tracked.range_m);
         // d(corrected azimuth)/d(term) and d(corrected range)/d(term).
         let d_azimuth = terms_with(&[
             (Term::AzimuthBias, -1.0),
@@ -450,7 +447,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let along = l.dot(&direction);
         let across = l.dot(&normal);
 
-        if plot.altitude().is_some() {
+        if tracked.altitude().is_some() {
             let (sin_e, cos_e) = {
                 let elevation = f64::from(tracked.elevation_rad);
                 (sin(elevation), cos(elevation))

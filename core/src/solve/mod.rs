@@ -102,23 +102,22 @@ impl<const R: usize, S: Storage> Estimate<R, S> {
             if start.is_some() && end.is_some() {
                 continue;
             }
-            let plot = tracked;
-            let radar = &problem.radars()[usize::from(plot.radar)];
+            let radar = &problem.radars()[usize::from(tracked.radar)];
             let offset = offsets[usize::from(tracked.track)];
-            let elevation = match plot.altitude() {
+            let elevation = match tracked.altitude() {
                 Some(Altitude::Pressure { metres }) if offset != 0.0 => {
-                    radar.elevation_for_height(plot.range_m, metres + offset)
+                    radar.elevation_for_height(tracked.range_m, metres + offset)
                 }
                 Some(_) => f64::from(tracked.elevation_rad),
                 None => {
                     let track = &problem.tracks()[usize::from(tracked.track)];
-                    radar.elevation_for_height(plot.range_m, track.prior_height_m)
+                    radar.elevation_for_height(tracked.range_m, track.prior_height_m)
                 }
             };
-            let errors = &radar_errors[usize::from(plot.radar)];
+            let errors = &radar_errors[usize::from(tracked.radar)];
             let position = radar.system_from_polar(
-                errors.corrected_range_m(plot.range_m),
-                errors.corrected_azimuth_rad(plot.azimuth_rad),
+                errors.corrected_range_m(tracked.range_m),
+                errors.corrected_azimuth_rad(tracked.azimuth_rad),
                 elevation,
             );
             let before = 1.0 - weight;
@@ -277,10 +276,9 @@ fn plot_means<const R: usize, S: Storage>(problem: &Problem<R, S>, radar: usize)
     let mut sums = [0.0; 3];
     let mut count = 0usize;
     for tracked in problem.plots().iter().filter(|p| usize::from(p.radar) == radar) {
-        let plot = tracked;
-        sums[0] += sin(plot.azimuth_rad);
-        sums[1] += cos(plot.azimuth_rad);
-        sums[2] += plot.range_m;
+        sums[0] += sin(tracked.azimuth_rad);
+        sums[1] += cos(tracked.azimuth_rad);
+        sums[2] += tracked.range_m;
         count += 1;
     }
     sums.map(|sum| sum / count.max(1) as f64)

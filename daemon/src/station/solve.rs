@@ -428,27 +428,26 @@ fn solution_of<const R: usize>(
                 .iter()
                 .filter(|_| keep_plots)
                 .map(|tracked| {
-                    let plot = tracked;
-                    let radar = &geometries[usize::from(plot.radar)];
+                    let radar = &geometries[usize::from(tracked.radar)];
                     let local = radar.local(&estimate.track_point(problem, tracked).position);
                     let elevation = local.z.atan2(local.x.hypot(local.y));
-                    let errors = &estimate.radar_errors[usize::from(plot.radar)];
+                    let errors = &estimate.radar_errors[usize::from(tracked.radar)];
                     let (corrected_range_m, corrected_azimuth_rad) = (
-                        errors.corrected_range_m(plot.range_m),
-                        errors.corrected_azimuth_rad(plot.azimuth_rad),
+                        errors.corrected_range_m(tracked.range_m),
+                        errors.corrected_azimuth_rad(tracked.azimuth_rad),
                     );
                     SolvedPlot {
-                        radar: plot.radar,
-                        time_s: plot.time_s,
+                        radar: tracked.radar,
+                        time_s: tracked.time_s,
                         measured: radar
-                            .system_from_polar(plot.range_m, plot.azimuth_rad, elevation)
+                            .system_from_polar(tracked.range_m, tracked.azimuth_rad, elevation)
                             .into(),
                         corrected: radar
                             .system_from_polar(corrected_range_m, corrected_azimuth_rad, elevation)
                             .into(),
-                        range_m: plot.range_m,
-                        azimuth_rad: plot.azimuth_rad,
-                        before: PlotResiduals::of(plot.range_m, plot.azimuth_rad, &local),
+                        range_m: tracked.range_m,
+                        azimuth_rad: tracked.azimuth_rad,
+                        before: PlotResiduals::of(tracked.range_m, tracked.azimuth_rad, &local),
                         after: PlotResiduals::of(corrected_range_m, corrected_azimuth_rad, &local),
                     }
                 })
