@@ -31,8 +31,13 @@ use crate::storage::Storage;
 /// the normal equations) or as values alone ([`ResidualValues`], for the passes that need only the cost, where
 /// the derivatives would be computed and copied for nothing). Inlined, so that the values' sink leaves the
 /// derivatives' arithmetic dead.
-pub trait Components {
+pub trait Components: Sized {
     fn empty() -> Self;
+    /// Empties `self` for the next plot.
+    #[inline(always)]
+    fn clear(&mut self) {
+        *self = Self::empty();
+    }
     /// Appends a component, with its gradient with respect to the track point (system frame), its derivatives
     /// with respect to the radar's terms and the track's altitude offset, and the track's velocity there.
     fn push(
@@ -187,7 +192,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         height: impl FnOnce() -> (f64, Vector3<f64>),
         residual: &mut C,
     ) {
-        *residual = C::empty();
+        residual.clear();
         match (
             self.radars()[usize::from(tracked.radar)].radar.kind,
             self.config().weighting,

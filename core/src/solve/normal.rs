@@ -178,6 +178,22 @@ impl Components for PlotBlocks {
         }
     }
 
+    /// Field by field: assigning [`Self::empty`] built it on the stack and copied it, 5 % of an LM solve.
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.point = Matrix3::zeros();
+        self.point_rhs = Vector3::zeros();
+        self.point_terms = [Vector3::zeros(); TERMS];
+        self.terms = [[0.0; TIME]; TIME];
+        self.terms_rhs = [0.0; TIME];
+        self.point_offset = Vector3::zeros();
+        self.offset_terms = [0.0; TERMS];
+        self.offset = 0.0;
+        self.offset_rhs = 0.0;
+        self.has_offset = false;
+    }
+
     /// The time-bias derivative is left out: it is `-d_point . velocity` in every component.
     #[inline(always)]
     fn push(&mut self, value: f64, d_point: Vector3<f64>, d_terms: [f64; TERMS], d_offset: f64, _: &Vector3<f64>) {
