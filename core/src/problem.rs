@@ -263,6 +263,8 @@ impl Track {
 pub struct TrackedPlot {
     pub time_s: f64,
     pub range_m: f64,
+    /// Set with the plot, like the direction derived from it below: a copy changed here would keep the old
+    /// azimuth in its maximum-likelihood residual.
     pub azimuth_rad: f64,
     /// The altitude's metres, when `altitude_kind` says there is one.
     altitude_m: f64,
@@ -340,9 +342,9 @@ impl TrackedPlot {
 
     /// The azimuth of local horizontal coordinates `(east, north)` less the plot's azimuth, in (-pi, pi]: the
     /// residual's angle without a full `atan2` where it is small. Rotated by the direction `a0`, the point's
-    /// angle from `a0` is `atan(across / along)`, which for an angle within 1/64 rad (0.9 degrees: every plot
-    /// near its track) the odd series to the ninth power gives to rounding (the next term is below 1e-20 of
-    /// it); beyond, `atan2` does. Both are exact in the direction's own angle `a0`, whatever its single
+    /// angle from `a0` is `atan(across / along)`, which for a tangent within 1/64 (0.9 degrees: every plot near
+    /// its track) the odd series to the ninth power gives to rounding (the next term is below 1e-19 of it);
+    /// beyond, `atan2` does. Both are exact in the direction's own angle `a0`, whatever its single
     /// precision did to its length, and the stored difference to the azimuth adds the rest.
     #[inline(always)]
     pub fn azimuth_from_direction_rad(&self, east: f64, north: f64) -> f64 {

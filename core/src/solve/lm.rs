@@ -184,8 +184,9 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             let phase = self.phases(problem, estimate, config, config.warm_start && rounds == 0);
             iterations += phase.iterations;
             // The last phase leaves the system assembled at the estimate under the final loss, unless its last
-            // solve eliminated it: with negligible damping that solve's term information serves (only a solve
-            // since the last assembly leaves any).
+            // solve eliminated it: solved undamped, that solve's term information serves (only a solve since the
+            // last assembly leaves any), taken at the point before a step taken untried or on its cost alone,
+            // which moved no term by more than the untried step's sigmas or agreed with the model.
             let information = self.information.take();
             let cost = if self.normal.is_consumed() && information.is_none() {
                 self.assemble(problem, estimate, problem.final_loss())
@@ -253,8 +254,8 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
 
     /// Levenberg–Marquardt iterations under `loss`. Leaves `normal` assembled at `estimate` under `loss`, unless
     /// the damping ran away (the stall check solves it), the last solved step promised nothing, or it was taken
-    /// untried or on its cost alone; after any of these, `information` holds that solve's term matrix when its
-    /// damping was negligible.
+    /// untried or on its cost alone; after any of these, `information` holds that solve's term matrix when it
+    /// was solved undamped.
     ///
     /// From a start `near_minimum` (a warm start, under the final loss), the first step is tried on its cost
     /// alone, a pass over the plots without an assembly, and taken, ending the phase, when that cost is what the
@@ -280,7 +281,8 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
         let mut iterations = 0;
         let mut accepted = false;
         // Whether a step solved undamped was rejected in this phase: the damping's own steps decide from then on,
-        // since at the same point an undamped solve would give the rejected step again.
+        // from above the undamped range, since at the same point an undamped or barely damped solve would give
+        // much the same step again.
         let mut undamped_rejected = false;
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
             iterations += 1;
@@ -349,7 +351,10 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
                     termination = Termination::Converged;
                 }
             } else {
-                undamped_rejected |= undamped;
+                if undamped {
+                    undamped_rejected = true;
+                    damping = damping.max(NEGLIGIBLE_DAMPING);
+                }
                 damping *= 8.0;
                 self.assemble(problem, estimate, loss);
                 if damping > MAX_DAMPING {
@@ -386,8 +391,8 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
         solved
     }
 
-    /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the Gauss–Newton
-    /// step promises no decrease beyond rounding, stalled otherwise.
+    /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the step at the
+    /// initial damping (undamped at 1e-5 or less) promises no decrease beyond rounding, stalled otherwise.
     fn runaway_verdict(&mut self, problem: &Problem<R, S>, config: &LmConfig, cost: f64) -> Termination {
         let damping = if config.initial_damping <= NEGLIGIBLE_DAMPING {
             0.0

@@ -182,6 +182,7 @@ impl Components for PlotBlocks {
     #[inline(always)]
     fn clear(&mut self) {
         self.len = 0;
+        self.values = [0.0; 3];
         self.point = Matrix3::zeros();
         self.point_rhs = Vector3::zeros();
         self.point_terms = [Vector3::zeros(); TERMS];
