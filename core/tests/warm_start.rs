@@ -6,7 +6,7 @@ use azbias_core::radar::Term;
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::{Scenario, TestOptions};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
-use azbias_core::solve::Estimate;
+use azbias_core::solve::{Estimate, SolveReport};
 use azbias_core::storage::Fixed;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -123,18 +123,24 @@ fn continuing_track_keeps_the_earlier_vertices() {
     }
 }
 
-/// From its own solution, a warm-started LM solve (no Huber phase) stops at once, where it was.
-#[test]
-fn warm_start_at_the_solution_stops_at_once() {
-    let problem = problem(53);
+/// A cold LM solve of seed `seed`'s problem from the plots, then a solve under `warm` from its solution.
+fn cold_then_warm(seed: u64, warm: &LmConfig) -> (SolveReport<4>, SolveReport<4>) {
+    let problem = problem(seed);
     let mut solver = Box::new(Solver::new());
     let mut estimate = Estimate::from_plots(&*problem);
     let cold = solver.solve(&problem, &mut estimate, &LmConfig::default());
+    let warm = solver.solve(&problem, &mut estimate, warm);
+    (cold, warm)
+}
+
+/// From its own solution, a warm-started LM solve (no Huber phase) stops at once, where it was.
+#[test]
+fn warm_start_at_the_solution_stops_at_once() {
     let warm_config = LmConfig {
         warm_start: true,
         ..LmConfig::default()
     };
-    let warm = solver.solve(&problem, &mut estimate, &warm_config);
+    let (cold, warm) = cold_then_warm(53, &warm_config);
     assert!(warm.termination.was_successful(), "{warm:?}");
     eprintln!("iterations: {} cold, {} warm", cold.iterations, warm.iterations);
     assert!(warm.iterations <= 1, "{} iterations", warm.iterations);
@@ -153,11 +159,7 @@ fn warm_start_at_the_solution_stops_at_once() {
 /// solved undamped; the same matrix damped by 3.7e-6 gave sigmas 0.7 % small on the paper problem.
 #[test]
 fn sigmas_do_not_depend_on_the_damping_a_solve_ended_with() {
-    let problem = problem(33);
-    let mut solver = Box::new(Solver::new());
-    let mut estimate = Estimate::from_plots(&*problem);
-    let cold = solver.solve(&problem, &mut estimate, &LmConfig::default());
-    let warm = solver.solve(&problem, &mut estimate, &LmConfig::warm());
+    let (cold, warm) = cold_then_warm(33, &LmConfig::warm());
     assert!(cold.termination.was_successful() && warm.termination.was_successful());
     let mut compared = 0;
     for (i, (a, b)) in cold.radars.iter().zip(&warm.radars).enumerate() {

@@ -286,8 +286,13 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
         let mut undamped_rejected = false;
         while termination == Termination::IterationLimit && iterations < config.max_iterations {
             iterations += 1;
-            let undamped = damping <= NEGLIGIBLE_DAMPING && !undamped_rejected;
-            let solved = self.solve_step(problem, if undamped { 0.0 } else { damping });
+            let solved_at = if undamped_rejected {
+                damping
+            } else {
+                solving_damping(damping)
+            };
+            let undamped = solved_at == 0.0;
+            let solved = self.solve_step(problem, solved_at);
             // At the minimum every step is lost to rounding and would be rejected until the damping ran away:
             // an undamped step that promises no decrease worth a trial ends the phase here.
             let unit = problem.sigma_unit();
@@ -310,7 +315,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
                 cost -= 2.0 * predicted;
                 // Taken on the model's word, the step counts as accepted: the damping falls as after any, and
                 // a next phase starts from there.
-                damping = (damping / 3.0).max(1e-15);
+                damping = after_accepted_step(damping);
                 termination = Termination::Converged;
                 break;
             }
@@ -343,7 +348,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
                 core::mem::swap(estimate, &mut self.trial);
                 cost = trial_cost;
                 accepted = true;
-                damping = (damping / 3.0).max(1e-15);
+                damping = after_accepted_step(damping);
                 if decrease <= config.relative_cost_tolerance * cost
                     || decrease <= config.absolute_cost_tolerance * unit * unit
                     || term_step_sigmas <= config.term_step_tolerance_sigmas
@@ -394,12 +399,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
     /// Why the damping ran away, with `normal` assembled at the estimate: converged when even the step at the
     /// initial damping (undamped at 1e-5 or less) promises no decrease beyond rounding, stalled otherwise.
     fn runaway_verdict(&mut self, problem: &Problem<R, S>, config: &LmConfig, cost: f64) -> Termination {
-        let damping = if config.initial_damping <= NEGLIGIBLE_DAMPING {
-            0.0
-        } else {
-            config.initial_damping
-        };
-        if !self.solve_step(problem, damping) {
+        if !self.solve_step(problem, solving_damping(config.initial_damping)) {
             return Termination::Stalled;
         }
         let predicted = self.normal.predicted_decrease(problem, &self.step);
@@ -420,6 +420,20 @@ struct Phase {
     cost: f64,
     /// The damping it ended with.
     damping: f64,
+}
+
+/// The damping a step at `damping` is solved with: none at or below [`NEGLIGIBLE_DAMPING`].
+fn solving_damping(damping: f64) -> f64 {
+    if damping <= NEGLIGIBLE_DAMPING {
+        0.0
+    } else {
+        damping
+    }
+}
+
+/// The damping after an accepted step at `damping`.
+fn after_accepted_step(damping: f64) -> f64 {
+    (damping / 3.0).max(1e-15)
 }
 
 /// `trial = base + step`, over every unknown.
