@@ -15,6 +15,7 @@ use azbias_core::paper::{paper_problem, PaperProblem, PAPER_VERTEX_SPACING_S};
 use azbias_core::problem::{Problem, ProblemConfig};
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::{Flight, FlightState, PaperScenario, Scenario, SimRadar, STANDARD_ERRORS};
+use azbias_core::solve::fork::Rayon;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
@@ -136,6 +137,13 @@ fn bench_lm<const R: usize, S: Storage>(c: &mut Criterion, name: &str, problem: 
     let mut group = c.benchmark_group(name);
     group.sample_size(samples);
     group.bench_function("lm_solve", |b| {
+        b.iter(|| {
+            estimate.clone_from(&initial);
+            solver.solve(problem, &mut estimate, &LmConfig::default())
+        })
+    });
+    let mut solver = Box::new(LevenbergMarquardt::<R, S>::with_fork(&Rayon));
+    group.bench_function("lm_solve_two_cores", |b| {
         b.iter(|| {
             estimate.clone_from(&initial);
             solver.solve(problem, &mut estimate, &LmConfig::default())

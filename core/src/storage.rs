@@ -33,10 +33,13 @@ pub trait Buffer<X>: Deref<Target = [X]> + DerefMut + Clone + Debug + Default {
 ///
 /// A storage is a marker type, never a value; its bounds only let the types it parametrises derive `Clone` and
 /// `Debug`.
+///
+/// The buffers can be shared between threads (`Send + Sync`), so that a caller with the cores can run a solve's
+/// independent halves at once ([`crate::solve::Fork`]).
 pub trait Storage: Clone + Debug {
-    type Tracks<X: Clone + Debug>: Buffer<X>;
-    type Vertices<X: Clone + Debug>: Buffer<X>;
-    type Plots<X: Clone + Debug>: Buffer<X>;
+    type Tracks<X: Clone + Debug + Send + Sync>: Buffer<X> + Send + Sync;
+    type Vertices<X: Clone + Debug + Send + Sync>: Buffer<X> + Send + Sync;
+    type Plots<X: Clone + Debug + Send + Sync>: Buffer<X> + Send + Sync;
 }
 
 /// Heapless vectors of at most `TRACKS` tracks, `VERTICES` vertices (over all tracks) and `PLOTS` plots: the
@@ -45,9 +48,9 @@ pub trait Storage: Clone + Debug {
 pub struct Fixed<const TRACKS: usize, const VERTICES: usize, const PLOTS: usize>;
 
 impl<const TRACKS: usize, const VERTICES: usize, const PLOTS: usize> Storage for Fixed<TRACKS, VERTICES, PLOTS> {
-    type Tracks<X: Clone + Debug> = heapless::Vec<X, TRACKS>;
-    type Vertices<X: Clone + Debug> = heapless::Vec<X, VERTICES>;
-    type Plots<X: Clone + Debug> = heapless::Vec<X, PLOTS>;
+    type Tracks<X: Clone + Debug + Send + Sync> = heapless::Vec<X, TRACKS>;
+    type Vertices<X: Clone + Debug + Send + Sync> = heapless::Vec<X, VERTICES>;
+    type Plots<X: Clone + Debug + Send + Sync> = heapless::Vec<X, PLOTS>;
 }
 
 impl<X: Clone + Debug, const N: usize> Buffer<X> for heapless::Vec<X, N> {
@@ -75,9 +78,9 @@ pub struct Growable;
 
 #[cfg(feature = "alloc")]
 impl Storage for Growable {
-    type Tracks<X: Clone + Debug> = alloc::vec::Vec<X>;
-    type Vertices<X: Clone + Debug> = alloc::vec::Vec<X>;
-    type Plots<X: Clone + Debug> = alloc::vec::Vec<X>;
+    type Tracks<X: Clone + Debug + Send + Sync> = alloc::vec::Vec<X>;
+    type Vertices<X: Clone + Debug + Send + Sync> = alloc::vec::Vec<X>;
+    type Plots<X: Clone + Debug + Send + Sync> = alloc::vec::Vec<X>;
 }
 
 #[cfg(feature = "alloc")]

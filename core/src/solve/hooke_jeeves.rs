@@ -23,6 +23,7 @@ use crate::storage::{Buffer, Storage};
 use nalgebra::Vector3;
 use rand_core::RngCore;
 
+use super::fork::InTurn;
 use super::normal::{stored_terms, NormalEquations};
 use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
@@ -216,15 +217,22 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             sweeps += search_sweeps;
             self.normal.fixed = free.map(TermSet::complement);
             self.normal.time_gauge = members;
-            let cost = self.normal.assemble(problem, estimate, problem.final_loss());
-            let covariance = term_covariance(problem, &mut self.normal, None, &free);
+            let cost = self.normal.assemble(problem, estimate, problem.final_loss(), &InTurn);
+            let covariance = term_covariance(problem, &mut self.normal, None, &free, &InTurn);
             if termination == Termination::Diverged || covariance.observable == free {
                 break (termination, cost, covariance);
             }
             free = hold_one_unobservable(&free, &covariance);
             drop_held_from_gauge(&mut members, &free);
         };
-        consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
+        consider_held_terms(
+            problem,
+            &mut self.normal,
+            estimate,
+            &estimated,
+            &mut covariance,
+            &InTurn,
+        );
         wrap_azimuth_biases(estimate);
         finish(
             problem,

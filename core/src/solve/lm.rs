@@ -1,6 +1,7 @@
 //! Levenberg–Marquardt on the structured normal equations (`solve/normal.rs`): one iteration costs
 //! O(plots + vertices), in the caller's storage ([`crate::storage`]).
 
+use super::fork::{Fork, InTurn};
 use super::normal::{stored_terms, CapSides, NormalEquations, TermMatrix};
 use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, ResidualStatistics,
@@ -127,6 +128,8 @@ pub struct LevenbergMarquardt<const R: usize, S: Storage, const M: usize = TERMS
     information: Option<TermMatrix<R>>,
     /// The plots beyond the outlier cap or near it at the last assembly, with their sides.
     cap_sides: CapSides,
+    /// How the passes over the plots and the elimination run their two halves of the tracks.
+    fork: &'static dyn Fork,
 }
 
 /// Damping at or below which a step is solved undamped (Gauss–Newton). Such damping holds back no direction the
@@ -144,7 +147,14 @@ impl<const R: usize, S: Storage, const M: usize> Default for LevenbergMarquardt<
 }
 
 impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
+    /// A workspace whose solves run on the calling thread alone.
     pub fn new() -> Self {
+        Self::with_fork(&InTurn)
+    }
+
+    /// A workspace whose passes over the plots and elimination of the tracks run their two halves as `fork`
+    /// does (on two cores with [`super::fork::Rayon`]); the results are the same to the bit.
+    pub fn with_fork(fork: &'static dyn Fork) -> Self {
         let empty = Estimate {
             vertices: Default::default(),
             radar_errors: [Default::default(); R],
@@ -156,6 +166,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             trial: empty,
             information: None,
             cap_sides: CapSides::new(),
+            fork,
         }
     }
 
@@ -166,6 +177,19 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
     /// unobservable are then held at zero too, one per radar at a time, and the solve repeated from there, so that
     /// what they absorbed returns to the terms the data do determine.
     pub fn solve(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        config: &LmConfig,
+    ) -> SolveReport<R> {
+        let fork = self.fork;
+        let mut report = None;
+        fork.run(&mut || report = Some(self.solve_here(problem, estimate, config)));
+        report.expect("the fork ran the solve")
+    }
+
+    /// [`Self::solve`], on the thread the fork runs it on.
+    fn solve_here(
         &mut self,
         problem: &Problem<R, S>,
         estimate: &mut Estimate<R, S>,
@@ -193,7 +217,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             } else {
                 phase.cost
             };
-            let covariance = term_covariance(problem, &mut self.normal, information.as_ref(), &free);
+            let covariance = term_covariance(problem, &mut self.normal, information.as_ref(), &free, self.fork);
             let done = phase.termination == Termination::Diverged || rounds == MAX_OBSERVABILITY_ROUNDS;
             if done || free == covariance.observable {
                 break (phase.termination, cost, covariance);
@@ -202,7 +226,14 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             drop_held_from_gauge(&mut self.normal.time_gauge, &free);
             rounds += 1;
         };
-        consider_held_terms(problem, &mut self.normal, estimate, &estimated, &mut covariance);
+        consider_held_terms(
+            problem,
+            &mut self.normal,
+            estimate,
+            &estimated,
+            &mut covariance,
+            self.fork,
+        );
         wrap_azimuth_biases(estimate);
         finish(
             problem,
@@ -338,7 +369,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
             let trial_cost = if solved {
                 self.information = None;
                 self.normal
-                    .assemble_noting(problem, &self.trial, loss, &mut self.cap_sides)
+                    .assemble_noting(problem, &self.trial, loss, self.fork, &mut self.cap_sides)
             } else {
                 f64::INFINITY
             };
@@ -384,13 +415,13 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
     fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss) -> f64 {
         self.information = None;
         self.normal
-            .assemble_noting(problem, estimate, loss, &mut self.cap_sides)
+            .assemble_noting(problem, estimate, loss, self.fork, &mut self.cap_sides)
     }
 
     /// Solves the assembled system for `self.step` at `damping`, and keeps the reduced term matrix of an undamped
     /// solve as the covariance's information. False when the system is not positive definite.
     fn solve_step(&mut self, problem: &Problem<R, S>, damping: f64) -> bool {
-        let information = self.normal.solve(problem, damping, &mut self.step);
+        let information = self.normal.solve(problem, damping, self.fork, &mut self.step);
         let solved = information.is_some();
         self.information = information.filter(|_| damping == 0.0);
         solved

@@ -5,6 +5,7 @@
 //! squared plot residuals ([`crate::residual`]) plus a weak height prior per vertex
 //! ([`crate::problem::HEIGHT_PRIOR_SIGMA_M`]).
 
+pub mod fork;
 pub mod hooke_jeeves;
 pub mod lm;
 mod normal;
@@ -21,6 +22,7 @@ use crate::problem::{
 use crate::radar::{RadarErrors, SensorKind, Term, TermSet};
 use crate::storage::{Buffer, Storage};
 
+pub use fork::{Fork, InTurn};
 pub use normal::stored_terms;
 pub use report::{BiasStatus, RadarEstimate, SolveReport, Solver, Termination, TimeBiasGauge};
 

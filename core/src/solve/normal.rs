@@ -15,6 +15,7 @@
 
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
+use super::fork::{halves, Fork, Span};
 use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
@@ -228,31 +229,30 @@ impl Components for PlotBlocks {
 }
 
 impl PlotBlocks {
-    /// Adds the plot's term block with robust weight `weight` to `product` (its radar's rows of the term matrix,
-    /// whose columns `radar` are its own; the upper triangle only) and its term right-hand side to `rhs`, and
-    /// forms the time bias's columns: every component's time-bias derivative is `-g . velocity`
-    /// ([`crate::residual::PlotResidual`]), `velocity` the track point's, so they are the point blocks times the
-    /// velocity, once per plot rather than a dense column per component.
+    /// Adds the plot's term block with robust weight `weight` to `block` (its radar's own block of the term
+    /// matrix, the upper triangle only) and its term right-hand side to `rhs`, and forms the time bias's columns:
+    /// every component's time-bias derivative is `-g . velocity` ([`crate::residual::PlotResidual`]), `velocity`
+    /// the track point's, so they are the point blocks times the velocity, once per plot rather than a dense
+    /// column per component.
     #[inline(always)]
-    fn add_terms<const R: usize>(
+    fn add_terms(
         &mut self,
         weight: f64,
         velocity: &Vector3<f64>,
-        product: &mut [TermValues<f64, R>; TERMS],
-        radar: usize,
+        block: &mut [[f64; TERMS]; TERMS],
         rhs: &mut [f64; TERMS],
     ) {
         self.point_terms[TIME] = -(self.point * velocity);
         self.offset_terms[TIME] = -self.point_offset.dot(velocity);
         for i in 0..TIME {
-            let row = &mut product[i][radar];
+            let row = &mut block[i];
             for (value, product) in row[i..TIME].iter_mut().zip(&self.terms[i][i..]) {
                 *value += weight * product;
             }
             row[TIME] -= weight * self.point_terms[i].dot(velocity);
             rhs[i] -= weight * self.terms_rhs[i];
         }
-        product[TIME][radar][TIME] -= weight * self.point_terms[TIME].dot(velocity);
+        block[TIME][TIME] -= weight * self.point_terms[TIME].dot(velocity);
         rhs[TIME] += weight * self.point_rhs.dot(velocity);
     }
 }
@@ -386,11 +386,17 @@ pub struct NormalEquations<const R: usize, S: Storage, const M: usize = TERMS> {
 /// inside pulls with its quadratic, one beyond adds a constant and no pull), so the cost a step's end should be
 /// compared with is the one with those sides kept ([`Self::excess_of_kept_sides`]). Kept by the solver that uses
 /// it (LM), not by the normal equations Hooke–Jeeves shares: on the Cortex-M its 4 KiB would take Hooke–Jeeves's
-/// path over the RAM budget.
+/// path over the RAM budget. Noted per span of tracks ([`halves`]), so that the spans can be assembled at once.
 #[derive(Clone, Debug)]
 pub(crate) struct CapSides {
+    spans: [NotedPlots; 2],
+}
+
+/// One span's noted plots.
+#[derive(Clone, Debug)]
+struct NotedPlots {
     /// Plot index, with the top bit set for a plot beyond the threshold.
-    plots: heapless::Vec<u32, CAP_SIDES_CAPACITY>,
+    plots: heapless::Vec<u32, { CAP_SIDES_CAPACITY / 2 }>,
     /// More plots were noted than fit, or the loss has no cap: which ones crossed cannot be told.
     overflowed: bool,
     /// The capped loss's threshold and the margin inside it (in residual units, before a plot's scale).
@@ -403,14 +409,66 @@ pub(crate) struct CapSides {
 /// makes the cost disagree with the model, and the step is assembled (a plot beyond can come back from any
 /// distance: a new plot far from its track's extrapolated segment, so every one beyond is noted).
 const CAP_SIDES_MARGIN: f64 = 2.0;
-/// Plots noted, at most: a rush-hour window of the simulated day (up to 188 000 plots) has about a hundred
-/// within two sigmas inside the cap and a few tens beyond it.
+/// Plots noted, at most, half in each span: a rush-hour window of the simulated day (up to 188 000 plots) has
+/// about a hundred within two sigmas inside the cap and a few tens beyond it.
 const CAP_SIDES_CAPACITY: usize = 1024;
 const BEYOND_CAP: u32 = 1 << 31;
 
 impl CapSides {
     pub(crate) const fn new() -> Self {
         CapSides {
+            spans: [NotedPlots::new(), NotedPlots::new()],
+        }
+    }
+
+    /// Forgets the last assembly's notes, for one under `loss`.
+    fn start<const R: usize, S: Storage>(&mut self, problem: &Problem<R, S>, loss: Loss) {
+        for span in &mut self.spans {
+            span.start(problem, loss);
+        }
+    }
+
+    /// How much the cost at `estimate` would exceed the capped loss's if every noted plot stayed on the side of
+    /// the cap the assembly had it (a plot inside keeping its quadratic, one beyond its constant), which is the
+    /// cost the Gauss–Newton model of that assembly describes. Zero when no noted plot crossed; `None` when the
+    /// notes cannot tell.
+    pub(crate) fn excess_of_kept_sides<const R: usize, S: Storage>(
+        &self,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
+    ) -> Option<f64> {
+        if self.spans.iter().any(|span| span.overflowed) {
+            return None;
+        }
+        let loss = problem.final_loss();
+        let mut heights = SegmentHeights::new();
+        let excess = self
+            .spans
+            .iter()
+            .flat_map(|span| &span.plots)
+            .map(|&noted| {
+                let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
+                let point = estimate.track_point(problem, tracked);
+                let mut residual = ResidualValues::empty();
+                problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
+                let squared = residual.squared_norm();
+                let plot_loss = loss.scaled(problem.plot_scale(tracked));
+                let (capped, weight) = plot_loss.apply(squared);
+                match (noted & BEYOND_CAP != 0, weight == 0.0) {
+                    (false, true) => squared - capped,
+                    // Kept beyond: the constant any norm beyond the cap costs.
+                    (true, false) => plot_loss.apply(f64::INFINITY).0 - capped,
+                    _ => 0.0,
+                }
+            })
+            .sum();
+        Some(excess)
+    }
+}
+
+impl NotedPlots {
+    const fn new() -> Self {
+        NotedPlots {
             plots: heapless::Vec::new(),
             overflowed: true,
             threshold: 0.0,
@@ -418,7 +476,6 @@ impl CapSides {
         }
     }
 
-    /// Forgets the last assembly's notes, for one under `loss`.
     fn start<const R: usize, S: Storage>(&mut self, problem: &Problem<R, S>, loss: Loss) {
         self.plots.clear();
         // Without a cap (or with more plots than the indices hold) none can be said to cross.
@@ -442,42 +499,26 @@ impl CapSides {
             self.overflowed = self.plots.push(index as u32 | side).is_err();
         }
     }
+}
 
-    /// How much the cost at `estimate` would exceed the capped loss's if every noted plot stayed on the side of
-    /// the cap the assembly had it (a plot inside keeping its quadratic, one beyond its constant), which is the
-    /// cost the Gauss–Newton model of that assembly describes. Zero when no noted plot crossed; `None` when the
-    /// notes cannot tell.
-    pub(crate) fn excess_of_kept_sides<const R: usize, S: Storage>(
-        &self,
-        problem: &Problem<R, S>,
-        estimate: &Estimate<R, S>,
-    ) -> Option<f64> {
-        if self.overflowed {
-            return None;
-        }
-        let loss = problem.final_loss();
-        let mut heights = SegmentHeights::new();
-        let excess = self
-            .plots
-            .iter()
-            .map(|&noted| {
-                let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
-                let point = estimate.track_point(problem, tracked);
-                let mut residual = ResidualValues::empty();
-                problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
-                let squared = residual.squared_norm();
-                let plot_loss = loss.scaled(problem.plot_scale(tracked));
-                let (capped, weight) = plot_loss.apply(squared);
-                match (noted & BEYOND_CAP != 0, weight == 0.0) {
-                    (false, true) => squared - capped,
-                    // Kept beyond: the constant any norm beyond the cap costs.
-                    (true, false) => plot_loss.apply(f64::INFINITY).0 - capped,
-                    _ => 0.0,
-                }
-            })
-            .sum();
-        Some(excess)
-    }
+/// What one span of tracks adds to the system besides its own vertex and track blocks, kept apart so that the
+/// spans can be assembled at once and summed in a fixed order.
+#[derive(Clone, Copy, Debug)]
+struct SpanSums<const R: usize> {
+    /// Per radar, its own term block (upper triangle; a plot couples only its radar's terms) and right-hand side.
+    terms: [[[f64; TERMS]; TERMS]; R],
+    rhs: TermValues<f64, R>,
+    cost: f64,
+    statistics: ResidualStatistics<R>,
+}
+
+impl<const R: usize> SpanSums<R> {
+    const ZERO: Self = SpanSums {
+        terms: [[[0.0; TERMS]; TERMS]; R],
+        rhs: [[0.0; TERMS]; R],
+        cost: 0.0,
+        statistics: ResidualStatistics::ZERO,
+    };
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
@@ -513,9 +554,10 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         }
     }
 
-    /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`; returns the cost there.
-    pub fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss) -> f64 {
-        self.assemble_into(problem, estimate, loss, None)
+    /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`, the two halves of the tracks as
+    /// `fork` runs them; returns the cost there.
+    pub fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss, fork: &dyn Fork) -> f64 {
+        self.assemble_into(problem, estimate, loss, fork, None)
     }
 
     /// [`Self::assemble`], noting in `cap_sides` the plots beyond the outlier cap or near it.
@@ -524,9 +566,10 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         problem: &Problem<R, S>,
         estimate: &Estimate<R, S>,
         loss: Loss,
+        fork: &dyn Fork,
         cap_sides: &mut CapSides,
     ) -> f64 {
-        self.assemble_into(problem, estimate, loss, Some(cap_sides))
+        self.assemble_into(problem, estimate, loss, fork, Some(cap_sides))
     }
 
     fn assemble_into(
@@ -534,96 +577,71 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         problem: &Problem<R, S>,
         estimate: &Estimate<R, S>,
         loss: Loss,
-        mut cap_sides: Option<&mut CapSides>,
+        fork: &dyn Fork,
+        cap_sides: Option<&mut CapSides>,
     ) -> f64 {
         // Cannot fail: the problem's vertices and tracks fit the same storage.
         let _ = self.vertices.resize(problem.vertex_count(), VertexBlock::ZERO);
         let _ = self.tracks.resize(problem.tracks().len(), TrackBlock::ZERO);
-        for block in self.vertices.iter_mut() {
-            block.clear();
-        }
-        for block in self.tracks.iter_mut() {
-            *block = TrackBlock::ZERO;
-        }
+        let [first, second] = halves(problem);
+        let (first_vertices, second_vertices) = self.vertices.split_at_mut(first.vertices.end);
+        let (first_tracks, second_tracks) = self.tracks.split_at_mut(first.tracks.end);
+        let [mut first_notes, mut second_notes] = match cap_sides {
+            Some(cap_sides) => {
+                cap_sides.start(problem, loss);
+                let [first, second] = &mut cap_sides.spans;
+                [Some(first), Some(second)]
+            }
+            None => [None, None],
+        };
+        let mut sums = [SpanSums::ZERO; 2];
+        let [first_sums, second_sums] = &mut sums;
+        fork.join(
+            &mut || {
+                let blocks = (&mut first_vertices[..], &mut first_tracks[..]);
+                Self::assemble_span(
+                    problem,
+                    estimate,
+                    loss,
+                    &first,
+                    blocks,
+                    first_sums,
+                    first_notes.as_deref_mut(),
+                );
+            },
+            &mut || {
+                let blocks = (&mut second_vertices[..], &mut second_tracks[..]);
+                Self::assemble_span(
+                    problem,
+                    estimate,
+                    loss,
+                    &second,
+                    blocks,
+                    second_sums,
+                    second_notes.as_deref_mut(),
+                );
+            },
+        );
+
         self.terms = TermMatrix::zeros();
         self.terms_rhs = [[0.0; TERMS]; R];
-        let mut cost = 0.0;
-        let mut heights = SegmentHeights::new();
         self.statistics = ResidualStatistics::ZERO;
-        if let Some(cap_sides) = cap_sides.as_deref_mut() {
-            cap_sides.start(problem, loss);
-        }
-
-        // The blocks through slices held across the loops: through the buffers' own fields, every write to a
-        // block made the next access load the buffer's pointer again.
-        let (vertices, track_blocks) = (&mut self.vertices[..], &mut self.tracks[..]);
-        let mut plot = PlotBlocks::empty();
-        for (index, tracked) in problem.plots().iter().enumerate() {
-            let radar = usize::from(tracked.radar);
-            let track = usize::from(tracked.track);
-            let point = estimate.track_point(problem, tracked);
-            problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);
-            let k = point.vertex;
-            let squared = plot.squared_norm();
-            let scale = problem.plot_scale(tracked);
-            let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
-            if let Some(cap_sides) = cap_sides.as_deref_mut() {
-                cap_sides.note(index, squared, scale, robust_weight == 0.0);
-            }
-            cost += plot_cost;
-            let outlier = problem.final_loss().scaled(scale).apply(squared).1 < 1.0;
-            self.statistics
-                .add_plot(problem, estimate, tracked, &point, &plot.values, squared, outlier);
-            if robust_weight == 0.0 {
-                continue;
-            }
-            vertices[k].radars[radar] = true;
-            vertices[k + 1].radars[radar] = true;
-            // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
-            // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
-            // per component and vertex.
-            plot.add_terms(
-                robust_weight,
-                &point.velocity,
-                &mut self.terms.0[radar],
-                radar,
-                &mut self.terms_rhs[radar],
-            );
-            let (before, after) = (1.0 - point.weight, point.weight);
-            let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
-            let (head, tail) = vertices.split_at_mut(k + 1);
-            let (first, second) = (&mut head[k], &mut tail[0]);
-            first.diagonal += plot.point * (weighted_before * before);
-            second.diagonal += plot.point * (weighted_after * after);
-            first.upper += plot.point * (weighted_before * after);
-            first.rhs -= plot.point_rhs * weighted_before;
-            second.rhs -= plot.point_rhs * weighted_after;
-            for i in 0..M {
-                first.terms[radar][i] += plot.point_terms[i] * weighted_before;
-                second.terms[radar][i] += plot.point_terms[i] * weighted_after;
-            }
-            if plot.has_offset {
-                first.offset += plot.point_offset * weighted_before;
-                second.offset += plot.point_offset * weighted_after;
-                let block = &mut track_blocks[track];
-                block.offset_diagonal += plot.offset * robust_weight;
-                block.offset_rhs -= plot.offset_rhs * robust_weight;
+        let mut cost = 0.0;
+        let size = TermMatrix::<R>::SIZE;
+        for span in &sums {
+            cost += span.cost;
+            self.statistics.add(&span.statistics);
+            let flat = self.terms.flat_mut();
+            for (r, (block, rhs)) in span.terms.iter().zip(&span.rhs).enumerate() {
                 for i in 0..TERMS {
-                    block.offset_terms[radar][i] += plot.offset_terms[i] * robust_weight;
+                    self.terms_rhs[r][i] += rhs[i];
+                    for j in i..TERMS {
+                        flat[(r * TERMS + i) * size + r * TERMS + j] += block[i][j];
+                    }
                 }
             }
         }
-        for (t, track) in problem.tracks().iter().enumerate() {
-            for k in track.vertices() {
-                let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
-                cost += e * e;
-                self.statistics.add_prior(e * e);
-                vertices[k].diagonal += g * g.transpose();
-                vertices[k].rhs -= g * e;
-            }
-        }
         // The plots filled the upper triangle of each radar's own block.
-        let size = TermMatrix::<R>::SIZE;
         let flat = self.terms.flat_mut();
         for first in (0..R).map(|r| r * TERMS) {
             for i in first..first + TERMS {
@@ -643,6 +661,92 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         }
         self.consumed = false;
         cost
+    }
+
+    /// Assembles the plots and height priors of the tracks of `span` into their `blocks` (its vertex and track
+    /// blocks, indexed from the span's first) and `sums`, noting the plots near the outlier cap in `notes`.
+    fn assemble_span(
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
+        loss: Loss,
+        span: &Span,
+        (vertices, track_blocks): (&mut [VertexBlock<R, M>], &mut [TrackBlock<R>]),
+        sums: &mut SpanSums<R>,
+        mut notes: Option<&mut NotedPlots>,
+    ) {
+        for block in vertices.iter_mut() {
+            block.clear();
+        }
+        for block in track_blocks.iter_mut() {
+            *block = TrackBlock::ZERO;
+        }
+        let (first_vertex, first_track) = (span.vertices.start, span.tracks.start);
+        let mut heights = SegmentHeights::new();
+        let mut plot = PlotBlocks::empty();
+        for index in span.plots.clone() {
+            let tracked = &problem.plots()[index];
+            let radar = usize::from(tracked.radar);
+            let point = estimate.track_point(problem, tracked);
+            problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);
+            let k = point.vertex - first_vertex;
+            let squared = plot.squared_norm();
+            let scale = problem.plot_scale(tracked);
+            let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
+            if let Some(notes) = notes.as_deref_mut() {
+                notes.note(index, squared, scale, robust_weight == 0.0);
+            }
+            sums.cost += plot_cost;
+            let outlier = problem.final_loss().scaled(scale).apply(squared).1 < 1.0;
+            sums.statistics
+                .add_plot(problem, estimate, tracked, &point, &plot.values, squared, outlier);
+            if robust_weight == 0.0 {
+                continue;
+            }
+            vertices[k].radars[radar] = true;
+            vertices[k + 1].radars[radar] = true;
+            // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
+            // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
+            // per component and vertex.
+            plot.add_terms(
+                robust_weight,
+                &point.velocity,
+                &mut sums.terms[radar],
+                &mut sums.rhs[radar],
+            );
+            let (before, after) = (1.0 - point.weight, point.weight);
+            let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
+            let (head, tail) = vertices.split_at_mut(k + 1);
+            let (first, second) = (&mut head[k], &mut tail[0]);
+            first.diagonal += plot.point * (weighted_before * before);
+            second.diagonal += plot.point * (weighted_after * after);
+            first.upper += plot.point * (weighted_before * after);
+            first.rhs -= plot.point_rhs * weighted_before;
+            second.rhs -= plot.point_rhs * weighted_after;
+            for i in 0..M {
+                first.terms[radar][i] += plot.point_terms[i] * weighted_before;
+                second.terms[radar][i] += plot.point_terms[i] * weighted_after;
+            }
+            if plot.has_offset {
+                first.offset += plot.point_offset * weighted_before;
+                second.offset += plot.point_offset * weighted_after;
+                let block = &mut track_blocks[usize::from(tracked.track) - first_track];
+                block.offset_diagonal += plot.offset * robust_weight;
+                block.offset_rhs -= plot.offset_rhs * robust_weight;
+                for i in 0..TERMS {
+                    block.offset_terms[radar][i] += plot.offset_terms[i] * robust_weight;
+                }
+            }
+        }
+        for t in span.tracks.clone() {
+            for k in problem.tracks()[t].vertices() {
+                let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
+                sums.cost += e * e;
+                sums.statistics.add_prior(e * e);
+                let block = &mut vertices[k - first_vertex];
+                block.diagonal += g * g.transpose();
+                block.rhs -= g * e;
+            }
+        }
     }
 
     /// The residuals at the estimate of the last assembly, or those [`Self::take_statistics`] took since.
@@ -713,8 +817,9 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
     }
 
     /// Eliminates every track unknown from the damped system `N + lambda diag N` (in place: the vertex blocks
-    /// are consumed) and returns the reduced term system. `None` when a pivot is not positive definite.
-    pub fn reduce(&mut self, problem: &Problem<R, S>, lambda: f64) -> Option<Reduced<R, S>> {
+    /// are consumed), the two halves of the tracks as `fork` runs them, and returns the reduced term system.
+    /// `None` when a pivot is not positive definite.
+    pub fn reduce(&mut self, problem: &Problem<R, S>, lambda: f64, fork: &dyn Fork) -> Option<Reduced<R, S>> {
         debug_assert_eq!(
             self.vertices.len(),
             problem.vertex_count(),
@@ -742,15 +847,85 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         // Terms beyond the first M are held (see `stored_terms`), so every free term has a stored column.
         let free: [[bool; M]; R] =
             core::array::from_fn(|r| core::array::from_fn(|i| !self.fixed[r].contains(Term::ALL[i])));
-        let (vertices, track_blocks) = (&mut self.vertices[..], &self.tracks[..]);
+        let [first, second] = halves(problem);
+        let (first_vertices, second_vertices) = self.vertices.split_at_mut(first.vertices.end);
+        let (first_tracks, second_tracks) = self.tracks.split_at(first.tracks.end);
+        let split = first.tracks.end;
+        let (first_pivots, second_pivots) = reduced.offset_pivot.split_at_mut(split);
+        let (first_offset_rhs, second_offset_rhs) = reduced.offset_rhs.split_at_mut(split);
+        let (first_offset_terms, second_offset_terms) = reduced.offset_terms.split_at_mut(split);
+        let mut changes = [(TermMatrix::zeros(), [[0.0; TERMS]; R]); 2];
+        let [first_changes, second_changes] = &mut changes;
+        let (mut first_solved, mut second_solved) = (false, false);
+        fork.join(
+            &mut || {
+                let offsets = (
+                    &mut first_pivots[..],
+                    &mut first_offset_rhs[..],
+                    &mut first_offset_terms[..],
+                );
+                let blocks = (&mut first_vertices[..], first_tracks, offsets);
+                first_solved = Self::reduce_span(problem, lambda, &free, &first, blocks, first_changes);
+            },
+            &mut || {
+                let offsets = (
+                    &mut second_pivots[..],
+                    &mut second_offset_rhs[..],
+                    &mut second_offset_terms[..],
+                );
+                let blocks = (&mut second_vertices[..], second_tracks, offsets);
+                second_solved = Self::reduce_span(problem, lambda, &free, &second, blocks, second_changes);
+            },
+        );
+        if !(first_solved && second_solved) {
+            return None;
+        }
+        let flat = reduced.terms.flat_mut();
+        for (terms, rhs) in &changes {
+            for (value, change) in flat.iter_mut().zip(terms.flat()) {
+                *value += change;
+            }
+            for (value, change) in reduced.rhs.as_flattened_mut().iter_mut().zip(rhs.as_flattened()) {
+                *value += change;
+            }
+        }
+        // The vertices' complement went to the upper triangle only; the rest of the matrix is symmetric.
+        let size = TermMatrix::<R>::SIZE;
+        for row in 0..size {
+            for column in row + 1..size {
+                flat[column * size + row] = flat[row * size + column];
+            }
+        }
+        Some(reduced)
+    }
+
+    /// Eliminates the tracks of `span` (its vertex and track blocks and offset entries in `blocks`, indexed from
+    /// the span's first), adding to `changes` what that changes in the term matrix (the vertices' part in its
+    /// upper triangle) and the term right-hand side. False when a pivot is not positive definite.
+    #[allow(clippy::type_complexity)]
+    fn reduce_span(
+        problem: &Problem<R, S>,
+        lambda: f64,
+        free: &[[bool; M]; R],
+        span: &Span,
+        (vertices, track_blocks, (offset_pivots, offset_rhs_out, offset_terms_out)): (
+            &mut [VertexBlock<R, M>],
+            &[TrackBlock<R>],
+            (&mut [f64], &mut [f64], &mut [TermValues<f64, R>]),
+        ),
+        (terms, rhs): &mut (TermMatrix<R>, TermValues<f64, R>),
+    ) -> bool {
+        let (first_vertex, first_track) = (span.vertices.start, span.tracks.start);
         let mut complement = Complement::<R, M>::new();
-        for (t, track) in problem.tracks().iter().enumerate() {
-            let mut offset_pivot = track_blocks[t].offset_diagonal * (1.0 + lambda);
-            let mut offset_terms = track_blocks[t].offset_terms;
-            let mut offset_rhs = track_blocks[t].offset_rhs;
+        for t in span.tracks.clone() {
+            let track = &problem.tracks()[t];
+            let local = t - first_track;
+            let mut offset_pivot = track_blocks[local].offset_diagonal * (1.0 + lambda);
+            let mut offset_terms = track_blocks[local].offset_terms;
+            let mut offset_rhs = track_blocks[local].offset_rhs;
             // Forward block LDL^T sweep along the track.
-            for k in track.vertices() {
-                if k > track.first_vertex {
+            for k in track.vertices().map(|k| k - first_vertex) {
+                if k + first_vertex > track.first_vertex {
                     let (eliminated, rest) = vertices.split_at_mut(k);
                     let (previous, block) = (&eliminated[k - 1], &mut rest[0]);
                     // L_k = U_{k-1}^T D_{k-1}^-1; the previous block's diagonal already holds D_{k-1}^-1.
@@ -767,19 +942,22 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
                 }
                 let block = &mut vertices[k];
                 damp(&mut block.diagonal, lambda);
-                block.diagonal = Cholesky::new(block.diagonal)?.inverse();
+                let Some(pivot) = Cholesky::new(block.diagonal) else {
+                    return false;
+                };
+                block.diagonal = pivot.inverse();
                 let block = &vertices[k];
                 // Schur complement contributions Z^T D^-1 Z.
                 let offset_scaled = block.diagonal * block.offset;
                 offset_pivot -= block.offset.dot(&offset_scaled);
                 offset_rhs -= offset_scaled.dot(&block.rhs);
-                if complement.columns_differ(&block.radars, &free) {
-                    complement.flush(&mut reduced.terms);
-                    complement.start(&block.radars, &free);
+                if complement.columns_differ(&block.radars, free) {
+                    complement.flush(terms);
+                    complement.start(&block.radars, free);
                 }
-                complement.subtract(block, &mut reduced.rhs, &mut offset_terms);
+                complement.subtract(block, rhs, &mut offset_terms);
             }
-            complement.flush(&mut reduced.terms);
+            complement.flush(terms);
             if track.has_pressure_altitude && offset_pivot > 0.0 {
                 let flat = offset_terms.as_flattened();
                 for i in 0..R * TERMS {
@@ -787,31 +965,29 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
                         continue;
                     }
                     for j in 0..R * TERMS {
-                        reduced.terms.add(i, j, -flat[i] * flat[j] / offset_pivot);
+                        terms.add(i, j, -flat[i] * flat[j] / offset_pivot);
                     }
-                    reduced.rhs[i / TERMS][i % TERMS] -= flat[i] * (offset_rhs / offset_pivot);
+                    rhs[i / TERMS][i % TERMS] -= flat[i] * (offset_rhs / offset_pivot);
                 }
-                reduced.offset_pivot[t] = offset_pivot;
-                reduced.offset_rhs[t] = offset_rhs;
-                reduced.offset_terms[t] = offset_terms;
+                offset_pivots[local] = offset_pivot;
+                offset_rhs_out[local] = offset_rhs;
+                offset_terms_out[local] = offset_terms;
             }
         }
-        // The vertices' complement went to the upper triangle only; the rest of the matrix is symmetric.
-        let size = TermMatrix::<R>::SIZE;
-        let flat = reduced.terms.flat_mut();
-        for row in 0..size {
-            for column in row + 1..size {
-                flat[column * size + row] = flat[row * size + column];
-            }
-        }
-        Some(reduced)
+        true
     }
 
     /// Solves the damped system into `step`, holding fixed terms at a zero step. Consumes the assembled
     /// system, and returns its reduced term matrix (the terms' information with every track unknown eliminated,
     /// damped by `lambda`); `None` when a pivot is not positive definite.
-    pub fn solve(&mut self, problem: &Problem<R, S>, lambda: f64, step: &mut Step<R, S>) -> Option<TermMatrix<R>> {
-        let mut reduced = self.reduce(problem, lambda)?;
+    pub fn solve(
+        &mut self,
+        problem: &Problem<R, S>,
+        lambda: f64,
+        fork: &dyn Fork,
+        step: &mut Step<R, S>,
+    ) -> Option<TermMatrix<R>> {
+        let mut reduced = self.reduce(problem, lambda, fork)?;
         let information = reduced.terms;
         // Cannot fail: the problem's vertices and tracks fit the same storage.
         let _ = step.vertices.resize(problem.vertex_count(), Vector3::zeros());
@@ -1110,6 +1286,7 @@ fn cholesky_invert<const R: usize>(matrix: &mut TermMatrix<R>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solve::InTurn;
 
     #[test]
     fn cholesky_inverse_of_a_known_matrix() {
@@ -1206,7 +1383,13 @@ mod tests {
             (outside, inside),
             (far_beyond, inside),
         ] {
-            normal.assemble_noting(&problem, &moved(assembled), problem.final_loss(), &mut cap_sides);
+            normal.assemble_noting(
+                &problem,
+                &moved(assembled),
+                problem.final_loss(),
+                &InTurn,
+                &mut cap_sides,
+            );
             let expected = reference(&moved(assembled), &moved(evaluated));
             let got = excess(&cap_sides, evaluated).expect("a few plots noted");
             // The reference takes exact heights, the pass its chord heights: millimetres apart.
@@ -1217,7 +1400,13 @@ mod tests {
             assert_eq!(got > 0.0, assembled != evaluated, "{assembled} -> {evaluated}: {got}");
         }
         // Without a cap, nothing can be said.
-        normal.assemble_noting(&problem, &moved(inside), crate::problem::Loss::Squared, &mut cap_sides);
+        normal.assemble_noting(
+            &problem,
+            &moved(inside),
+            crate::problem::Loss::Squared,
+            &InTurn,
+            &mut cap_sides,
+        );
         assert_eq!(excess(&cap_sides, outside), None);
     }
 }

@@ -2,6 +2,7 @@
 
 use heapless::Vec;
 
+use super::fork::Fork;
 use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
 use super::{Estimate, SegmentHeights, TrackPoint};
 use crate::math::{atan2, wrap_pi};
@@ -201,12 +202,13 @@ pub(crate) fn term_covariance<const R: usize, S: Storage, const M: usize>(
     normal: &mut NormalEquations<R, S, M>,
     information: Option<&TermMatrix<R>>,
     free: &[TermSet; R],
+    fork: &dyn Fork,
 ) -> TermCovariance<R> {
     let raw = normal.raw_term_diagonal();
     if let Some(information) = information {
         return observable_covariance(information, &raw, free);
     }
-    match normal.reduce(problem, 0.0) {
+    match normal.reduce(problem, 0.0, fork) {
         Some(reduced) => observable_covariance(&reduced.terms, &raw, free),
         None => observable_covariance(&super::normal::TermMatrix::zeros(), &raw, &[TermSet::NONE; R]),
     }
@@ -236,6 +238,7 @@ pub(crate) fn consider_held_terms<const R: usize, S: Storage, const M: usize>(
     estimate: &Estimate<R, S>,
     estimated: &[TermSet; R],
     covariance: &mut TermCovariance<R>,
+    fork: &dyn Fork,
 ) {
     let held: [TermSet; R] = core::array::from_fn(|r| estimated[r].without(covariance.observable[r]));
     if held.iter().all(|set| set.is_empty()) || covariance.observable.iter().all(|set| set.is_empty()) {
@@ -243,8 +246,8 @@ pub(crate) fn consider_held_terms<const R: usize, S: Storage, const M: usize>(
     }
     let fixed = normal.fixed;
     normal.fixed = estimated.map(TermSet::complement);
-    normal.assemble(problem, estimate, problem.final_loss());
-    let reduced = normal.reduce(problem, 0.0);
+    normal.assemble(problem, estimate, problem.final_loss(), fork);
+    let reduced = normal.reduce(problem, 0.0, fork);
     normal.fixed = fixed;
     let Some(reduced) = reduced else {
         return;
@@ -358,6 +361,18 @@ impl<const R: usize> ResidualStatistics<R> {
 
     pub(crate) fn add_prior(&mut self, cost: f64) {
         self.prior_cost += cost;
+    }
+
+    /// Adds what `other` counted (another span of the same estimate's tracks).
+    pub(crate) fn add(&mut self, other: &Self) {
+        self.residual_count += other.residual_count;
+        self.inlier_squares += other.inlier_squares;
+        self.prior_cost += other.prior_cost;
+        for r in 0..R {
+            self.outliers[r] += other.outliers[r];
+            self.range_squares[r] += other.range_squares[r];
+            self.azimuth_squares[r] += other.azimuth_squares[r];
+        }
     }
 
     /// The cost at `estimate` under the final loss, with the height priors (without the time gauge's

@@ -4,6 +4,7 @@
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, RadarGeometry};
 use azbias_core::radar::{Radar, RadarErrors, SensorKind};
+use azbias_core::solve::fork::Rayon;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
@@ -140,7 +141,9 @@ impl<const R: usize> Parts<R> {
         let problem = Problem::new(radars, config)?;
         Ok(Box::new(Parts {
             problem,
-            lm: LevenbergMarquardt::new(),
+            // The passes over the plots and the tracks' elimination in two halves on rayon's pool (RAYON_NUM_THREADS
+            // sets its size; 1 keeps a solve on one core). The results do not depend on it.
+            lm: LevenbergMarquardt::with_fork(&Rayon),
             hooke_jeeves: None,
         }))
     }

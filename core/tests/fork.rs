@@ -1,0 +1,61 @@
+//! A solve's two halves on two threads: the same solve, to the bit, as on one.
+
+use azbias_core::problem::{Problem, ProblemConfig};
+use azbias_core::scenario::build_problem;
+use azbias_core::sim::{Scenario, TestOptions};
+use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
+use azbias_core::solve::{Estimate, Fork, InTurn};
+use azbias_core::storage::Fixed;
+use rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// Each half on a thread of its own, the second on the calling thread, as a host's cores would run them.
+#[derive(Debug)]
+struct Threads;
+
+impl Fork for Threads {
+    fn join(&self, first: &mut (dyn FnMut() + Send), second: &mut (dyn FnMut() + Send)) {
+        std::thread::scope(|scope| {
+            scope.spawn(first);
+            second();
+        });
+    }
+}
+
+/// Six aircraft of the mixed scenario (Mode C and Mode-3/A-only tracks, turns, outliers) seen by four radars
+/// with the whole error model: the halves divide tracks of different radars and plot counts.
+type TestStorage = Fixed<16, 4096, 16384>;
+
+fn problem(seed: u64) -> Box<Problem<4, TestStorage>> {
+    let options = TestOptions {
+        radars: 4,
+        ..TestOptions::default()
+    };
+    let scenario = Scenario::<4, 16, 8>::mixed(&options, 6).expect("the scenario fits");
+    let problem = build_problem(
+        &scenario,
+        &Xoshiro256PlusPlus::seed_from_u64(seed),
+        ProblemConfig::default(),
+    );
+    Box::new(problem.expect("fits"))
+}
+
+#[test]
+fn a_solve_on_two_threads_is_the_solve_on_one() {
+    for seed in [3, 4] {
+        let problem = problem(seed);
+        assert!(problem.tracks().len() >= 2, "both halves hold tracks");
+        let start = Box::new(Estimate::from_plots(&*problem));
+        let solve = |fork: &'static dyn Fork| {
+            let mut estimate = start.clone();
+            let mut solver = Box::new(LevenbergMarquardt::<4, TestStorage>::with_fork(fork));
+            let report = solver.solve(&problem, &mut estimate, &LmConfig::default());
+            (estimate, report)
+        };
+        let (alone, alone_report) = solve(&InTurn);
+        let (threaded, threaded_report) = solve(&Threads);
+        assert!(alone_report.termination.was_successful(), "{alone_report:?}");
+        assert_eq!(alone_report, threaded_report, "seed {seed}");
+        assert!(alone == threaded, "seed {seed}: the estimates differ");
+    }
+}
