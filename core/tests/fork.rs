@@ -40,8 +40,8 @@ fn problem(seed: u64) -> Box<Problem<4, TestStorage>> {
     Box::new(problem.expect("fits"))
 }
 
-#[test]
-fn a_solve_on_two_threads_is_the_solve_on_one() {
+/// Solves seeds 3 and 4 with `fork` and in turn; the estimates and reports must be equal to the bit.
+fn solves_as_in_turn(fork: &'static dyn Fork) {
     for seed in [3, 4] {
         let problem = problem(seed);
         assert!(problem.tracks().len() >= 2, "both halves hold tracks");
@@ -53,9 +53,21 @@ fn a_solve_on_two_threads_is_the_solve_on_one() {
             (estimate, report)
         };
         let (alone, alone_report) = solve(&InTurn);
-        let (threaded, threaded_report) = solve(&Threads);
+        let (forked, forked_report) = solve(fork);
         assert!(alone_report.termination.was_successful(), "{alone_report:?}");
-        assert_eq!(alone_report, threaded_report, "seed {seed}");
-        assert!(alone == threaded, "seed {seed}: the estimates differ");
+        assert_eq!(alone_report, forked_report, "seed {seed}");
+        assert!(alone == forked, "seed {seed}: the estimates differ");
     }
+}
+
+#[test]
+fn a_solve_on_two_threads_is_the_solve_on_one() {
+    solves_as_in_turn(&Threads);
+}
+
+/// On rayon's pool, the whole solve on a worker ([`Fork::run`]).
+#[cfg(feature = "rayon")]
+#[test]
+fn a_solve_on_rayon_is_the_solve_on_one_thread() {
+    solves_as_in_turn(&azbias_core::solve::fork::Rayon);
 }

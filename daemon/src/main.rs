@@ -41,7 +41,18 @@ enum Command {
     Generate(generate::GenerateArgs),
 }
 
+/// Stack of rayon's workers, which run every solve ([`azbias_core::solve::Fork::run`]): the main thread's,
+/// where solves ran before, rather than rayon's 2 MiB. A window of sixteen radars keeps several dense term
+/// matrices of 50 KB on the stack.
+const SOLVE_STACK_BYTES: usize = 8 << 20;
+
 fn main() -> ExitCode {
+    if let Err(error) = rayon_core::ThreadPoolBuilder::new()
+        .stack_size(SOLVE_STACK_BYTES)
+        .build_global()
+    {
+        eprintln!("azbias: the solve threads keep rayon's default stack: {error}");
+    }
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
         Command::Decode(args) => decode::run(&args),

@@ -42,13 +42,13 @@ pub struct Rayon;
 #[cfg(feature = "rayon")]
 impl Fork for Rayon {
     fn join(&self, first: &mut (dyn FnMut() + Send), second: &mut (dyn FnMut() + Send)) {
-        rayon::join(first, second);
+        rayon_core::join(first, second);
     }
 
     /// On a worker thread of the pool: a join from outside the pool hands both halves to the workers and waits,
     /// a few microseconds each time; from a worker, the first half stays where it is.
     fn run(&self, solve: &mut (dyn FnMut() + Send)) {
-        rayon::scope(|_| solve());
+        rayon_core::scope(|_| solve());
     }
 }
 
@@ -60,7 +60,16 @@ pub(crate) struct Span {
     pub plots: Range<usize>,
 }
 
-/// A problem's tracks in two spans holding about half its plots each (the second empty for a single track).
+/// `fork`, or [`InTurn`] where one of `spans` is empty: a second thread would be woken for nothing.
+pub(crate) fn fork_for<'a>(fork: &'a dyn Fork, spans: [&Span; 2]) -> &'a dyn Fork {
+    if spans.iter().any(|span| span.tracks.is_empty()) {
+        &InTurn
+    } else {
+        fork
+    }
+}
+
+/// A problem's tracks in two spans holding about half its plots each (one of them empty for a single track).
 pub(crate) fn halves<const R: usize, S: Storage>(problem: &Problem<R, S>) -> [Span; 2] {
     let tracks = problem.tracks();
     let half = problem.plots().len() / 2;

@@ -15,7 +15,7 @@
 
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
-use super::fork::{halves, Fork, Span};
+use super::fork::{fork_for, halves, Fork, Span};
 use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem};
@@ -386,22 +386,31 @@ pub struct NormalEquations<const R: usize, S: Storage, const M: usize = TERMS> {
 /// inside pulls with its quadratic, one beyond adds a constant and no pull), so the cost a step's end should be
 /// compared with is the one with those sides kept ([`Self::excess_of_kept_sides`]). Kept by the solver that uses
 /// it (LM), not by the normal equations Hooke–Jeeves shares: on the Cortex-M its 4 KiB would take Hooke–Jeeves's
-/// path over the RAM budget. Noted per span of tracks ([`halves`]), so that the spans can be assembled at once.
+/// path over the RAM budget. Noted per half of the tracks ([`halves`]), so that the halves can be assembled at
+/// once: either half's overflow leaves the notes unable to tell.
 #[derive(Clone, Debug)]
 pub(crate) struct CapSides {
-    spans: [NotedPlots; 2],
+    /// `None` when the loss has no cap (or there are more plots than the indices hold): none can be said to
+    /// cross.
+    limits: Option<CapLimits>,
+    halves: [NotedPlots; 2],
 }
 
-/// One span's noted plots.
+/// The capped loss's threshold and the margin inside it within which plots are noted (in residual units, before
+/// a plot's scale).
+#[derive(Clone, Copy, Debug)]
+struct CapLimits {
+    threshold: f64,
+    margin: f64,
+}
+
+/// One half's noted plots.
 #[derive(Clone, Debug)]
 struct NotedPlots {
     /// Plot index, with the top bit set for a plot beyond the threshold.
     plots: heapless::Vec<u32, { CAP_SIDES_CAPACITY / 2 }>,
-    /// More plots were noted than fit, or the loss has no cap: which ones crossed cannot be told.
+    /// More plots were noted than fit: which ones crossed cannot be told.
     overflowed: bool,
-    /// The capped loss's threshold and the margin inside it (in residual units, before a plot's scale).
-    threshold: f64,
-    margin: f64,
 }
 
 /// Sigmas inside the outlier threshold within which an assembly notes a plot. A warm start's first step moves
@@ -409,23 +418,39 @@ struct NotedPlots {
 /// makes the cost disagree with the model, and the step is assembled (a plot beyond can come back from any
 /// distance: a new plot far from its track's extrapolated segment, so every one beyond is noted).
 const CAP_SIDES_MARGIN: f64 = 2.0;
-/// Plots noted, at most, half in each span: a rush-hour window of the simulated day (up to 188 000 plots) has
-/// about a hundred within two sigmas inside the cap and a few tens beyond it.
+/// Plots noted, at most, half in each half of the tracks: a rush-hour window of the simulated day (up to
+/// 188 000 plots) has about a hundred within two sigmas inside the cap and a few tens beyond it.
 const CAP_SIDES_CAPACITY: usize = 1024;
 const BEYOND_CAP: u32 = 1 << 31;
 
 impl CapSides {
     pub(crate) const fn new() -> Self {
         CapSides {
-            spans: [NotedPlots::new(), NotedPlots::new()],
+            limits: None,
+            halves: [NotedPlots::new(), NotedPlots::new()],
         }
     }
 
-    /// Forgets the last assembly's notes, for one under `loss`.
-    fn start<const R: usize, S: Storage>(&mut self, problem: &Problem<R, S>, loss: Loss) {
-        for span in &mut self.spans {
-            span.start(problem, loss);
+    /// Forgets the last assembly's notes, for one under `loss`; returns where each half notes, if anywhere.
+    fn start<const R: usize, S: Storage>(
+        &mut self,
+        problem: &Problem<R, S>,
+        loss: Loss,
+    ) -> [Option<(&mut NotedPlots, CapLimits)>; 2] {
+        self.limits = match loss {
+            Loss::Capped { threshold } if problem.plots().len() < BEYOND_CAP as usize => Some(CapLimits {
+                threshold,
+                margin: CAP_SIDES_MARGIN * problem.sigma_unit(),
+            }),
+            _ => None,
+        };
+        for half in &mut self.halves {
+            half.plots.clear();
+            half.overflowed = false;
         }
+        let limits = self.limits;
+        let [first, second] = &mut self.halves;
+        [first, second].map(|half| limits.map(|limits| (half, limits)))
     }
 
     /// How much the cost at `estimate` would exceed the capped loss's if every noted plot stayed on the side of
@@ -437,15 +462,15 @@ impl CapSides {
         problem: &Problem<R, S>,
         estimate: &Estimate<R, S>,
     ) -> Option<f64> {
-        if self.spans.iter().any(|span| span.overflowed) {
+        if self.limits.is_none() || self.halves.iter().any(|half| half.overflowed) {
             return None;
         }
         let loss = problem.final_loss();
         let mut heights = SegmentHeights::new();
         let excess = self
-            .spans
+            .halves
             .iter()
-            .flat_map(|span| &span.plots)
+            .flat_map(|half| &half.plots)
             .map(|&noted| {
                 let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
                 let point = estimate.track_point(problem, tracked);
@@ -470,30 +495,18 @@ impl NotedPlots {
     const fn new() -> Self {
         NotedPlots {
             plots: heapless::Vec::new(),
-            overflowed: true,
-            threshold: 0.0,
-            margin: 0.0,
+            overflowed: false,
         }
-    }
-
-    fn start<const R: usize, S: Storage>(&mut self, problem: &Problem<R, S>, loss: Loss) {
-        self.plots.clear();
-        // Without a cap (or with more plots than the indices hold) none can be said to cross.
-        (self.overflowed, self.threshold) = match loss {
-            Loss::Capped { threshold } if problem.plots().len() < BEYOND_CAP as usize => (false, threshold),
-            _ => (true, 0.0),
-        };
-        self.margin = CAP_SIDES_MARGIN * problem.sigma_unit();
     }
 
     /// Notes plot `index` if its squared norm `squared` (its loss scaled by `scale`, `beyond` the cap or not) is
     /// beyond the cap or near it.
     #[inline(always)]
-    fn note(&mut self, index: usize, squared: f64, scale: f64, beyond: bool) {
+    fn note(&mut self, limits: CapLimits, index: usize, squared: f64, scale: f64, beyond: bool) {
         if self.overflowed {
             return;
         }
-        let low = ((self.threshold - self.margin) * scale).max(0.0);
+        let low = ((limits.threshold - limits.margin) * scale).max(0.0);
         if squared > low * low {
             let side = if beyond { BEYOND_CAP } else { 0 };
             self.overflowed = self.plots.push(index as u32 | side).is_err();
@@ -519,6 +532,103 @@ impl<const R: usize> SpanSums<R> {
         cost: 0.0,
         statistics: ResidualStatistics::ZERO,
     };
+}
+
+/// One half's share of an assembly: its tracks, their vertex and track blocks (indexed from the span's first),
+/// what it adds to the rest of the system, and where it notes the plots near the outlier cap.
+struct SpanAssembly<'a, const R: usize, const M: usize> {
+    span: Span,
+    vertices: &'a mut [VertexBlock<R, M>],
+    track_blocks: &'a mut [TrackBlock<R>],
+    sums: SpanSums<R>,
+    notes: Option<(&'a mut NotedPlots, CapLimits)>,
+}
+
+impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
+    /// Assembles the plots and height priors of the span's tracks.
+    fn assemble<S: Storage>(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss) {
+        let SpanAssembly {
+            span,
+            vertices,
+            track_blocks,
+            sums,
+            notes,
+        } = self;
+        for block in vertices.iter_mut() {
+            block.clear();
+        }
+        for block in track_blocks.iter_mut() {
+            *block = TrackBlock::ZERO;
+        }
+        let (first_vertex, first_track) = (span.vertices.start, span.tracks.start);
+        let mut heights = SegmentHeights::new();
+        let mut plot = PlotBlocks::empty();
+        for index in span.plots.clone() {
+            let tracked = &problem.plots()[index];
+            let radar = usize::from(tracked.radar);
+            let point = estimate.track_point(problem, tracked);
+            problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);
+            // A time bias can move the point into a neighbouring segment, but never off its own track.
+            let k = point.vertex - first_vertex;
+            let squared = plot.squared_norm();
+            let scale = problem.plot_scale(tracked);
+            let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
+            if let Some((notes, limits)) = notes {
+                notes.note(*limits, index, squared, scale, robust_weight == 0.0);
+            }
+            sums.cost += plot_cost;
+            let outlier = problem.final_loss().scaled(scale).apply(squared).1 < 1.0;
+            sums.statistics
+                .add_plot(problem, estimate, tracked, &point, &plot.values, squared, outlier);
+            if robust_weight == 0.0 {
+                continue;
+            }
+            vertices[k].radars[radar] = true;
+            vertices[k + 1].radars[radar] = true;
+            // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
+            // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
+            // per component and vertex.
+            plot.add_terms(
+                robust_weight,
+                &point.velocity,
+                &mut sums.terms[radar],
+                &mut sums.rhs[radar],
+            );
+            let (before, after) = (1.0 - point.weight, point.weight);
+            let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
+            let (head, tail) = vertices.split_at_mut(k + 1);
+            let (first, second) = (&mut head[k], &mut tail[0]);
+            first.diagonal += plot.point * (weighted_before * before);
+            second.diagonal += plot.point * (weighted_after * after);
+            first.upper += plot.point * (weighted_before * after);
+            first.rhs -= plot.point_rhs * weighted_before;
+            second.rhs -= plot.point_rhs * weighted_after;
+            for i in 0..M {
+                first.terms[radar][i] += plot.point_terms[i] * weighted_before;
+                second.terms[radar][i] += plot.point_terms[i] * weighted_after;
+            }
+            if plot.has_offset {
+                first.offset += plot.point_offset * weighted_before;
+                second.offset += plot.point_offset * weighted_after;
+                let block = &mut track_blocks[usize::from(tracked.track) - first_track];
+                block.offset_diagonal += plot.offset * robust_weight;
+                block.offset_rhs -= plot.offset_rhs * robust_weight;
+                for i in 0..TERMS {
+                    block.offset_terms[radar][i] += plot.offset_terms[i] * robust_weight;
+                }
+            }
+        }
+        for t in span.tracks.clone() {
+            for k in problem.tracks()[t].vertices() {
+                let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
+                sums.cost += e * e;
+                sums.statistics.add_prior(e * e);
+                let block = &mut vertices[k - first_vertex];
+                block.diagonal += g * g.transpose();
+                block.rhs -= g * e;
+            }
+        }
+    }
 }
 
 /// The step solved for, in the layout of an [`Estimate`].
@@ -583,56 +693,45 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         // Cannot fail: the problem's vertices and tracks fit the same storage.
         let _ = self.vertices.resize(problem.vertex_count(), VertexBlock::ZERO);
         let _ = self.tracks.resize(problem.tracks().len(), TrackBlock::ZERO);
-        let [first, second] = halves(problem);
-        let (first_vertices, second_vertices) = self.vertices.split_at_mut(first.vertices.end);
-        let (first_tracks, second_tracks) = self.tracks.split_at_mut(first.tracks.end);
-        let [mut first_notes, mut second_notes] = match cap_sides {
-            Some(cap_sides) => {
-                cap_sides.start(problem, loss);
-                let [first, second] = &mut cap_sides.spans;
-                [Some(first), Some(second)]
-            }
+        let [first_span, second_span] = halves(problem);
+        let fork = fork_for(fork, [&first_span, &second_span]);
+        let (first_vertices, second_vertices) = self.vertices.split_at_mut(first_span.vertices.end);
+        let (first_tracks, second_tracks) = self.tracks.split_at_mut(first_span.tracks.end);
+        let [first_notes, second_notes] = match cap_sides {
+            Some(cap_sides) => cap_sides.start(problem, loss),
             None => [None, None],
         };
-        let mut sums = [SpanSums::ZERO; 2];
-        let [first_sums, second_sums] = &mut sums;
-        fork.join(
-            &mut || {
-                let blocks = (&mut first_vertices[..], &mut first_tracks[..]);
-                Self::assemble_span(
-                    problem,
-                    estimate,
-                    loss,
-                    &first,
-                    blocks,
-                    first_sums,
-                    first_notes.as_deref_mut(),
-                );
+        let mut halves = [
+            SpanAssembly {
+                span: first_span,
+                vertices: first_vertices,
+                track_blocks: first_tracks,
+                sums: SpanSums::ZERO,
+                notes: first_notes,
             },
-            &mut || {
-                let blocks = (&mut second_vertices[..], &mut second_tracks[..]);
-                Self::assemble_span(
-                    problem,
-                    estimate,
-                    loss,
-                    &second,
-                    blocks,
-                    second_sums,
-                    second_notes.as_deref_mut(),
-                );
+            SpanAssembly {
+                span: second_span,
+                vertices: second_vertices,
+                track_blocks: second_tracks,
+                sums: SpanSums::ZERO,
+                notes: second_notes,
             },
-        );
+        ];
+        let [first, second] = &mut halves;
+        fork.join(&mut || first.assemble(problem, estimate, loss), &mut || {
+            second.assemble(problem, estimate, loss)
+        });
 
         self.terms = TermMatrix::zeros();
         self.terms_rhs = [[0.0; TERMS]; R];
         self.statistics = ResidualStatistics::ZERO;
         let mut cost = 0.0;
         let size = TermMatrix::<R>::SIZE;
-        for span in &sums {
-            cost += span.cost;
-            self.statistics.add(&span.statistics);
+        for sums in halves.iter().map(|half| &half.sums) {
+            cost += sums.cost;
+            self.statistics.add(&sums.statistics);
             let flat = self.terms.flat_mut();
-            for (r, (block, rhs)) in span.terms.iter().zip(&span.rhs).enumerate() {
+            for (r, (block, rhs)) in sums.terms.iter().zip(&sums.rhs).enumerate() {
                 for i in 0..TERMS {
                     self.terms_rhs[r][i] += rhs[i];
                     for j in i..TERMS {
@@ -661,92 +760,6 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         }
         self.consumed = false;
         cost
-    }
-
-    /// Assembles the plots and height priors of the tracks of `span` into their `blocks` (its vertex and track
-    /// blocks, indexed from the span's first) and `sums`, noting the plots near the outlier cap in `notes`.
-    fn assemble_span(
-        problem: &Problem<R, S>,
-        estimate: &Estimate<R, S>,
-        loss: Loss,
-        span: &Span,
-        (vertices, track_blocks): (&mut [VertexBlock<R, M>], &mut [TrackBlock<R>]),
-        sums: &mut SpanSums<R>,
-        mut notes: Option<&mut NotedPlots>,
-    ) {
-        for block in vertices.iter_mut() {
-            block.clear();
-        }
-        for block in track_blocks.iter_mut() {
-            *block = TrackBlock::ZERO;
-        }
-        let (first_vertex, first_track) = (span.vertices.start, span.tracks.start);
-        let mut heights = SegmentHeights::new();
-        let mut plot = PlotBlocks::empty();
-        for index in span.plots.clone() {
-            let tracked = &problem.plots()[index];
-            let radar = usize::from(tracked.radar);
-            let point = estimate.track_point(problem, tracked);
-            problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);
-            let k = point.vertex - first_vertex;
-            let squared = plot.squared_norm();
-            let scale = problem.plot_scale(tracked);
-            let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
-            if let Some(notes) = notes.as_deref_mut() {
-                notes.note(index, squared, scale, robust_weight == 0.0);
-            }
-            sums.cost += plot_cost;
-            let outlier = problem.final_loss().scaled(scale).apply(squared).1 < 1.0;
-            sums.statistics
-                .add_plot(problem, estimate, tracked, &point, &plot.values, squared, outlier);
-            if robust_weight == 0.0 {
-                continue;
-            }
-            vertices[k].radars[radar] = true;
-            vertices[k + 1].radars[radar] = true;
-            // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
-            // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
-            // per component and vertex.
-            plot.add_terms(
-                robust_weight,
-                &point.velocity,
-                &mut sums.terms[radar],
-                &mut sums.rhs[radar],
-            );
-            let (before, after) = (1.0 - point.weight, point.weight);
-            let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
-            let (head, tail) = vertices.split_at_mut(k + 1);
-            let (first, second) = (&mut head[k], &mut tail[0]);
-            first.diagonal += plot.point * (weighted_before * before);
-            second.diagonal += plot.point * (weighted_after * after);
-            first.upper += plot.point * (weighted_before * after);
-            first.rhs -= plot.point_rhs * weighted_before;
-            second.rhs -= plot.point_rhs * weighted_after;
-            for i in 0..M {
-                first.terms[radar][i] += plot.point_terms[i] * weighted_before;
-                second.terms[radar][i] += plot.point_terms[i] * weighted_after;
-            }
-            if plot.has_offset {
-                first.offset += plot.point_offset * weighted_before;
-                second.offset += plot.point_offset * weighted_after;
-                let block = &mut track_blocks[usize::from(tracked.track) - first_track];
-                block.offset_diagonal += plot.offset * robust_weight;
-                block.offset_rhs -= plot.offset_rhs * robust_weight;
-                for i in 0..TERMS {
-                    block.offset_terms[radar][i] += plot.offset_terms[i] * robust_weight;
-                }
-            }
-        }
-        for t in span.tracks.clone() {
-            for k in problem.tracks()[t].vertices() {
-                let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
-                sums.cost += e * e;
-                sums.statistics.add_prior(e * e);
-                let block = &mut vertices[k - first_vertex];
-                block.diagonal += g * g.transpose();
-                block.rhs -= g * e;
-            }
-        }
     }
 
     /// The residuals at the estimate of the last assembly, or those [`Self::take_statistics`] took since.
@@ -829,15 +842,10 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         let mut reduced: Reduced<R, S> = Reduced {
             terms: self.terms,
             rhs: self.terms_rhs,
-            offset_pivot: Default::default(),
-            offset_rhs: Default::default(),
-            offset_terms: Default::default(),
+            offsets: Default::default(),
         };
         // Cannot fail: the problem's tracks fit the same storage.
-        let tracks = problem.tracks().len();
-        let _ = reduced.offset_pivot.resize(tracks, 0.0);
-        let _ = reduced.offset_rhs.resize(tracks, 0.0);
-        let _ = reduced.offset_terms.resize(tracks, [[0.0; TERMS]; R]);
+        let _ = reduced.offsets.resize(problem.tracks().len(), EliminatedOffset::NONE);
         for i in 0..R * TERMS {
             let diagonal = reduced.terms.get(i, i);
             reduced.terms.add(i, i, lambda * diagonal);
@@ -847,45 +855,28 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         // Terms beyond the first M are held (see `stored_terms`), so every free term has a stored column.
         let free: [[bool; M]; R] =
             core::array::from_fn(|r| core::array::from_fn(|i| !self.fixed[r].contains(Term::ALL[i])));
-        let [first, second] = halves(problem);
-        let (first_vertices, second_vertices) = self.vertices.split_at_mut(first.vertices.end);
-        let (first_tracks, second_tracks) = self.tracks.split_at(first.tracks.end);
-        let split = first.tracks.end;
-        let (first_pivots, second_pivots) = reduced.offset_pivot.split_at_mut(split);
-        let (first_offset_rhs, second_offset_rhs) = reduced.offset_rhs.split_at_mut(split);
-        let (first_offset_terms, second_offset_terms) = reduced.offset_terms.split_at_mut(split);
-        let mut changes = [(TermMatrix::zeros(), [[0.0; TERMS]; R]); 2];
-        let [first_changes, second_changes] = &mut changes;
-        let (mut first_solved, mut second_solved) = (false, false);
-        fork.join(
-            &mut || {
-                let offsets = (
-                    &mut first_pivots[..],
-                    &mut first_offset_rhs[..],
-                    &mut first_offset_terms[..],
-                );
-                let blocks = (&mut first_vertices[..], first_tracks, offsets);
-                first_solved = Self::reduce_span(problem, lambda, &free, &first, blocks, first_changes);
-            },
-            &mut || {
-                let offsets = (
-                    &mut second_pivots[..],
-                    &mut second_offset_rhs[..],
-                    &mut second_offset_terms[..],
-                );
-                let blocks = (&mut second_vertices[..], second_tracks, offsets);
-                second_solved = Self::reduce_span(problem, lambda, &free, &second, blocks, second_changes);
-            },
-        );
-        if !(first_solved && second_solved) {
+        let [first_span, second_span] = halves(problem);
+        let fork = fork_for(fork, [&first_span, &second_span]);
+        let (first_vertices, second_vertices) = self.vertices.split_at_mut(first_span.vertices.end);
+        let (first_tracks, second_tracks) = self.tracks.split_at(first_span.tracks.end);
+        let (first_offsets, second_offsets) = reduced.offsets.split_at_mut(first_span.tracks.end);
+        let mut halves = [
+            SpanElimination::new(first_span, first_vertices, first_tracks, first_offsets),
+            SpanElimination::new(second_span, second_vertices, second_tracks, second_offsets),
+        ];
+        let [first, second] = &mut halves;
+        fork.join(&mut || first.eliminate(problem, lambda, &free), &mut || {
+            second.eliminate(problem, lambda, &free)
+        });
+        if !halves.iter().all(|half| half.solved) {
             return None;
         }
         let flat = reduced.terms.flat_mut();
-        for (terms, rhs) in &changes {
-            for (value, change) in flat.iter_mut().zip(terms.flat()) {
+        for half in &halves {
+            for (value, change) in flat.iter_mut().zip(half.terms.flat()) {
                 *value += change;
             }
-            for (value, change) in reduced.rhs.as_flattened_mut().iter_mut().zip(rhs.as_flattened()) {
+            for (value, change) in reduced.rhs.as_flattened_mut().iter_mut().zip(half.rhs.as_flattened()) {
                 *value += change;
             }
         }
@@ -897,84 +888,6 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             }
         }
         Some(reduced)
-    }
-
-    /// Eliminates the tracks of `span` (its vertex and track blocks and offset entries in `blocks`, indexed from
-    /// the span's first), adding to `changes` what that changes in the term matrix (the vertices' part in its
-    /// upper triangle) and the term right-hand side. False when a pivot is not positive definite.
-    #[allow(clippy::type_complexity)]
-    fn reduce_span(
-        problem: &Problem<R, S>,
-        lambda: f64,
-        free: &[[bool; M]; R],
-        span: &Span,
-        (vertices, track_blocks, (offset_pivots, offset_rhs_out, offset_terms_out)): (
-            &mut [VertexBlock<R, M>],
-            &[TrackBlock<R>],
-            (&mut [f64], &mut [f64], &mut [TermValues<f64, R>]),
-        ),
-        (terms, rhs): &mut (TermMatrix<R>, TermValues<f64, R>),
-    ) -> bool {
-        let (first_vertex, first_track) = (span.vertices.start, span.tracks.start);
-        let mut complement = Complement::<R, M>::new();
-        for t in span.tracks.clone() {
-            let track = &problem.tracks()[t];
-            let local = t - first_track;
-            let mut offset_pivot = track_blocks[local].offset_diagonal * (1.0 + lambda);
-            let mut offset_terms = track_blocks[local].offset_terms;
-            let mut offset_rhs = track_blocks[local].offset_rhs;
-            // Forward block LDL^T sweep along the track.
-            for k in track.vertices().map(|k| k - first_vertex) {
-                if k + first_vertex > track.first_vertex {
-                    let (eliminated, rest) = vertices.split_at_mut(k);
-                    let (previous, block) = (&eliminated[k - 1], &mut rest[0]);
-                    // L_k = U_{k-1}^T D_{k-1}^-1; the previous block's diagonal already holds D_{k-1}^-1.
-                    let lower = previous.upper.transpose() * previous.diagonal;
-                    block.diagonal -= lower * previous.upper;
-                    for r in (0..R).filter(|r| previous.radars[*r]) {
-                        block.radars[r] = true;
-                        for i in (0..M).filter(|i| free[r][*i]) {
-                            block.terms[r][i] -= lower * previous.terms[r][i];
-                        }
-                    }
-                    block.offset -= lower * previous.offset;
-                    block.rhs -= lower * previous.rhs;
-                }
-                let block = &mut vertices[k];
-                damp(&mut block.diagonal, lambda);
-                let Some(pivot) = Cholesky::new(block.diagonal) else {
-                    return false;
-                };
-                block.diagonal = pivot.inverse();
-                let block = &vertices[k];
-                // Schur complement contributions Z^T D^-1 Z.
-                let offset_scaled = block.diagonal * block.offset;
-                offset_pivot -= block.offset.dot(&offset_scaled);
-                offset_rhs -= offset_scaled.dot(&block.rhs);
-                if complement.columns_differ(&block.radars, free) {
-                    complement.flush(terms);
-                    complement.start(&block.radars, free);
-                }
-                complement.subtract(block, rhs, &mut offset_terms);
-            }
-            complement.flush(terms);
-            if track.has_pressure_altitude && offset_pivot > 0.0 {
-                let flat = offset_terms.as_flattened();
-                for i in 0..R * TERMS {
-                    if flat[i] == 0.0 {
-                        continue;
-                    }
-                    for j in 0..R * TERMS {
-                        terms.add(i, j, -flat[i] * flat[j] / offset_pivot);
-                    }
-                    rhs[i / TERMS][i % TERMS] -= flat[i] * (offset_rhs / offset_pivot);
-                }
-                offset_pivots[local] = offset_pivot;
-                offset_rhs_out[local] = offset_rhs;
-                offset_terms_out[local] = offset_terms;
-            }
-        }
-        true
     }
 
     /// Solves the damped system into `step`, holding fixed terms at a zero step. Consumes the assembled
@@ -1005,14 +918,16 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         }
         let flat_solution = solution.as_flattened();
         for (t, track) in problem.tracks().iter().enumerate() {
-            let offset_step = if reduced.offset_pivot[t] > 0.0 {
-                let coupling: f64 = reduced.offset_terms[t]
+            let offset = &reduced.offsets[t];
+            let offset_step = if offset.pivot > 0.0 {
+                let coupling: f64 = offset
+                    .terms
                     .as_flattened()
                     .iter()
                     .zip(flat_solution)
                     .map(|(a, b)| a * b)
                     .sum();
-                (reduced.offset_rhs[t] - coupling) / reduced.offset_pivot[t]
+                (offset.rhs - coupling) / offset.pivot
             } else {
                 0.0
             };
@@ -1059,9 +974,125 @@ pub struct Reduced<const R: usize, S: Storage> {
     /// Schur complement over the radar terms: their information with every track unknown marginalised.
     pub terms: TermMatrix<R>,
     pub rhs: TermValues<f64, R>,
-    offset_pivot: S::Tracks<f64>,
-    offset_rhs: S::Tracks<f64>,
-    offset_terms: S::Tracks<TermValues<f64, R>>,
+    offsets: S::Tracks<EliminatedOffset<R>>,
+}
+
+/// A track's altitude offset once its vertices are eliminated: its pivot, right-hand side and coupling to the
+/// terms, what back substitution needs of it. A zero pivot for a track without one (no Mode C).
+#[derive(Clone, Copy, Debug)]
+struct EliminatedOffset<const R: usize> {
+    pivot: f64,
+    rhs: f64,
+    terms: TermValues<f64, R>,
+}
+
+impl<const R: usize> EliminatedOffset<R> {
+    const NONE: Self = EliminatedOffset {
+        pivot: 0.0,
+        rhs: 0.0,
+        terms: [[0.0; TERMS]; R],
+    };
+}
+
+/// One half's share of an elimination: its tracks, their vertex blocks (indexed from the span's first, consumed
+/// in place), track blocks and eliminated offsets, and what eliminating them changes in the term system.
+struct SpanElimination<'a, const R: usize, const M: usize> {
+    span: Span,
+    vertices: &'a mut [VertexBlock<R, M>],
+    track_blocks: &'a [TrackBlock<R>],
+    offsets: &'a mut [EliminatedOffset<R>],
+    /// The change to the term matrix (the vertices' part in its upper triangle only) and right-hand side.
+    terms: TermMatrix<R>,
+    rhs: TermValues<f64, R>,
+    /// False when a pivot was not positive definite.
+    solved: bool,
+}
+
+impl<'a, const R: usize, const M: usize> SpanElimination<'a, R, M> {
+    fn new(
+        span: Span,
+        vertices: &'a mut [VertexBlock<R, M>],
+        track_blocks: &'a [TrackBlock<R>],
+        offsets: &'a mut [EliminatedOffset<R>],
+    ) -> Self {
+        SpanElimination {
+            span,
+            vertices,
+            track_blocks,
+            offsets,
+            terms: TermMatrix::zeros(),
+            rhs: [[0.0; TERMS]; R],
+            solved: false,
+        }
+    }
+
+    /// Eliminates the span's tracks from the system damped by `lambda`, over the `free` term columns.
+    fn eliminate<S: Storage>(&mut self, problem: &Problem<R, S>, lambda: f64, free: &[[bool; M]; R]) {
+        let (first_vertex, first_track) = (self.span.vertices.start, self.span.tracks.start);
+        let vertices = &mut *self.vertices;
+        let mut complement = Complement::<R, M>::new();
+        for t in self.span.tracks.clone() {
+            let track = &problem.tracks()[t];
+            let track_block = &self.track_blocks[t - first_track];
+            let mut offset_pivot = track_block.offset_diagonal * (1.0 + lambda);
+            let mut offset_terms = track_block.offset_terms;
+            let mut offset_rhs = track_block.offset_rhs;
+            // Forward block LDL^T sweep along the track.
+            for k in track.vertices() {
+                let local = k - first_vertex;
+                if k > track.first_vertex {
+                    let (eliminated, rest) = vertices.split_at_mut(local);
+                    let (previous, block) = (&eliminated[local - 1], &mut rest[0]);
+                    // L_k = U_{k-1}^T D_{k-1}^-1; the previous block's diagonal already holds D_{k-1}^-1.
+                    let lower = previous.upper.transpose() * previous.diagonal;
+                    block.diagonal -= lower * previous.upper;
+                    for r in (0..R).filter(|r| previous.radars[*r]) {
+                        block.radars[r] = true;
+                        for i in (0..M).filter(|i| free[r][*i]) {
+                            block.terms[r][i] -= lower * previous.terms[r][i];
+                        }
+                    }
+                    block.offset -= lower * previous.offset;
+                    block.rhs -= lower * previous.rhs;
+                }
+                let block = &mut vertices[local];
+                damp(&mut block.diagonal, lambda);
+                let Some(pivot) = Cholesky::new(block.diagonal) else {
+                    return;
+                };
+                block.diagonal = pivot.inverse();
+                let block = &vertices[local];
+                // Schur complement contributions Z^T D^-1 Z.
+                let offset_scaled = block.diagonal * block.offset;
+                offset_pivot -= block.offset.dot(&offset_scaled);
+                offset_rhs -= offset_scaled.dot(&block.rhs);
+                if complement.columns_differ(&block.radars, free) {
+                    complement.flush(&mut self.terms);
+                    complement.start(&block.radars, free);
+                }
+                complement.subtract(block, &mut self.rhs, &mut offset_terms);
+            }
+            complement.flush(&mut self.terms);
+            if track.has_pressure_altitude && offset_pivot > 0.0 {
+                let flat = offset_terms.as_flattened();
+                for i in 0..R * TERMS {
+                    if flat[i] == 0.0 {
+                        continue;
+                    }
+                    for j in 0..R * TERMS {
+                        self.terms.add(i, j, -flat[i] * flat[j] / offset_pivot);
+                    }
+                    self.rhs[i / TERMS][i % TERMS] -= flat[i] * (offset_rhs / offset_pivot);
+                }
+                self.offsets[t - first_track] = EliminatedOffset {
+                    pivot: offset_pivot,
+                    rhs: offset_rhs,
+                    terms: offset_terms,
+                };
+            }
+        }
+        self.solved = true;
+    }
 }
 
 /// The marginal covariance of the radar terms and which of them the data determine.
