@@ -40,23 +40,33 @@ fn problem(seed: u64) -> Box<Problem<4, TestStorage>> {
     Box::new(problem.expect("fits"))
 }
 
-/// Solves seeds 3 and 4 with `fork` and in turn; the estimates and reports must be equal to the bit.
+/// Solves seeds 3 and 4 with `fork` and in turn, cold from the plots and then warm from the solution with every
+/// azimuth bias moved by a hundredth of a degree (the warm start's first step tried on its cost alone, a pass
+/// of its own); the estimates and reports must be equal to the bit.
 fn solves_as_in_turn(fork: &'static dyn Fork) {
     for seed in [3, 4] {
         let problem = problem(seed);
         assert!(problem.tracks().len() >= 2, "both halves hold tracks");
         let start = Box::new(Estimate::from_plots(&*problem));
         let solve = |fork: &'static dyn Fork| {
-            let mut estimate = start.clone();
             let mut solver = Box::new(LevenbergMarquardt::<4, TestStorage>::with_fork(fork));
-            let report = solver.solve(&problem, &mut estimate, &LmConfig::default());
-            (estimate, report)
+            let mut cold = start.clone();
+            let cold_report = solver.solve(&problem, &mut cold, &LmConfig::default());
+            let mut warm = cold.clone();
+            for errors in &mut warm.radar_errors {
+                errors.azimuth_bias_rad += 0.01f64.to_radians();
+            }
+            let warm_report = solver.solve(&problem, &mut warm, &LmConfig::warm());
+            (cold, cold_report, warm, warm_report)
         };
-        let (alone, alone_report) = solve(&InTurn);
-        let (forked, forked_report) = solve(fork);
-        assert!(alone_report.termination.was_successful(), "{alone_report:?}");
-        assert_eq!(alone_report, forked_report, "seed {seed}");
-        assert!(alone == forked, "seed {seed}: the estimates differ");
+        let alone = solve(&InTurn);
+        let forked = solve(fork);
+        assert!(alone.1.termination.was_successful(), "{:?}", alone.1);
+        assert!(alone.3.termination.was_successful(), "{:?}", alone.3);
+        assert_eq!(alone.1, forked.1, "seed {seed}, cold");
+        assert!(alone.0 == forked.0, "seed {seed}: the cold estimates differ");
+        assert_eq!(alone.3, forked.3, "seed {seed}, warm");
+        assert!(alone.2 == forked.2, "seed {seed}: the warm estimates differ");
     }
 }
 

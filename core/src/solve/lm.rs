@@ -354,7 +354,7 @@ impl<const R: usize, S: Storage, const M: usize> LevenbergMarquardt<R, S, M> {
                 // The model kept every plot on its side of the outlier cap, so the cost it is compared with is
                 // the one with those sides kept; the next period sorts the plots again at its start.
                 if let Some(excess) = self.cap_sides.excess_of_kept_sides(problem, &self.trial) {
-                    let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial);
+                    let (plots_cost, statistics) = ResidualStatistics::at(problem, &self.trial, self.fork);
                     let trial_cost = plots_cost + self.normal.gauge_cost(&self.trial);
                     let model_error = libm::fabs(cost - (trial_cost + excess) - 2.0 * predicted);
                     if trial_cost < cost && model_error <= MODEL_AGREEMENT * unit * unit {

@@ -2,7 +2,7 @@
 
 use heapless::Vec;
 
-use super::fork::Fork;
+use super::fork::{fork_for, halves, Fork, Span};
 use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
 use super::{Estimate, SegmentHeights, TrackPoint};
 use crate::math::{atan2, wrap_pi};
@@ -376,18 +376,39 @@ impl<const R: usize> ResidualStatistics<R> {
     }
 
     /// The cost at `estimate` under the final loss, with the height priors (without the time gauge's
-    /// pseudo-observation), and the statistics there: one pass over the plots, without derivatives.
-    pub(crate) fn at<S: Storage>(problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> (f64, Self) {
+    /// pseudo-observation), and the statistics there: one pass over the plots, without derivatives, in the two
+    /// halves of the tracks as `fork` runs them.
+    pub(crate) fn at<S: Storage>(problem: &Problem<R, S>, estimate: &Estimate<R, S>, fork: &dyn Fork) -> (f64, Self) {
+        let [first_span, second_span] = halves(problem);
+        let fork = fork_for(fork, [&first_span, &second_span]);
+        let mut halves = [(first_span, 0.0, Self::ZERO), (second_span, 0.0, Self::ZERO)];
+        let [first, second] = &mut halves;
+        fork.join(&mut || Self::add_span(problem, estimate, first), &mut || {
+            Self::add_span(problem, estimate, second)
+        });
         let mut statistics = Self::ZERO;
         let mut cost = 0.0;
+        for (_, half_cost, half_statistics) in &halves {
+            cost += half_cost;
+            statistics.add(half_statistics);
+        }
+        (cost, statistics)
+    }
+
+    /// Adds the cost and statistics of the plots and height priors of `span`'s tracks at `estimate`.
+    fn add_span<S: Storage>(
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
+        (span, cost, statistics): &mut (Span, f64, Self),
+    ) {
         let mut heights = SegmentHeights::new();
-        for tracked in problem.plots() {
+        for tracked in &problem.plots()[span.plots.clone()] {
             let point = estimate.track_point(problem, tracked);
             let mut residual = ResidualValues::empty();
             problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
             let squared = residual.squared_norm();
             let (plot_cost, weight) = problem.final_loss().scaled(problem.plot_scale(tracked)).apply(squared);
-            cost += plot_cost;
+            *cost += plot_cost;
             statistics.add_plot(
                 problem,
                 estimate,
@@ -398,9 +419,14 @@ impl<const R: usize> ResidualStatistics<R> {
                 weight < 1.0,
             );
         }
-        let prior = problem.height_prior_cost(estimate);
+        let mut prior = 0.0;
+        for t in span.tracks.clone() {
+            for k in problem.tracks()[t].vertices() {
+                prior += problem.vertex_prior_cost(t, &estimate.vertices[k]);
+            }
+        }
         statistics.add_prior(prior);
-        (cost + prior, statistics)
+        *cost += prior;
     }
 }
 
