@@ -4,8 +4,11 @@
 //!   alone): one cost evaluation and one Levenberg–Marquardt solve;
 //! - `paper_full/*`: the same flights with the whole error model simulated ([`STANDARD_ERRORS`]) and every term
 //!   estimated, solved by Levenberg–Marquardt and by Hooke–Jeeves + random search;
-//! - `traffic_4x12/lm_solve`: 4 radars, 12 aircraft over 30 minutes (~10 000 plots), whole error model;
-//! - `traffic_8x60/lm_solve`: 8 radars, 60 aircraft over one hour (~150 000 plots, all of them), whole error model.
+//! - `traffic_4x12/*`: 4 radars, 12 aircraft over 30 minutes (~10 000 plots), whole error model;
+//! - `traffic_8x60/*`: 8 radars, 60 aircraft over one hour (~150 000 plots, all of them), whole error model.
+//!
+//! Each Levenberg–Marquardt case runs twice: `lm_solve` with the two halves of the tracks in turn (one core, as
+//! on the Cortex-M), `lm_solve_two_cores` on rayon's pool (as the daemon), to the same results.
 //!
 //! The paper-size problems are in the Cortex-M's fixed storage (boxed: a few hundred kilobytes), the traffic
 //! problems in the daemon's growable storage.
