@@ -552,9 +552,14 @@ impl<const R: usize, S: Storage> Problem<R, S> {
 
     /// The height priors' cost at `estimate`, over every vertex.
     pub fn height_prior_cost(&self, estimate: &Estimate<R, S>) -> f64 {
+        self.height_prior_cost_of(estimate, 0..self.tracks().len())
+    }
+
+    /// The height priors' cost at `estimate`, over the vertices of `tracks`.
+    pub(crate) fn height_prior_cost_of(&self, estimate: &Estimate<R, S>, tracks: core::ops::Range<usize>) -> f64 {
         let mut prior = 0.0;
-        for (t, track) in self.tracks().iter().enumerate() {
-            for k in track.vertices() {
+        for t in tracks {
+            for k in self.tracks()[t].vertices() {
                 prior += self.vertex_prior_cost(t, &estimate.vertices[k]);
             }
         }

@@ -419,12 +419,7 @@ impl<const R: usize> ResidualStatistics<R> {
                 weight < 1.0,
             );
         }
-        let mut prior = 0.0;
-        for t in span.tracks.clone() {
-            for k in problem.tracks()[t].vertices() {
-                prior += problem.vertex_prior_cost(t, &estimate.vertices[k]);
-            }
-        }
+        let prior = problem.height_prior_cost_of(estimate, span.tracks.clone());
         statistics.add_prior(prior);
         *cost += prior;
     }
