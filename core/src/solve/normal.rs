@@ -726,21 +726,20 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         self.terms_rhs = [[0.0; TERMS]; R];
         self.statistics = ResidualStatistics::ZERO;
         let mut cost = 0.0;
-        let size = TermMatrix::<R>::SIZE;
         for sums in halves.iter().map(|half| &half.sums) {
             cost += sums.cost;
             self.statistics.add(&sums.statistics);
-            let flat = self.terms.flat_mut();
             for (r, (block, rhs)) in sums.terms.iter().zip(&sums.rhs).enumerate() {
                 for i in 0..TERMS {
                     self.terms_rhs[r][i] += rhs[i];
-                    for j in i..TERMS {
-                        flat[(r * TERMS + i) * size + r * TERMS + j] += block[i][j];
+                    for (j, value) in block[i].iter().enumerate().skip(i) {
+                        self.terms.add(r * TERMS + i, r * TERMS + j, *value);
                     }
                 }
             }
         }
         // The plots filled the upper triangle of each radar's own block.
+        let size = TermMatrix::<R>::SIZE;
         let flat = self.terms.flat_mut();
         for first in (0..R).map(|r| r * TERMS) {
             for i in first..first + TERMS {
