@@ -1,16 +1,18 @@
 //! Running a solve's two independent halves at once, where the caller has the cores.
 //!
-//! Levenberg–Marquardt's passes over the plots and its elimination of the tracks split the tracks in two spans
-//! of whole tracks, about half the plots each: a track's plots touch only its own vertices and offset, and what
-//! each span adds to the small radar-term system is kept apart and the two summed in a fixed order. A [`Fork`]
-//! decides whether the spans run one after the other or on two threads; the arithmetic is the same either way,
-//! so a solve gives the same bits on a one-core radar-site processor as on a host's two cores. A problem of few
-//! tracks divides unevenly (the paper-size problem's three: a third and two thirds of the plots).
+//! Levenberg–Marquardt's passes over the plots and its elimination of the tracks divide the problem in two halves
+//! of about half the plots each, at a vertex: a track's plots touch only its own vertices and offset, and what
+//! each half adds to the small radar-term system is kept apart and the two summed in a fixed order. Inside a
+//! track the division's vertex is shared (`SharedVertex`): each half eliminates its side of the track towards
+//! it, and it is eliminated last. A [`Fork`] decides whether the halves run one after the other or on two
+//! threads; the arithmetic is the same either way, so a solve gives the same bits on a one-core radar-site
+//! processor as on a host's two cores.
 
 use core::fmt::Debug;
 use core::ops::Range;
 
-use crate::problem::Problem;
+use super::Estimate;
+use crate::problem::{Problem, Track};
 use crate::storage::Storage;
 
 /// Runs two pieces of work that touch disjoint data; both have returned when [`Fork::join`] does.
@@ -52,56 +54,143 @@ impl Fork for Rayon {
     }
 }
 
-/// A run of whole tracks: their indices, and where their vertices and plots are in the problem's storage.
+/// One half of a problem's unknowns and plots.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Span {
+    /// The tracks with vertices in this half (a shared track is in both).
     pub tracks: Range<usize>,
+    /// The vertices whose blocks this half alone writes; a shared vertex is the first half's.
     pub vertices: Range<usize>,
+    /// The segments (by their first vertex) whose plots this half takes: a plot belongs to the half of the
+    /// segment its time stamp falls in, once its radar's time bias is taken off.
+    pub segments: Range<usize>,
+    /// The plots whose segment before any time bias ([`crate::problem::TrackedPlot::vertex`]) is among
+    /// `segments`.
     pub plots: Range<usize>,
 }
 
-/// `fork`, or [`InTurn`] where one of `spans` is empty: a second thread would be woken for nothing.
-pub(crate) fn fork_for<'a>(fork: &'a dyn Fork, spans: [&Span; 2]) -> &'a dyn Fork {
-    if spans.iter().any(|span| span.tracks.is_empty()) {
-        &InTurn
-    } else {
-        fork
+impl Span {
+    /// The vertices of `track` that this half owns.
+    pub fn own_vertices(&self, track: &Track) -> Range<usize> {
+        let all = track.vertices();
+        all.start.max(self.vertices.start)..all.end.min(self.vertices.end)
     }
 }
 
-/// A problem's tracks in two spans holding about half its plots each (one of them empty for a single track).
-pub(crate) fn halves<const R: usize, S: Storage>(problem: &Problem<R, S>) -> [Span; 2] {
+/// Where two halves meet inside a track: its vertex `vertex`, which both halves' plots touch. The first half
+/// eliminates the track's vertices before it, the second those after it, each towards it, and the vertex itself
+/// is eliminated last, from both sides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct SharedVertex {
+    pub track: usize,
+    pub vertex: usize,
+}
+
+/// A problem divided in two halves at a vertex: between two tracks, or inside one ([`SharedVertex`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Halves {
+    pub spans: [Span; 2],
+    pub shared: Option<SharedVertex>,
+}
+
+impl Halves {
+    /// `fork`, or [`InTurn`] where one half is empty: a second thread would be woken for nothing.
+    pub fn fork<'a>(&self, fork: &'a dyn Fork) -> &'a dyn Fork {
+        if self.spans.iter().any(|span| span.tracks.is_empty()) {
+            &InTurn
+        } else {
+            fork
+        }
+    }
+
+    /// The plots each half scans at `estimate`: its own, and near a shared vertex also those of the other half
+    /// that a time bias could move onto its side (each half then takes only the plots of its segments).
+    pub fn windows<const R: usize, S: Storage>(
+        &self,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
+    ) -> [Range<usize>; 2] {
+        let [first, second] = &self.spans;
+        let Some(shared) = self.shared else {
+            return [first.plots.clone(), second.plots.clone()];
+        };
+        // A second beyond the largest time bias: which half a plot is in is decided by its segment, so the
+        // margin only has to make the window large enough, with room for rounding.
+        let reach = estimate
+            .radar_errors
+            .iter()
+            .map(|errors| libm::fabs(errors.time_bias_s))
+            .fold(0.0, f64::max)
+            + 1.0;
+        let track = &problem.tracks()[shared.track];
+        let plots = &problem.plots()[track.plots()];
+        let time = problem.vertex_times()[shared.vertex];
+        let first_end = track.first_plot + plots.partition_point(|p| p.time_s <= time + reach);
+        let second_start = track.first_plot + plots.partition_point(|p| p.time_s < time - reach);
+        [
+            first.plots.start..first_end.max(first.plots.end),
+            second_start.min(second.plots.start)..second.plots.end,
+        ]
+    }
+}
+
+/// A problem divided at vertex `vertex` (from 0 to the vertex count): between tracks where it is a track's
+/// first vertex or the end, inside the track otherwise.
+pub(crate) fn halves_at<const R: usize, S: Storage>(problem: &Problem<R, S>, vertex: usize) -> Halves {
     let tracks = problem.tracks();
-    let half = problem.plots().len() / 2;
-    // Before or after the track holding the middle plot, whichever divides the plots more evenly.
-    let split = tracks
-        .iter()
-        .position(|track| track.first_plot + track.plot_count > half)
-        .map_or(tracks.len(), |t| {
-            let track = &tracks[t];
-            if half - track.first_plot < track.first_plot + track.plot_count - half {
-                t
-            } else {
-                t + 1
-            }
-        });
-    let (vertex, plot) = tracks
-        .get(split)
-        .map_or((problem.vertex_count(), problem.plots().len()), |track| {
-            (track.first_vertex, track.first_plot)
-        });
-    [
-        Span {
-            tracks: 0..split,
-            vertices: 0..vertex,
-            plots: 0..plot,
-        },
-        Span {
-            tracks: split..tracks.len(),
-            vertices: vertex..problem.vertex_count(),
-            plots: plot..problem.plots().len(),
-        },
-    ]
+    let vertices = problem.vertex_count();
+    let plots = problem.plots().len();
+    let plot = problem.plots().partition_point(|p| usize::from(p.vertex) < vertex);
+    // The track holding `vertex`; where it is that track's first, the division is between tracks.
+    let track = tracks.partition_point(|t| t.first_vertex + t.vertex_count <= vertex);
+    let shared = tracks
+        .get(track)
+        .filter(|t| vertex > t.first_vertex && vertex + 1 < t.first_vertex + t.vertex_count)
+        .map(|_| SharedVertex { track, vertex });
+    let (first_tracks, second_tracks, first_vertices) = match shared {
+        Some(_) => (0..track + 1, track..tracks.len(), 0..vertex + 1),
+        // At a track's last vertex, the whole track is the first half's.
+        None if tracks.get(track).is_some_and(|t| vertex > t.first_vertex) => {
+            let end = tracks[track].first_vertex + tracks[track].vertex_count;
+            return halves_at(problem, end);
+        }
+        None => (0..track, track..tracks.len(), 0..vertex),
+    };
+    Halves {
+        spans: [
+            Span {
+                tracks: first_tracks,
+                vertices: first_vertices.clone(),
+                segments: 0..vertex,
+                plots: 0..plot,
+            },
+            Span {
+                tracks: second_tracks,
+                vertices: first_vertices.end..vertices,
+                segments: vertex..vertices,
+                plots: plot..plots,
+            },
+        ],
+        shared,
+    }
+}
+
+/// A problem divided in two halves of about half its plots each, at whichever end of the middle plot's segment
+/// divides them more evenly (one half empty for a single segment).
+pub(crate) fn halves<const R: usize, S: Storage>(problem: &Problem<R, S>) -> Halves {
+    let plots = problem.plots();
+    let Some(middle) = plots.get(plots.len() / 2) else {
+        return halves_at(problem, problem.vertex_count());
+    };
+    let segment = usize::from(middle.vertex);
+    let before = |vertex: usize| plots.partition_point(|p| usize::from(p.vertex) < vertex);
+    let imbalance = |vertex: usize| before(vertex).abs_diff(plots.len() - before(vertex));
+    let vertex = if imbalance(segment) <= imbalance(segment + 1) {
+        segment
+    } else {
+        segment + 1
+    };
+    halves_at(problem, vertex)
 }
 
 #[cfg(all(test, feature = "sim"))]
@@ -115,29 +204,52 @@ mod tests {
     use rand_xoshiro::Xoshiro256PlusPlus;
 
     #[test]
-    fn the_halves_cover_the_tracks_and_divide_the_plots_most_evenly() {
+    fn the_halves_cover_the_problem_and_divide_the_plots_most_evenly() {
         for aircraft in 1..=7 {
             let scenario = Scenario::<4, 16, 8>::mixed(&TestOptions::default(), aircraft).expect("fits");
             let seed = Xoshiro256PlusPlus::seed_from_u64(aircraft as u64);
             let problem: Problem<4, Fixed<16, 2048, 8192>> =
                 build_problem(&scenario, &seed, ProblemConfig::default()).expect("fits");
-            let tracks = problem.tracks();
-            let [first, second] = halves(&problem);
-            assert_eq!((first.tracks.start, first.tracks.end), (0, second.tracks.start));
-            assert_eq!(second.tracks.end, tracks.len());
-            assert_eq!((first.vertices.start, first.vertices.end), (0, second.vertices.start));
-            assert_eq!(second.vertices.end, problem.vertex_count());
+            let (plots, vertices, tracks) = (problem.plots(), problem.vertex_count(), problem.tracks());
+            let halves = halves(&problem);
+            let [first, second] = &halves.spans;
+            let division = first.segments.end;
+            assert_eq!((first.segments.start, second.segments.clone()), (0, division..vertices));
             assert_eq!((first.plots.start, first.plots.end), (0, second.plots.start));
-            assert_eq!(second.plots.end, problem.plots().len());
-            let in_first: usize = tracks[first.tracks.clone()].iter().map(|t| t.plot_count).sum();
-            let in_first_vertices: usize = tracks[first.tracks.clone()].iter().map(|t| t.vertex_count).sum();
-            assert_eq!((in_first, in_first_vertices), (first.plots.len(), first.vertices.len()));
-            // No other division at a track boundary is more even.
-            let imbalance = |plots: usize| plots.abs_diff(problem.plots().len() - plots);
-            let best = (0..=tracks.len())
-                .map(|split| imbalance(tracks[..split].iter().map(|t| t.plot_count).sum()))
-                .min();
-            assert_eq!(Some(imbalance(first.plots.len())), best, "{aircraft} aircraft");
+            assert_eq!(second.plots.end, plots.len());
+            assert!(plots[first.plots.clone()]
+                .iter()
+                .all(|p| usize::from(p.vertex) < division));
+            assert!(plots[second.plots.clone()]
+                .iter()
+                .all(|p| usize::from(p.vertex) >= division));
+            // The vertices are owned once each, the shared one by the first half.
+            assert_eq!((first.vertices.start, first.vertices.end), (0, second.vertices.start));
+            assert_eq!(second.vertices.end, vertices);
+            match halves.shared {
+                Some(shared) => {
+                    let track = &tracks[shared.track];
+                    assert_eq!(shared.vertex, division);
+                    assert!(track.first_vertex < division && division + 1 < track.first_vertex + track.vertex_count);
+                    assert_eq!(first.vertices.end, division + 1);
+                    assert_eq!(
+                        (first.tracks.end, second.tracks.start),
+                        (shared.track + 1, shared.track)
+                    );
+                }
+                None => {
+                    assert_eq!(first.vertices.end, division);
+                    assert_eq!(first.tracks.end, second.tracks.start);
+                    assert!(tracks.iter().any(|t| t.first_vertex == division) || division == vertices);
+                }
+            }
+            // No division at another vertex is more even.
+            let imbalance = |vertex: usize| {
+                let before = plots.iter().filter(|p| usize::from(p.vertex) < vertex).count();
+                before.abs_diff(plots.len() - before)
+            };
+            let best = (0..=vertices).map(imbalance).min();
+            assert_eq!(Some(imbalance(division)), best, "{aircraft} aircraft");
         }
     }
 }

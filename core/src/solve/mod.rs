@@ -552,14 +552,20 @@ impl<const R: usize, S: Storage> Problem<R, S> {
 
     /// The height priors' cost at `estimate`, over every vertex.
     pub fn height_prior_cost(&self, estimate: &Estimate<R, S>) -> f64 {
-        self.height_prior_cost_of(estimate, 0..self.tracks().len())
+        let whole = fork::Span {
+            tracks: 0..self.tracks().len(),
+            vertices: 0..self.vertex_count(),
+            segments: 0..self.vertex_count(),
+            plots: 0..self.plots().len(),
+        };
+        self.height_prior_cost_of(estimate, &whole)
     }
 
-    /// The height priors' cost at `estimate`, over the vertices of `tracks`.
-    pub(crate) fn height_prior_cost_of(&self, estimate: &Estimate<R, S>, tracks: core::ops::Range<usize>) -> f64 {
+    /// The height priors' cost at `estimate`, over the vertices `span` owns.
+    pub(crate) fn height_prior_cost_of(&self, estimate: &Estimate<R, S>, span: &fork::Span) -> f64 {
         let mut prior = 0.0;
-        for t in tracks {
-            for k in self.tracks()[t].vertices() {
+        for t in span.tracks.clone() {
+            for k in span.own_vertices(&self.tracks()[t]) {
                 prior += self.vertex_prior_cost(t, &estimate.vertices[k]);
             }
         }

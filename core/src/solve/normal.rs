@@ -13,12 +13,14 @@
 //! term columns for the first `M` terms only ([`stored_terms`]), so a workspace for the azimuth bias alone is a
 //! sixth of the whole model's size.
 
+use core::ops::Range;
+
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
-use super::fork::{fork_for, halves, Fork, Span};
+use super::fork::{halves, Fork, Halves, SharedVertex, Span};
 use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
-use crate::problem::{Loss, Problem};
+use crate::problem::{Loss, Problem, Track};
 use crate::radar::{Term, TermSet, TERMS};
 use crate::residual::{Components, ResidualValues};
 use crate::storage::{Buffer, Storage};
@@ -115,6 +117,20 @@ impl<const R: usize, const M: usize> VertexBlock<R, M> {
         self.offset = Vector3::zeros();
         self.rhs = Vector3::zeros();
     }
+
+    /// Adds the other half's assembly of the same vertex.
+    fn add(&mut self, other: &Self) {
+        self.diagonal += other.diagonal;
+        self.upper += other.upper;
+        for r in (0..R).filter(|r| other.radars[*r]) {
+            self.radars[r] = true;
+            for (value, other) in self.terms[r].iter_mut().zip(&other.terms[r]) {
+                *value += other;
+            }
+        }
+        self.offset += other.offset;
+        self.rhs += other.rhs;
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -130,6 +146,20 @@ impl<const R: usize> TrackBlock<R> {
         offset_terms: [[0.0; TERMS]; R],
         offset_rhs: 0.0,
     };
+
+    /// Adds the other half's assembly of the same track.
+    fn add(&mut self, other: &Self) {
+        self.offset_diagonal += other.offset_diagonal;
+        for (value, other) in self
+            .offset_terms
+            .as_flattened_mut()
+            .iter_mut()
+            .zip(other.offset_terms.as_flattened())
+        {
+            *value += other;
+        }
+        self.offset_rhs += other.offset_rhs;
+    }
 }
 
 /// Index of the time bias among a radar's terms: the last, so that the other terms are `0..TIME`.
@@ -379,6 +409,8 @@ pub struct NormalEquations<const R: usize, S: Storage, const M: usize = TERMS> {
     statistics: ResidualStatistics<R>,
     /// The weight of the time gauge's pseudo-observation in the last assembly (zero without the gauge).
     gauge_weight: f64,
+    /// How the last assembly divided the problem in halves, which its elimination follows.
+    halves: Option<Halves>,
 }
 
 /// The plots an assembly found beyond the capped loss's threshold or within [`CAP_SIDES_MARGIN`] sigmas inside
@@ -534,42 +566,77 @@ impl<const R: usize> SpanSums<R> {
     };
 }
 
-/// One half's share of an assembly: its tracks, their vertex and track blocks (indexed from the span's first),
-/// what it adds to the rest of the system, and where it notes the plots near the outlier cap.
+/// A half's share of a run of blocks (of vertices or of tracks): the run it owns, from index `first` on, and in
+/// the second half of a shared track its own block for the shared vertex or track, added to the first half's
+/// once both are assembled.
+struct SpanBlocks<'a, T> {
+    first: usize,
+    owned: &'a mut [T],
+    shared: Option<(usize, &'a mut T)>,
+}
+
+impl<T> SpanBlocks<'_, T> {
+    fn get_mut(&mut self, index: usize) -> &mut T {
+        match &mut self.shared {
+            Some((shared, block)) if *shared == index => block,
+            _ => &mut self.owned[index - self.first],
+        }
+    }
+
+    /// The blocks of `index` and `index + 1`.
+    fn pair_mut(&mut self, index: usize) -> (&mut T, &mut T) {
+        let SpanBlocks { first, owned, shared } = self;
+        match shared {
+            // The owned run starts right after the shared block.
+            Some((shared, block)) if *shared == index => (block, &mut owned[0]),
+            _ => {
+                let (head, tail) = owned.split_at_mut(index + 1 - *first);
+                (&mut head[index - *first], &mut tail[0])
+            }
+        }
+    }
+}
+
+/// One half's share of an assembly: the plots it scans, its vertex and track blocks, what it adds to the rest
+/// of the system, and where it notes the plots near the outlier cap.
 struct SpanAssembly<'a, const R: usize, const M: usize> {
-    span: Span,
-    vertices: &'a mut [VertexBlock<R, M>],
-    track_blocks: &'a mut [TrackBlock<R>],
+    span: &'a Span,
+    window: Range<usize>,
+    vertices: SpanBlocks<'a, VertexBlock<R, M>>,
+    track_blocks: SpanBlocks<'a, TrackBlock<R>>,
     sums: SpanSums<R>,
     notes: Option<(&'a mut NotedPlots, CapLimits)>,
 }
 
 impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
-    /// Assembles the plots and height priors of the span's tracks.
+    /// Assembles the plots of the span's segments and the height priors of its vertices.
     fn assemble<S: Storage>(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss) {
         let SpanAssembly {
             span,
+            window,
             vertices,
             track_blocks,
             sums,
             notes,
         } = self;
-        for block in vertices.iter_mut() {
+        for block in vertices.owned.iter_mut() {
             block.clear();
         }
-        for block in track_blocks.iter_mut() {
+        for block in track_blocks.owned.iter_mut() {
             *block = TrackBlock::ZERO;
         }
-        let (first_vertex, first_track) = (span.vertices.start, span.tracks.start);
         let mut heights = SegmentHeights::new();
         let mut plot = PlotBlocks::empty();
-        for index in span.plots.clone() {
+        for index in window.clone() {
             let tracked = &problem.plots()[index];
-            let radar = usize::from(tracked.radar);
             let point = estimate.track_point(problem, tracked);
+            // A time bias can move the point into a neighbouring segment, but never off its own track; near a
+            // shared vertex, into the other half's.
+            if !span.segments.contains(&point.vertex) {
+                continue;
+            }
+            let radar = usize::from(tracked.radar);
             problem.chord_residual(estimate, tracked, &point, &mut heights, &mut plot);
-            // A time bias can move the point into a neighbouring segment, but never off its own track.
-            let k = point.vertex - first_vertex;
             let squared = plot.squared_norm();
             let scale = problem.plot_scale(tracked);
             let (plot_cost, robust_weight) = loss.scaled(scale).apply(squared);
@@ -583,8 +650,6 @@ impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
             if robust_weight == 0.0 {
                 continue;
             }
-            vertices[k].radars[radar] = true;
-            vertices[k + 1].radars[radar] = true;
             // The plot's own blocks, summed over its components, then spread with the robust weight w (rows
             // scaled by sqrt(w)) over its segment's two vertices: the point blocks once per plot rather than once
             // per component and vertex.
@@ -596,8 +661,9 @@ impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
             );
             let (before, after) = (1.0 - point.weight, point.weight);
             let (weighted_before, weighted_after) = (robust_weight * before, robust_weight * after);
-            let (head, tail) = vertices.split_at_mut(k + 1);
-            let (first, second) = (&mut head[k], &mut tail[0]);
+            let (first, second) = vertices.pair_mut(point.vertex);
+            first.radars[radar] = true;
+            second.radars[radar] = true;
             first.diagonal += plot.point * (weighted_before * before);
             second.diagonal += plot.point * (weighted_after * after);
             first.upper += plot.point * (weighted_before * after);
@@ -610,7 +676,7 @@ impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
             if plot.has_offset {
                 first.offset += plot.point_offset * weighted_before;
                 second.offset += plot.point_offset * weighted_after;
-                let block = &mut track_blocks[usize::from(tracked.track) - first_track];
+                let block = track_blocks.get_mut(usize::from(tracked.track));
                 block.offset_diagonal += plot.offset * robust_weight;
                 block.offset_rhs -= plot.offset_rhs * robust_weight;
                 for i in 0..TERMS {
@@ -619,11 +685,11 @@ impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
             }
         }
         for t in span.tracks.clone() {
-            for k in problem.tracks()[t].vertices() {
+            for k in span.own_vertices(&problem.tracks()[t]) {
                 let (e, g) = problem.height_prior_residual(t, &estimate.vertices[k]);
                 sums.cost += e * e;
                 sums.statistics.add_prior(e * e);
-                let block = &mut vertices[k - first_vertex];
+                let block = vertices.get_mut(k);
                 block.diagonal += g * g.transpose();
                 block.rhs -= g * e;
             }
@@ -661,13 +727,14 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             term_step_sigmas: f64::INFINITY,
             statistics: ResidualStatistics::ZERO,
             gauge_weight: 0.0,
+            halves: None,
         }
     }
 
     /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`, the two halves of the tracks as
     /// `fork` runs them; returns the cost there.
     pub fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss, fork: &dyn Fork) -> f64 {
-        self.assemble_into(problem, estimate, loss, fork, None)
+        self.assemble_into(problem, estimate, loss, fork, None, halves(problem))
     }
 
     /// [`Self::assemble`], noting in `cap_sides` the plots beyond the outlier cap or near it.
@@ -679,7 +746,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         fork: &dyn Fork,
         cap_sides: &mut CapSides,
     ) -> f64 {
-        self.assemble_into(problem, estimate, loss, fork, Some(cap_sides))
+        self.assemble_into(problem, estimate, loss, fork, Some(cap_sides), halves(problem))
     }
 
     fn assemble_into(
@@ -689,44 +756,73 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         loss: Loss,
         fork: &dyn Fork,
         cap_sides: Option<&mut CapSides>,
+        halves: Halves,
     ) -> f64 {
         // Cannot fail: the problem's vertices and tracks fit the same storage.
         let _ = self.vertices.resize(problem.vertex_count(), VertexBlock::ZERO);
         let _ = self.tracks.resize(problem.tracks().len(), TrackBlock::ZERO);
-        let [first_span, second_span] = halves(problem);
-        let fork = fork_for(fork, [&first_span, &second_span]);
+        let fork = halves.fork(fork);
+        let [first_window, second_window] = halves.windows(problem, estimate);
+        let [first_span, second_span] = &halves.spans;
         let (first_vertices, second_vertices) = self.vertices.split_at_mut(first_span.vertices.end);
         let (first_tracks, second_tracks) = self.tracks.split_at_mut(first_span.tracks.end);
         let [first_notes, second_notes] = match cap_sides {
             Some(cap_sides) => cap_sides.start(problem, loss),
             None => [None, None],
         };
-        let mut halves = [
+        // The second half's blocks of a shared vertex and its track.
+        let mut shared_vertex = VertexBlock::ZERO;
+        let mut shared_track = TrackBlock::ZERO;
+        let mut spans = [
             SpanAssembly {
                 span: first_span,
-                vertices: first_vertices,
-                track_blocks: first_tracks,
+                window: first_window,
+                vertices: SpanBlocks {
+                    first: 0,
+                    owned: first_vertices,
+                    shared: None,
+                },
+                track_blocks: SpanBlocks {
+                    first: 0,
+                    owned: first_tracks,
+                    shared: None,
+                },
                 sums: SpanSums::ZERO,
                 notes: first_notes,
             },
             SpanAssembly {
                 span: second_span,
-                vertices: second_vertices,
-                track_blocks: second_tracks,
+                window: second_window,
+                vertices: SpanBlocks {
+                    first: first_span.vertices.end,
+                    owned: second_vertices,
+                    shared: halves.shared.map(|shared| (shared.vertex, &mut shared_vertex)),
+                },
+                track_blocks: SpanBlocks {
+                    first: first_span.tracks.end,
+                    owned: second_tracks,
+                    shared: halves.shared.map(|shared| (shared.track, &mut shared_track)),
+                },
                 sums: SpanSums::ZERO,
                 notes: second_notes,
             },
         ];
-        let [first, second] = &mut halves;
+        let [first, second] = &mut spans;
         fork.join(&mut || first.assemble(problem, estimate, loss), &mut || {
             second.assemble(problem, estimate, loss)
         });
+        let sums = spans.map(|span| span.sums);
+        if let Some(shared) = halves.shared {
+            self.vertices[shared.vertex].add(&shared_vertex);
+            self.tracks[shared.track].add(&shared_track);
+        }
+        self.halves = Some(halves);
 
         self.terms = TermMatrix::zeros();
         self.terms_rhs = [[0.0; TERMS]; R];
         self.statistics = ResidualStatistics::ZERO;
         let mut cost = 0.0;
-        for sums in halves.iter().map(|half| &half.sums) {
+        for sums in &sums {
             cost += sums.cost;
             self.statistics.add(&sums.statistics);
             for (r, (block, rhs)) in sums.terms.iter().zip(&sums.rhs).enumerate() {
@@ -854,32 +950,78 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         // Terms beyond the first M are held (see `stored_terms`), so every free term has a stored column.
         let free: [[bool; M]; R] =
             core::array::from_fn(|r| core::array::from_fn(|i| !self.fixed[r].contains(Term::ALL[i])));
-        let [first_span, second_span] = halves(problem);
-        let fork = fork_for(fork, [&first_span, &second_span]);
+        let halves = self.halves.as_ref().expect("reduced after an assembly");
+        let fork = halves.fork(fork);
+        let [first_span, second_span] = &halves.spans;
         let (first_vertices, second_vertices) = self.vertices.split_at_mut(first_span.vertices.end);
-        let (first_tracks, second_tracks) = self.tracks.split_at(first_span.tracks.end);
         let (first_offsets, second_offsets) = reduced.offsets.split_at_mut(first_span.tracks.end);
-        let mut halves = [
-            SpanElimination::new(first_span, first_vertices, first_tracks, first_offsets),
-            SpanElimination::new(second_span, second_vertices, second_tracks, second_offsets),
+        let mut spans = [
+            SpanElimination::new(
+                first_span,
+                halves.shared,
+                false,
+                first_vertices,
+                SpanBlocks {
+                    first: 0,
+                    owned: first_offsets,
+                    shared: None,
+                },
+            ),
+            SpanElimination::new(
+                second_span,
+                halves.shared,
+                true,
+                second_vertices,
+                SpanBlocks {
+                    first: first_span.tracks.end,
+                    owned: second_offsets,
+                    shared: None,
+                },
+            ),
         ];
-        let [first, second] = &mut halves;
-        fork.join(&mut || first.eliminate(problem, lambda, &free), &mut || {
-            second.eliminate(problem, lambda, &free)
+        let [first, second] = &mut spans;
+        let tracks = &self.tracks[..];
+        fork.join(&mut || first.eliminate(problem, tracks, lambda, &free), &mut || {
+            second.eliminate(problem, tracks, lambda, &free)
         });
-        if !halves.iter().all(|half| half.solved) {
+        if !spans.iter().all(|span| span.solved) {
             return None;
         }
-        let flat = reduced.terms.flat_mut();
-        for half in &halves {
-            for (value, change) in flat.iter_mut().zip(half.terms.flat()) {
+        for span in &spans {
+            for (value, change) in reduced.terms.flat_mut().iter_mut().zip(span.terms.flat()) {
                 *value += change;
             }
-            for (value, change) in reduced.rhs.as_flattened_mut().iter_mut().zip(half.rhs.as_flattened()) {
+            for (value, change) in reduced.rhs.as_flattened_mut().iter_mut().zip(span.rhs.as_flattened()) {
                 *value += change;
             }
         }
+        if let Some(shared) = halves.shared {
+            let [first_offset, second_offset] = spans.map(|span| span.shared_offset);
+            let mut offset = first_offset;
+            offset.add(&second_offset);
+            let vertex = shared.vertex;
+            let (before, rest) = self.vertices.split_at_mut(vertex);
+            let (block, after) = rest.split_at_mut(1);
+            let (previous, block, next) = (&before[vertex - 1], &mut block[0], &after[0]);
+            damp(&mut block.diagonal, lambda);
+            block.fill_from_previous(previous, &free);
+            block.fill_from_next(next, &free);
+            let mut complement = Complement::<R, M>::new();
+            if !block.eliminate(
+                &mut complement,
+                &mut offset,
+                &free,
+                &mut reduced.terms,
+                &mut reduced.rhs,
+            ) {
+                return None;
+            }
+            complement.flush(&mut reduced.terms);
+            reduced.offsets[shared.track] =
+                offset.eliminate(&problem.tracks()[shared.track], &mut reduced.terms, &mut reduced.rhs);
+        }
         // The vertices' complement went to the upper triangle only; the rest of the matrix is symmetric.
+        let flat = reduced.terms.flat_mut();
         let size = TermMatrix::<R>::SIZE;
         for row in 0..size {
             for column in row + 1..size {
@@ -916,6 +1058,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             }
         }
         let flat_solution = solution.as_flattened();
+        let shared = self.halves.as_ref().and_then(|halves| halves.shared);
         for (t, track) in problem.tracks().iter().enumerate() {
             let offset = &reduced.offsets[t];
             let offset_step = if offset.pivot > 0.0 {
@@ -931,24 +1074,35 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
                 0.0
             };
             step.altitude_offsets_m[t] = offset_step;
-            // Back substitution: x_k = D_k^-1 (z_k - U_k x_{k+1}), z_k the eliminated rhs less the eliminated
-            // offset and term columns times their steps.
-            let last = track.first_vertex + track.vertex_count - 1;
-            let mut next = Vector3::zeros();
-            for k in track.vertices().rev() {
-                let block = &self.vertices[k];
+            // Back substitution: x_k = D_k^-1 (z_k - U_k x_{k+1}) for a vertex eliminated before the next one,
+            // x_k = D_k^-1 (z_k - U_{k-1}^T x_{k-1}) for one eliminated after it (a shared track's second
+            // half), z_k the eliminated rhs less the eliminated offset and term columns times their steps.
+            let vertices = &self.vertices;
+            let eliminated_rhs = |k: usize| {
+                let block = &vertices[k];
                 let mut z = block.rhs - block.offset * offset_step;
                 for r in (0..R).filter(|r| block.radars[*r]) {
                     for (column, value) in block.terms[r].iter().zip(&solution[r]) {
                         z -= column * *value;
                     }
                 }
-                next = if k == last {
-                    block.diagonal * z
-                } else {
-                    block.diagonal * (z - block.upper * next)
-                };
+                z
+            };
+            // The vertex eliminated last: the shared one, or the track's last.
+            let last = shared
+                .filter(|shared| shared.track == t)
+                .map_or(track.first_vertex + track.vertex_count - 1, |shared| shared.vertex);
+            let at_last = vertices[last].diagonal * eliminated_rhs(last);
+            step.vertices[last] = at_last;
+            let mut next = at_last;
+            for k in (track.first_vertex..last).rev() {
+                next = vertices[k].diagonal * (eliminated_rhs(k) - vertices[k].upper * next);
                 step.vertices[k] = next;
+            }
+            let mut previous = at_last;
+            for k in last + 1..track.first_vertex + track.vertex_count {
+                previous = vertices[k].diagonal * (eliminated_rhs(k) - vertices[k - 1].upper.transpose() * previous);
+                step.vertices[k] = previous;
             }
         }
         Some(information)
@@ -977,7 +1131,8 @@ pub struct Reduced<const R: usize, S: Storage> {
 }
 
 /// A track's altitude offset once its vertices are eliminated: its pivot, right-hand side and coupling to the
-/// terms, what back substitution needs of it. A zero pivot for a track without one (no Mode C).
+/// terms, what back substitution needs of it. A zero pivot for a track without one (no Mode C). While the
+/// vertices are being eliminated, the same sums so far.
 #[derive(Clone, Copy, Debug)]
 struct EliminatedOffset<const R: usize> {
     pivot: f64,
@@ -991,106 +1146,219 @@ impl<const R: usize> EliminatedOffset<R> {
         rhs: 0.0,
         terms: [[0.0; TERMS]; R],
     };
+
+    /// The offset's sums before any vertex is eliminated: as assembled, damped by `lambda`.
+    fn damped(block: &TrackBlock<R>, lambda: f64) -> Self {
+        EliminatedOffset {
+            pivot: block.offset_diagonal * (1.0 + lambda),
+            rhs: block.offset_rhs,
+            terms: block.offset_terms,
+        }
+    }
+
+    /// Adds what the other half's vertices took from the same offset.
+    fn add(&mut self, other: &Self) {
+        self.pivot += other.pivot;
+        self.rhs += other.rhs;
+        for (value, other) in self.terms.as_flattened_mut().iter_mut().zip(other.terms.as_flattened()) {
+            *value += other;
+        }
+    }
+
+    /// Eliminates the offset of `track`, its vertices eliminated, into the term system; returns what back
+    /// substitution needs of it ([`Self::NONE`] for a track without an offset to estimate).
+    fn eliminate(self, track: &Track, terms: &mut TermMatrix<R>, rhs: &mut TermValues<f64, R>) -> Self {
+        if !track.has_pressure_altitude || self.pivot <= 0.0 {
+            return Self::NONE;
+        }
+        let flat = self.terms.as_flattened();
+        for i in 0..R * TERMS {
+            if flat[i] == 0.0 {
+                continue;
+            }
+            for j in 0..R * TERMS {
+                terms.add(i, j, -flat[i] * flat[j] / self.pivot);
+            }
+            rhs[i / TERMS][i % TERMS] -= flat[i] * (self.rhs / self.pivot);
+        }
+        self
+    }
 }
 
-/// One half's share of an elimination: its tracks, their vertex blocks (indexed from the span's first, consumed
-/// in place), track blocks and eliminated offsets, and what eliminating them changes in the term system.
+impl<const R: usize, const M: usize> VertexBlock<R, M> {
+    /// Carries the eliminated previous vertex of the track into this one: `L = U_prev^T D_prev^-1` (the previous
+    /// block's diagonal already holds `D_prev^-1`).
+    fn fill_from_previous(&mut self, previous: &Self, free: &[[bool; M]; R]) {
+        let lower = previous.upper.transpose() * previous.diagonal;
+        self.fill(previous, &lower, &previous.upper, free);
+    }
+
+    /// Carries the eliminated next vertex of the track into this one, the mirror of
+    /// [`Self::fill_from_previous`]: `L = U D_next^-1`, `U` this block's coupling to the next vertex.
+    fn fill_from_next(&mut self, next: &Self, free: &[[bool; M]; R]) {
+        let lower = self.upper * next.diagonal;
+        let coupling = self.upper.transpose();
+        self.fill(next, &lower, &coupling, free);
+    }
+
+    /// Subtracts `lower` times the eliminated neighbour's columns, and `lower coupling` (`coupling` the
+    /// neighbour's coupling to this vertex) from the diagonal.
+    fn fill(&mut self, neighbour: &Self, lower: &Matrix3<f64>, coupling: &Matrix3<f64>, free: &[[bool; M]; R]) {
+        self.diagonal -= lower * coupling;
+        for r in (0..R).filter(|r| neighbour.radars[*r]) {
+            self.radars[r] = true;
+            for i in (0..M).filter(|i| free[r][*i]) {
+                self.terms[r][i] -= lower * neighbour.terms[r][i];
+            }
+        }
+        self.offset -= lower * neighbour.offset;
+        self.rhs -= lower * neighbour.rhs;
+    }
+
+    /// Eliminates this vertex, damped and filled from its eliminated neighbours: its diagonal becomes `D^-1`,
+    /// and its Schur complement goes to `complement` (and through it to `terms`), `offset` and `rhs`. False when
+    /// the pivot is not positive definite.
+    fn eliminate(
+        &mut self,
+        complement: &mut Complement<R, M>,
+        offset: &mut EliminatedOffset<R>,
+        free: &[[bool; M]; R],
+        terms: &mut TermMatrix<R>,
+        rhs: &mut TermValues<f64, R>,
+    ) -> bool {
+        let Some(pivot) = Cholesky::new(self.diagonal) else {
+            return false;
+        };
+        self.diagonal = pivot.inverse();
+        let offset_scaled = self.diagonal * self.offset;
+        offset.pivot -= self.offset.dot(&offset_scaled);
+        offset.rhs -= offset_scaled.dot(&self.rhs);
+        if complement.columns_differ(&self.radars, free) {
+            complement.flush(terms);
+            complement.start(&self.radars, free);
+        }
+        complement.subtract(self, rhs, &mut offset.terms);
+        true
+    }
+}
+
+/// One half's share of an elimination: its tracks, the vertex blocks it owns (consumed in place) and its tracks'
+/// eliminated offsets, and what eliminating them changes in the term system. A shared track's vertices are
+/// eliminated towards the shared vertex, forwards in the first half and backwards in the second; the shared
+/// vertex and the track's offset are left for when both are done.
 struct SpanElimination<'a, const R: usize, const M: usize> {
-    span: Span,
+    span: &'a Span,
+    shared: Option<SharedVertex>,
+    /// Whether this is the second half, which sweeps a shared track backwards.
+    second: bool,
     vertices: &'a mut [VertexBlock<R, M>],
-    track_blocks: &'a [TrackBlock<R>],
-    offsets: &'a mut [EliminatedOffset<R>],
+    offsets: SpanBlocks<'a, EliminatedOffset<R>>,
     /// The change to the term matrix (the vertices' part in its upper triangle only) and right-hand side.
     terms: TermMatrix<R>,
     rhs: TermValues<f64, R>,
+    /// The shared track's offset as far as this half's vertices took it.
+    shared_offset: EliminatedOffset<R>,
     /// False when a pivot was not positive definite.
     solved: bool,
 }
 
 impl<'a, const R: usize, const M: usize> SpanElimination<'a, R, M> {
     fn new(
-        span: Span,
+        span: &'a Span,
+        shared: Option<SharedVertex>,
+        second: bool,
         vertices: &'a mut [VertexBlock<R, M>],
-        track_blocks: &'a [TrackBlock<R>],
-        offsets: &'a mut [EliminatedOffset<R>],
+        offsets: SpanBlocks<'a, EliminatedOffset<R>>,
     ) -> Self {
         SpanElimination {
             span,
+            shared,
+            second,
             vertices,
-            track_blocks,
             offsets,
             terms: TermMatrix::zeros(),
             rhs: [[0.0; TERMS]; R],
+            shared_offset: EliminatedOffset::NONE,
             solved: false,
         }
     }
 
-    /// Eliminates the span's tracks from the system damped by `lambda`, over the `free` term columns.
-    fn eliminate<S: Storage>(&mut self, problem: &Problem<R, S>, lambda: f64, free: &[[bool; M]; R]) {
-        let (first_vertex, first_track) = (self.span.vertices.start, self.span.tracks.start);
-        let vertices = &mut *self.vertices;
+    /// Eliminates the span's vertices and offsets from the system damped by `lambda`, over the `free` term
+    /// columns; `track_blocks` are every track's.
+    fn eliminate<S: Storage>(
+        &mut self,
+        problem: &Problem<R, S>,
+        track_blocks: &[TrackBlock<R>],
+        lambda: f64,
+        free: &[[bool; M]; R],
+    ) {
         let mut complement = Complement::<R, M>::new();
         for t in self.span.tracks.clone() {
             let track = &problem.tracks()[t];
-            let track_block = &self.track_blocks[t - first_track];
-            let mut offset_pivot = track_block.offset_diagonal * (1.0 + lambda);
-            let mut offset_terms = track_block.offset_terms;
-            let mut offset_rhs = track_block.offset_rhs;
-            // Forward block LDL^T sweep along the track.
-            for k in track.vertices() {
-                let local = k - first_vertex;
-                if k > track.first_vertex {
-                    let (eliminated, rest) = vertices.split_at_mut(local);
-                    let (previous, block) = (&eliminated[local - 1], &mut rest[0]);
-                    // L_k = U_{k-1}^T D_{k-1}^-1; the previous block's diagonal already holds D_{k-1}^-1.
-                    let lower = previous.upper.transpose() * previous.diagonal;
-                    block.diagonal -= lower * previous.upper;
-                    for r in (0..R).filter(|r| previous.radars[*r]) {
-                        block.radars[r] = true;
-                        for i in (0..M).filter(|i| free[r][*i]) {
-                            block.terms[r][i] -= lower * previous.terms[r][i];
-                        }
-                    }
-                    block.offset -= lower * previous.offset;
-                    block.rhs -= lower * previous.rhs;
-                }
-                let block = &mut vertices[local];
-                damp(&mut block.diagonal, lambda);
-                let Some(pivot) = Cholesky::new(block.diagonal) else {
-                    return;
-                };
-                block.diagonal = pivot.inverse();
-                let block = &vertices[local];
-                // Schur complement contributions Z^T D^-1 Z.
-                let offset_scaled = block.diagonal * block.offset;
-                offset_pivot -= block.offset.dot(&offset_scaled);
-                offset_rhs -= offset_scaled.dot(&block.rhs);
-                if complement.columns_differ(&block.radars, free) {
-                    complement.flush(&mut self.terms);
-                    complement.start(&block.radars, free);
-                }
-                complement.subtract(block, &mut self.rhs, &mut offset_terms);
+            let shared = self.shared.filter(|shared| shared.track == t);
+            let mut offset = match (shared, self.second) {
+                (Some(_), true) => EliminatedOffset::NONE,
+                _ => EliminatedOffset::damped(&track_blocks[t], lambda),
+            };
+            let own = self.span.own_vertices(track);
+            let solved = match (shared, self.second) {
+                (None, _) => self.sweep(own, false, &mut complement, &mut offset, lambda, free),
+                // The shared vertex is the first half's, but eliminated last.
+                (Some(shared), false) => self.sweep(
+                    own.start..shared.vertex,
+                    false,
+                    &mut complement,
+                    &mut offset,
+                    lambda,
+                    free,
+                ),
+                (Some(_), true) => self.sweep(own, true, &mut complement, &mut offset, lambda, free),
+            };
+            if !solved {
+                return;
             }
             complement.flush(&mut self.terms);
-            if track.has_pressure_altitude && offset_pivot > 0.0 {
-                let flat = offset_terms.as_flattened();
-                for i in 0..R * TERMS {
-                    if flat[i] == 0.0 {
-                        continue;
-                    }
-                    for j in 0..R * TERMS {
-                        self.terms.add(i, j, -flat[i] * flat[j] / offset_pivot);
-                    }
-                    self.rhs[i / TERMS][i % TERMS] -= flat[i] * (offset_rhs / offset_pivot);
-                }
-                self.offsets[t - first_track] = EliminatedOffset {
-                    pivot: offset_pivot,
-                    rhs: offset_rhs,
-                    terms: offset_terms,
-                };
+            if shared.is_some() {
+                self.shared_offset = offset;
+            } else {
+                *self.offsets.get_mut(t) = offset.eliminate(track, &mut self.terms, &mut self.rhs);
             }
         }
         self.solved = true;
+    }
+
+    /// Eliminates the vertices `vertices` of one track in turn, forwards (each filled from the one before) or
+    /// backwards (from the one after); false when a pivot is not positive definite.
+    fn sweep(
+        &mut self,
+        vertices: Range<usize>,
+        backwards: bool,
+        complement: &mut Complement<R, M>,
+        offset: &mut EliminatedOffset<R>,
+        lambda: f64,
+        free: &[[bool; M]; R],
+    ) -> bool {
+        let local = vertices.start - self.span.vertices.start..vertices.end - self.span.vertices.start;
+        let blocks = &mut self.vertices[local];
+        let count = blocks.len();
+        for step in 0..count {
+            let index = if backwards { count - 1 - step } else { step };
+            // Damped as assembled: the system solved is `N + lambda diag N` whichever way it is eliminated.
+            damp(&mut blocks[index].diagonal, lambda);
+            if step > 0 {
+                if backwards {
+                    let (head, tail) = blocks.split_at_mut(index + 1);
+                    head[index].fill_from_next(&tail[0], free);
+                } else {
+                    let (head, tail) = blocks.split_at_mut(index);
+                    tail[0].fill_from_previous(&head[index - 1], free);
+                }
+            }
+            if !blocks[index].eliminate(complement, offset, free, &mut self.terms, &mut self.rhs) {
+                return false;
+            }
+        }
+        true
     }
 }
 
@@ -1317,6 +1585,118 @@ fn cholesky_invert<const R: usize>(matrix: &mut TermMatrix<R>) -> bool {
 mod tests {
     use super::*;
     use crate::solve::InTurn;
+
+    /// Dividing the tracks in halves anywhere, between tracks or inside one, solves the same system as not
+    /// dividing them: the same cost, steps and term information to rounding, damped and undamped. With time
+    /// biases of seconds, plots near a shared vertex fall in the other half's segments.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_division_anywhere_solves_the_undivided_system() {
+        extern crate std;
+        use crate::problem::ProblemConfig;
+        use crate::scenario::build_problem;
+        use crate::sim::{Scenario, TestOptions};
+        use crate::solve::fork::halves_at;
+        use crate::solve::report::{free_terms, time_gauge, ResidualStatistics};
+        use crate::storage::Fixed;
+        use rand_core::SeedableRng;
+        use std::boxed::Box;
+
+        type Mixed = Fixed<16, 512, 4096>;
+        let scenario = Scenario::<4, 16, 8>::mixed(&TestOptions::default(), 3).expect("fits");
+        let noise = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let problem: Box<Problem<4, Mixed>> =
+            Box::new(build_problem(&scenario, &noise, ProblemConfig::default()).expect("fits"));
+        let mut estimate = Box::new(Estimate::from_plots(&*problem));
+        for (r, errors) in estimate.radar_errors.iter_mut().enumerate() {
+            errors.time_bias_s = [2.5, -3.0, 0.7, -1.2][r];
+            errors.azimuth_bias_rad = 1e-3 * r as f64;
+            errors.range_bias_m = 30.0;
+        }
+        let solve = |vertex: usize, lambda: f64| {
+            let mut normal = Box::new(NormalEquations::<4, Mixed>::new());
+            // As a solve sets them: the terms the plots can determine, and the time gauge.
+            let free = free_terms(&*problem, TermSet::ALL);
+            normal.fixed = free.map(TermSet::complement);
+            normal.time_gauge = time_gauge(&*problem, &free).1;
+            let loss = problem.final_loss();
+            let halves = halves_at(&*problem, vertex);
+            let cost = normal.assemble_into(&problem, &estimate, loss, &InTurn, None, halves.clone());
+            let (pass_cost, _) = ResidualStatistics::at_divided(&problem, &estimate, &InTurn, &halves);
+            let mut step = estimate.clone();
+            let information = normal
+                .solve(&problem, lambda, &InTurn, &mut step)
+                .unwrap_or_else(|| panic!("definite at {vertex} {lambda}"));
+            (halves, cost, pass_cost, step, information)
+        };
+        let tracks = problem.tracks();
+        let mut shared_tracks = 0;
+        for lambda in [1e-6, 1e-3] {
+            let (_, whole_cost, whole_pass_cost, whole_step, whole_information) = solve(problem.vertex_count(), lambda);
+            // The cost-alone pass against the whole problem's own sum (the assembly adds the time gauge's).
+            assert!((whole_pass_cost - problem.cost(&estimate)).abs() <= 1e-12 * whole_pass_cost);
+            let largest = |values: &mut dyn Iterator<Item = f64>| values.fold(0.0, |a: f64, b| a.max(b.abs()));
+            let vertex_scale = largest(&mut whole_step.vertices.iter().flat_map(|v| v.iter().copied()));
+            let offset_scale = largest(&mut whole_step.altitude_offsets_m.iter().copied());
+            let divisions = tracks.iter().flat_map(|track| {
+                let last = track.first_vertex + track.vertex_count - 1;
+                [
+                    track.first_vertex,
+                    track.first_vertex + 1,
+                    (track.first_vertex + last) / 2,
+                    last - 1,
+                ]
+            });
+            for vertex in divisions {
+                let (halves, cost, pass_cost, step, information) = solve(vertex, lambda);
+                shared_tracks += usize::from(halves.shared.is_some());
+                assert!(
+                    (cost - whole_cost).abs() <= 1e-9 * whole_cost,
+                    "at {vertex}: {cost} vs {whole_cost}"
+                );
+                assert!(
+                    (pass_cost - whole_pass_cost).abs() <= 1e-9 * whole_pass_cost,
+                    "at {vertex}: {pass_cost}"
+                );
+                for (got, want) in step.vertices.iter().zip(whole_step.vertices.iter()) {
+                    assert!(
+                        (got - want).amax() <= 1e-9 * vertex_scale,
+                        "at {vertex}: {got} vs {want}"
+                    );
+                }
+                for (got, want) in step.altitude_offsets_m.iter().zip(whole_step.altitude_offsets_m.iter()) {
+                    assert!(
+                        (got - want).abs() <= 1e-9 * offset_scale,
+                        "at {vertex}: {got} vs {want}"
+                    );
+                }
+                for (got, want) in step.radar_errors.iter().zip(&whole_step.radar_errors) {
+                    for term in Term::ALL {
+                        let (got, want) = (got.get(term), want.get(term));
+                        assert!(
+                            (got - want).abs() <= 1e-9 * want.abs(),
+                            "at {vertex}: {term:?} {got} vs {want}"
+                        );
+                    }
+                }
+                let size = TermMatrix::<4>::SIZE;
+                for i in 0..size {
+                    for j in 0..size {
+                        let scale = libm::sqrt(whole_information.get(i, i) * whole_information.get(j, j));
+                        let difference = information.get(i, j) - whole_information.get(i, j);
+                        assert!(
+                            difference.abs() <= 1e-9 * scale,
+                            "at {vertex}: ({i}, {j}) off by {difference}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            shared_tracks >= 2 * 2 * tracks.len(),
+            "divisions inside tracks: {shared_tracks}"
+        );
+    }
 
     #[test]
     fn cholesky_inverse_of_a_known_matrix() {

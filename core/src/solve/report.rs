@@ -1,8 +1,10 @@
 //! What a solve returns: per radar every error term, its uncertainty and its status, and how the solve ended.
 
+use core::ops::Range;
+
 use heapless::Vec;
 
-use super::fork::{fork_for, halves, Fork, Span};
+use super::fork::{halves, Fork, Halves, Span};
 use super::normal::{global_index, observable_covariance, NormalEquations, TermCovariance, TermMatrix};
 use super::{Estimate, SegmentHeights, TrackPoint};
 use crate::math::{atan2, wrap_pi};
@@ -379,31 +381,49 @@ impl<const R: usize> ResidualStatistics<R> {
     /// pseudo-observation), and the statistics there: one pass over the plots, without derivatives, in the two
     /// halves of the tracks as `fork` runs them.
     pub(crate) fn at<S: Storage>(problem: &Problem<R, S>, estimate: &Estimate<R, S>, fork: &dyn Fork) -> (f64, Self) {
-        let [first_span, second_span] = halves(problem);
-        let fork = fork_for(fork, [&first_span, &second_span]);
-        let mut halves = [(first_span, 0.0, Self::ZERO), (second_span, 0.0, Self::ZERO)];
+        Self::at_divided(problem, estimate, fork, &halves(problem))
+    }
+
+    /// [`Self::at`] over the halves `halves`.
+    pub(crate) fn at_divided<S: Storage>(
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
+        fork: &dyn Fork,
+        halves: &Halves,
+    ) -> (f64, Self) {
+        let fork = halves.fork(fork);
+        let [first_window, second_window] = halves.windows(problem, estimate);
+        let [first_span, second_span] = &halves.spans;
+        let mut halves = [
+            (first_span, first_window, 0.0, Self::ZERO),
+            (second_span, second_window, 0.0, Self::ZERO),
+        ];
         let [first, second] = &mut halves;
         fork.join(&mut || Self::add_span(problem, estimate, first), &mut || {
             Self::add_span(problem, estimate, second)
         });
         let mut statistics = Self::ZERO;
         let mut cost = 0.0;
-        for (_, half_cost, half_statistics) in &halves {
+        for (_, _, half_cost, half_statistics) in &halves {
             cost += half_cost;
             statistics.add(half_statistics);
         }
         (cost, statistics)
     }
 
-    /// Adds the cost and statistics of the plots and height priors of `span`'s tracks at `estimate`.
+    /// Adds the cost and statistics at `estimate` of the plots of `span`'s segments among those of `window`,
+    /// and of the height priors of its vertices.
     fn add_span<S: Storage>(
         problem: &Problem<R, S>,
         estimate: &Estimate<R, S>,
-        (span, cost, statistics): &mut (Span, f64, Self),
+        (span, window, cost, statistics): &mut (&Span, Range<usize>, f64, Self),
     ) {
         let mut heights = SegmentHeights::new();
-        for tracked in &problem.plots()[span.plots.clone()] {
+        for tracked in &problem.plots()[window.clone()] {
             let point = estimate.track_point(problem, tracked);
+            if !span.segments.contains(&point.vertex) {
+                continue;
+            }
             let mut residual = ResidualValues::empty();
             problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
             let squared = residual.squared_norm();
@@ -419,7 +439,7 @@ impl<const R: usize> ResidualStatistics<R> {
                 weight < 1.0,
             );
         }
-        let prior = problem.height_prior_cost_of(estimate, span.tracks.clone());
+        let prior = problem.height_prior_cost_of(estimate, span);
         statistics.add_prior(prior);
         *cost += prior;
     }
