@@ -203,6 +203,40 @@ mod tests {
     use rand_core::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
 
+    /// Wherever the division falls and whatever the time biases (up to a hundred seconds, past several
+    /// vertices), each plot is taken by one half exactly: in that half's window and of its segments.
+    #[test]
+    fn every_plot_is_one_halfs_whatever_the_time_biases() {
+        let scenario = Scenario::<4, 16, 8>::mixed(&TestOptions::default(), 3).expect("fits");
+        let seed = Xoshiro256PlusPlus::seed_from_u64(3);
+        let problem: Problem<4, Fixed<16, 2048, 8192>> =
+            build_problem(&scenario, &seed, ProblemConfig::default()).expect("fits");
+        let mut estimate = Estimate::from_plots(&problem);
+        for biases in [
+            [0.0; 4],
+            [0.3, -0.2, 0.1, -0.05],
+            [3.0, -2.5, 0.7, -1.2],
+            [-100.0, 30.0, 0.0, 10.0],
+        ] {
+            for (errors, bias) in estimate.radar_errors.iter_mut().zip(biases) {
+                errors.time_bias_s = bias;
+            }
+            for vertex in 0..=problem.vertex_count() {
+                let halves = halves_at(&problem, vertex);
+                let windows = halves.windows(&problem, &estimate);
+                for (index, tracked) in problem.plots().iter().enumerate() {
+                    let (segment, _) = problem.locate(tracked, biases[usize::from(tracked.radar)]);
+                    let takers = (0..2)
+                        .filter(|&half| {
+                            windows[half].contains(&index) && halves.spans[half].segments.contains(&segment)
+                        })
+                        .count();
+                    assert_eq!(takers, 1, "plot {index} at division {vertex}, biases {biases:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_halves_cover_the_problem_and_divide_the_plots_most_evenly() {
         for aircraft in 1..=7 {

@@ -630,8 +630,8 @@ impl<const R: usize, const M: usize> SpanAssembly<'_, R, M> {
         for index in window.clone() {
             let tracked = &problem.plots()[index];
             let point = estimate.track_point(problem, tracked);
-            // A time bias can move the point into a neighbouring segment, but never off its own track; near a
-            // shared vertex, into the other half's.
+            // A time bias can move the point into other segments of its track (never off it); near a shared
+            // vertex, into the other half's.
             if !span.segments.contains(&point.vertex) {
                 continue;
             }
@@ -999,26 +999,9 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             let [first_offset, second_offset] = spans.map(|span| span.shared_offset);
             let mut offset = first_offset;
             offset.add(&second_offset);
-            let vertex = shared.vertex;
-            let (before, rest) = self.vertices.split_at_mut(vertex);
-            let (block, after) = rest.split_at_mut(1);
-            let (previous, block, next) = (&before[vertex - 1], &mut block[0], &after[0]);
-            damp(&mut block.diagonal, lambda);
-            block.fill_from_previous(previous, &free);
-            block.fill_from_next(next, &free);
-            let mut complement = Complement::<R, M>::new();
-            if !block.eliminate(
-                &mut complement,
-                &mut offset,
-                &free,
-                &mut reduced.terms,
-                &mut reduced.rhs,
-            ) {
+            if !self.eliminate_shared(problem, shared, offset, lambda, &free, &mut reduced) {
                 return None;
             }
-            complement.flush(&mut reduced.terms);
-            reduced.offsets[shared.track] =
-                offset.eliminate(&problem.tracks()[shared.track], &mut reduced.terms, &mut reduced.rhs);
         }
         // The vertices' complement went to the upper triangle only; the rest of the matrix is symmetric.
         let flat = reduced.terms.flat_mut();
@@ -1029,6 +1012,36 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
             }
         }
         Some(reduced)
+    }
+
+    /// Eliminates the shared vertex, damped and filled from both sides, and then its track's offset (`offset`,
+    /// as far as both halves took it) into `reduced`; false when the pivot is not positive definite. Out of line,
+    /// so that its complement's buffer is not on the stack while the halves run.
+    #[inline(never)]
+    fn eliminate_shared(
+        &mut self,
+        problem: &Problem<R, S>,
+        shared: SharedVertex,
+        mut offset: EliminatedOffset<R>,
+        lambda: f64,
+        free: &[[bool; M]; R],
+        reduced: &mut Reduced<R, S>,
+    ) -> bool {
+        let vertex = shared.vertex;
+        let (before, rest) = self.vertices.split_at_mut(vertex);
+        let (block, after) = rest.split_at_mut(1);
+        let (previous, block, next) = (&before[vertex - 1], &mut block[0], &after[0]);
+        damp(&mut block.diagonal, lambda);
+        block.fill_from_previous(previous, free);
+        block.fill_from_next(next, free);
+        let mut complement = Complement::<R, M>::new();
+        if !block.eliminate(&mut complement, &mut offset, free, &mut reduced.terms, &mut reduced.rhs) {
+            return false;
+        }
+        complement.flush(&mut reduced.terms);
+        reduced.offsets[shared.track] =
+            offset.eliminate(&problem.tracks()[shared.track], &mut reduced.terms, &mut reduced.rhs);
+        true
     }
 
     /// Solves the damped system into `step`, holding fixed terms at a zero step. Consumes the assembled
@@ -1613,15 +1626,32 @@ mod tests {
             errors.azimuth_bias_rad = 1e-3 * r as f64;
             errors.range_bias_m = 30.0;
         }
-        let solve = |vertex: usize, lambda: f64| {
-            let mut normal = Box::new(NormalEquations::<4, Mixed>::new());
-            // As a solve sets them: the terms the plots can determine, and the time gauge.
-            let free = free_terms(&*problem, TermSet::ALL);
-            normal.fixed = free.map(TermSet::complement);
-            normal.time_gauge = time_gauge(&*problem, &free).1;
+        // One workspace throughout, as a solver keeps it: each assembly clears what the one before left.
+        let mut normal = Box::new(NormalEquations::<4, Mixed>::new());
+        // As a solve sets them: the terms the plots can determine, and the time gauge.
+        let free = free_terms(&*problem, TermSet::ALL);
+        normal.fixed = free.map(TermSet::complement);
+        normal.time_gauge = time_gauge(&*problem, &free).1;
+        let mut solve = |vertex: usize, lambda: f64| {
             let loss = problem.final_loss();
             let halves = halves_at(&*problem, vertex);
             let cost = normal.assemble_into(&problem, &estimate, loss, &InTurn, None, halves.clone());
+            // Assembled couplings to the next vertex are symmetric (sums of `g g^T`); made not, so that a
+            // transposition in the mirrored sweep or its back substitution shows. A coupling `P` added with
+            // `|P| I` on both vertices' diagonals adds a positive semi-definite matrix: the system stays definite.
+            for k in 1..normal.vertices.len() {
+                let (head, tail) = normal.vertices.split_at_mut(k);
+                let (block, next) = (&mut head[k - 1], &mut tail[0]);
+                let size = 1e-3 * block.diagonal.amax();
+                let (east_north, north_east) = (size * (1.0 + (k % 3) as f64), -size);
+                block.upper[(0, 1)] += east_north;
+                block.upper[(1, 0)] += north_east;
+                let bound = libm::fabs(east_north) + libm::fabs(north_east);
+                for axis in 0..3 {
+                    block.diagonal[(axis, axis)] += bound;
+                    next.diagonal[(axis, axis)] += bound;
+                }
+            }
             let (pass_cost, _) = ResidualStatistics::at_divided(&problem, &estimate, &InTurn, &halves);
             let mut step = estimate.clone();
             let information = normal
@@ -1645,6 +1675,7 @@ mod tests {
                     track.first_vertex + 1,
                     (track.first_vertex + last) / 2,
                     last - 1,
+                    last,
                 ]
             });
             for vertex in divisions {
