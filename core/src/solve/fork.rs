@@ -70,6 +70,16 @@ pub(crate) struct Span {
 }
 
 impl Span {
+    /// All of `problem`: what one half holds when the other is empty.
+    pub fn whole<const R: usize, S: Storage>(problem: &Problem<R, S>) -> Self {
+        Span {
+            tracks: 0..problem.tracks().len(),
+            vertices: 0..problem.vertex_count(),
+            segments: 0..problem.vertex_count(),
+            plots: 0..problem.plots().len(),
+        }
+    }
+
     /// The vertices of `track` that this half owns.
     pub fn own_vertices(&self, track: &Track) -> Range<usize> {
         let all = track.vertices();

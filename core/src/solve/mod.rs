@@ -552,13 +552,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
 
     /// The height priors' cost at `estimate`, over every vertex.
     pub fn height_prior_cost(&self, estimate: &Estimate<R, S>) -> f64 {
-        let whole = fork::Span {
-            tracks: 0..self.tracks().len(),
-            vertices: 0..self.vertex_count(),
-            segments: 0..self.vertex_count(),
-            plots: 0..self.plots().len(),
-        };
-        self.height_prior_cost_of(estimate, &whole)
+        self.height_prior_cost_of(estimate, &fork::Span::whole(self))
     }
 
     /// The height priors' cost at `estimate`, over the vertices `span` owns.
