@@ -128,7 +128,7 @@ pub struct LevenbergMarquardt<const R: usize, S: Storage, const M: usize = TERMS
     information: Option<TermMatrix<R>>,
     /// The plots beyond the outlier cap or near it at the last assembly, with their sides.
     cap_sides: CapSides,
-    /// How the passes over the plots and the elimination run their two halves of the tracks.
+    /// How the passes over the plots and the elimination run their two halves ([`super::fork`]).
     fork: &'static dyn Fork,
 }
 

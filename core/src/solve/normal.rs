@@ -731,7 +731,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
         }
     }
 
-    /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`, the two halves of the tracks as
+    /// Builds `J^T W J` and `-J^T W e` at `estimate`, `W` the weights of `loss`, the two halves of the problem as
     /// `fork` runs them; returns the cost there.
     pub fn assemble(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, loss: Loss, fork: &dyn Fork) -> f64 {
         self.assemble_into(problem, estimate, loss, fork, None, halves(problem))
@@ -925,7 +925,7 @@ impl<const R: usize, S: Storage, const M: usize> NormalEquations<R, S, M> {
     }
 
     /// Eliminates every track unknown from the damped system `N + lambda diag N` (in place: the vertex blocks
-    /// are consumed), the two halves of the tracks as `fork` runs them, and returns the reduced term system.
+    /// are consumed), the two halves of the problem as `fork` runs them, and returns the reduced term system.
     /// `None` when a pivot is not positive definite.
     pub fn reduce(&mut self, problem: &Problem<R, S>, lambda: f64, fork: &dyn Fork) -> Option<Reduced<R, S>> {
         debug_assert_eq!(

@@ -379,7 +379,7 @@ impl<const R: usize> ResidualStatistics<R> {
 
     /// The cost at `estimate` under the final loss, with the height priors (without the time gauge's
     /// pseudo-observation), and the statistics there: one pass over the plots, without derivatives, in the two
-    /// halves of the tracks as `fork` runs them.
+    /// halves of the problem as `fork` runs them.
     pub(crate) fn at<S: Storage>(problem: &Problem<R, S>, estimate: &Estimate<R, S>, fork: &dyn Fork) -> (f64, Self) {
         Self::at_divided(problem, estimate, fork, &halves(problem))
     }
