@@ -1309,25 +1309,16 @@ impl<'a, const R: usize, const M: usize> SpanElimination<'a, R, M> {
         for t in self.span.tracks.clone() {
             let track = &problem.tracks()[t];
             let shared = self.shared.filter(|shared| shared.track == t);
-            let mut offset = match (shared, self.second) {
-                (Some(_), true) => EliminatedOffset::NONE,
-                _ => EliminatedOffset::damped(&track_blocks[t], lambda),
-            };
             let own = self.span.own_vertices(track);
-            let solved = match (shared, self.second) {
-                (None, _) => self.sweep(own, false, &mut complement, &mut offset, lambda, free),
+            let damped = || EliminatedOffset::damped(&track_blocks[t], lambda);
+            let (mut offset, vertices, backwards) = match (shared, self.second) {
+                (None, _) => (damped(), own, false),
                 // The shared vertex is the first half's, but eliminated last.
-                (Some(shared), false) => self.sweep(
-                    own.start..shared.vertex,
-                    false,
-                    &mut complement,
-                    &mut offset,
-                    lambda,
-                    free,
-                ),
-                (Some(_), true) => self.sweep(own, true, &mut complement, &mut offset, lambda, free),
+                (Some(shared), false) => (damped(), own.start..shared.vertex, false),
+                // The first half's share of the offset holds its assembled sums.
+                (Some(_), true) => (EliminatedOffset::NONE, own, true),
             };
-            if !solved {
+            if !self.sweep(vertices, backwards, &mut complement, &mut offset, lambda, free) {
                 return;
             }
             complement.flush(&mut self.terms);
