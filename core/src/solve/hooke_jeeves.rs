@@ -16,7 +16,8 @@
 //! only repeat their failures. Before each reduction a few random perturbations drawn from the caller's RNG
 //! (scaled to the current steps) are tried, which is what gets the search along the narrow valleys where
 //! single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a row have
-//! each gained less than [`HookeJeevesConfig::converged_cost_decrease`], a cost a small fraction of one sigma
+//! each left less than [`HookeJeevesConfig::converged_cost_decrease`] for the smaller steps to gain, as their own
+//! gain foretells, a cost a small fraction of one sigma
 //! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use crate::storage::{Buffer, Storage};
@@ -61,11 +62,14 @@ pub struct HookeJeevesConfig {
     pub step_reduction: f64,
     /// Stop once the steps have shrunk by this factor.
     pub step_reduction_limit: f64,
-    /// Stop, before that, once two step sizes in a row have each lowered the cost, by less than this. The cost
-    /// is a sum of squared residuals in sigmas: near the minimum, a point whose cost exceeds the minimum's by `e`
-    /// has every unknown within `sqrt(e)` of its standard deviation from the minimum's, and a step size gains
-    /// about what is left (see docs/algorithm.md). Two in a row, since a step too large for the distance left can
-    /// gain a sliver by hopping across the minimum; the next, smaller, then gains the rest.
+    /// Stop, before that, once two step sizes in a row have each left less than this for the smaller steps to
+    /// gain. The cost is a sum of squared residuals in sigmas: near the minimum, a point whose cost exceeds the
+    /// minimum's by `e` has every unknown within `sqrt(e)` of its standard deviation from the minimum's. What is
+    /// left after a step size is foretold by what it gained: near the minimum the cost is quadratic, so each step
+    /// size gains `step_reduction²` of what the one before gained, and all the smaller ones together
+    /// `step_reduction² / (1 - step_reduction²)` of it (seen on the paper-size problem: 0.03 to 0.07 a step
+    /// size, for 0.04). Two in a row, since a step too large for the distance left can gain a sliver by hopping
+    /// across the minimum; the next, smaller, then gains the rest (docs/algorithm.md).
     pub converged_cost_decrease: f64,
     pub max_sweeps: usize,
     /// Random perturbations tried before each step reduction.
@@ -270,7 +274,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             Termination::Diverged
         };
         let mut sweeps = 0;
-        let mut small_gains = SmallGains::new(config.converged_cost_decrease, cost);
+        let mut small_gains = SmallGains::new(config.converged_cost_decrease, config.step_reduction, cost);
         debug_assert!(
             0.0 < config.step_reduction && config.step_reduction < 1.0,
             "steps that do not shrink never converge"
@@ -884,31 +888,36 @@ impl<const R: usize, S: Storage> FailedMoves<R, S> {
     }
 }
 
-/// The stop of [`HookeJeevesConfig::converged_cost_decrease`]: how many step sizes in a row have each lowered the
-/// cost, by less than `threshold`.
+/// The stop of [`HookeJeevesConfig::converged_cost_decrease`]: how many step sizes in a row have each left less than
+/// `threshold` for the smaller steps to gain, as foretold by their own gain.
 #[derive(Clone, Copy, Debug)]
 struct SmallGains {
     threshold: f64,
+    /// What the step sizes after one are foretold to gain together, per unit of its gain.
+    left_per_gain: f64,
     start_cost: f64,
     in_a_row: usize,
 }
 
 impl SmallGains {
-    /// The first step size starts at `cost`.
-    fn new(threshold: f64, cost: f64) -> Self {
+    /// The first step size starts at `cost`; each is `step_reduction` of the one before.
+    fn new(threshold: f64, step_reduction: f64, cost: f64) -> Self {
+        // What each step size gains of what the one before did, near the minimum.
+        let ratio = step_reduction * step_reduction;
         SmallGains {
             threshold,
+            left_per_gain: ratio / (1.0 - ratio),
             start_cost: cost,
             in_a_row: 0,
         }
     }
 
-    /// Ends the current step size at `cost`, the next starting there; true once two in a row gained less than
-    /// the threshold. A step size that gained nothing says only that it was too large, and breaks the run.
+    /// Ends the current step size at `cost`, the next starting there; true once two in a row left less than the
+    /// threshold. A step size that gained nothing says only that it was too large, and breaks the run.
     fn end_step_size(&mut self, cost: f64) -> bool {
         let gain = self.start_cost - cost;
         self.start_cost = cost;
-        self.in_a_row = if gain > 0.0 && gain < self.threshold {
+        self.in_a_row = if gain > 0.0 && gain * self.left_per_gain < self.threshold {
             self.in_a_row + 1
         } else {
             0
@@ -1012,12 +1021,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn two_small_gains_in_a_row_stop_the_search() {
-        let mut gains = SmallGains::new(1e-3, 100.0);
-        // Large, small, large (a hop across the minimum, then the rest), nothing (steps too large), small, small.
-        let ends = [90.0, 89.9995, 80.0, 80.0, 79.9999, 79.9998];
-        let stops: [bool; 6] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
-        assert_eq!(stops, [false, false, false, false, false, true]);
+    fn two_step_sizes_in_a_row_leaving_little_stop_the_search() {
+        // Steps shrinking to a fifth: each step size is foretold to gain a 25th of the one before, and all the
+        // smaller ones together a 24th, so a gain leaves less than 1e-3 below 0.024.
+        let mut gains = SmallGains::new(1e-3, 0.2, 100.0);
+        // Large, small, large (a hop across the minimum, then the rest), nothing (steps too large), small, just
+        // too large, small, small.
+        let ends = [90.0, 89.98, 80.0, 80.0, 79.98, 79.955, 79.935, 79.934];
+        let stops: [bool; 8] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
+        assert_eq!(stops, [false, false, false, false, false, false, false, true]);
     }
 
     /// The paper-size problem (boxed: a few hundred kilobytes) and LM's minimum of it.
