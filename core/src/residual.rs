@@ -28,9 +28,10 @@ use crate::radar::{RadarErrors, SensorKind, Term, TERMS};
 use crate::storage::Storage;
 
 /// Where a plot's residual components go as they are computed: with their derivatives ([`PlotResidual`], for
-/// the normal equations) or as values alone ([`ResidualValues`], for the passes that need only the cost, where
-/// the derivatives would be computed and copied for nothing). Inlined, so that the values' sink leaves the
-/// derivatives' arithmetic dead.
+/// the normal equations), as values alone ([`ResidualValues`], for the passes that want the components, where
+/// the derivatives would be computed and copied for nothing) or as their squared norm alone ([`SquaredNorm`],
+/// for the passes that want only the cost). Inlined, so that a sink's unused arguments leave their arithmetic
+/// dead.
 pub trait Components: Sized {
     fn empty() -> Self;
     /// Empties `self` for the next plot.
@@ -48,12 +49,14 @@ pub trait Components: Sized {
         d_offset: f64,
         velocity: &Vector3<f64>,
     );
-    /// The components' values.
-    fn values(&self) -> &[f64];
+    /// The sum of the components' squares, in the order they came.
+    fn squared_norm(&self) -> f64;
+}
 
-    fn squared_norm(&self) -> f64 {
-        self.values().iter().map(|v| v * v).sum()
-    }
+/// The sum of squares of components `values`, in order.
+#[inline(always)]
+fn squares(values: &[f64]) -> f64 {
+    values.iter().map(|v| v * v).sum()
 }
 
 /// Up to three residual components of one plot and their derivatives.
@@ -101,8 +104,8 @@ impl Components for PlotResidual {
     }
 
     #[inline(always)]
-    fn values(&self) -> &[f64] {
-        &self.values[..self.len]
+    fn squared_norm(&self) -> f64 {
+        squares(&self.values[..self.len])
     }
 }
 
@@ -130,8 +133,29 @@ impl Components for ResidualValues {
     }
 
     #[inline(always)]
-    fn values(&self) -> &[f64] {
-        &self.values[..self.len]
+    fn squared_norm(&self) -> f64 {
+        squares(&self.values[..self.len])
+    }
+}
+
+/// The squared norm of one plot's residual, summed as its components come: what a cost wants of them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SquaredNorm(f64);
+
+impl Components for SquaredNorm {
+    #[inline(always)]
+    fn empty() -> Self {
+        SquaredNorm(0.0)
+    }
+
+    #[inline(always)]
+    fn push(&mut self, value: f64, _: Vector3<f64>, _: [f64; TERMS], _: f64, _: &Vector3<f64>) {
+        self.0 += value * value;
+    }
+
+    #[inline(always)]
+    fn squared_norm(&self) -> f64 {
+        self.0
     }
 }
 
@@ -280,7 +304,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// two signs), the track point's height from `height_m`, asked for once and only if a residual needs it: each
     /// equal to what [`Self::residual_with_height`] gives. Under maximum likelihood the point's range and azimuth
     /// from the radar, most of the work, are computed once.
-    pub(crate) fn residual_values_for_both(
+    pub(crate) fn residual_values_for_both<C: Components>(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
@@ -288,8 +312,8 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: [&RadarErrors; 2],
         offsets_m: [f64; 2],
         mut height_m: impl FnMut() -> f64,
-    ) -> [ResidualValues; 2] {
-        let mut residuals = [ResidualValues::empty(); 2];
+    ) -> [C; 2] {
+        let mut residuals = [C::empty(), C::empty()];
         let known_height_m = OnceCell::new();
         let mut height = || (*known_height_m.get_or_init(&mut height_m), Vector3::zeros());
         match (

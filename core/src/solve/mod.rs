@@ -12,7 +12,7 @@ mod normal;
 pub mod report;
 
 use crate::math::{cos, sin, wrap_pi};
-use crate::residual::{Components, ResidualValues};
+use crate::residual::{Components, SquaredNorm};
 use nalgebra::Vector3;
 
 use crate::plot::Altitude;
@@ -394,7 +394,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let point = estimate.track_point(self, tracked);
         // The values alone want no gradient of the height.
         let height = || (heights.height_at(self, estimate, &point), Vector3::zeros());
-        let mut residual = ResidualValues::empty();
+        let mut residual = SquaredNorm::empty();
         self.track_point_residual(estimate, tracked, &point, height, &mut residual);
         let squared = residual.squared_norm();
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
@@ -414,7 +414,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
         let height_m = || heights.height_at(self, estimate, &point);
-        let residuals =
+        let residuals: [SquaredNorm; 2] =
             self.residual_values_for_both(tracked, &point.position, &point.velocity, errors, offsets_m, height_m);
         let loss = self.final_loss().scaled(self.plot_scale(tracked));
         residuals.map(|residual| loss.apply(residual.squared_norm()).0)
@@ -652,6 +652,35 @@ pub(crate) mod tests {
                 apart > problem.plots().len() / 2,
                 "{weighting:?}: {apart} plots' signs cost differently"
             );
+        }
+    }
+
+    /// A cost's squared norm, summed as the components come, is the sum of the squares of the components
+    /// stored, to the bit, for every plot of a flight with the whole error model away from the truth.
+    #[test]
+    fn a_squared_norm_summed_as_it_comes_is_the_stored_components() {
+        use crate::residual::{ResidualValues, SquaredNorm};
+
+        let (_, problem) = straight_flight();
+        let mut estimate = Estimate::from_plots(&problem);
+        for (radar, errors) in estimate.radar_errors.iter_mut().enumerate() {
+            let shift = 1.0 + radar as f64;
+            errors.azimuth_bias_rad = 1e-3 * shift;
+            errors.ecc_sin_rad = -2e-4 * shift;
+            errors.range_bias_m = 30.0 * shift;
+            errors.range_gain = 1e-4 * shift;
+            errors.time_bias_s = 0.1 * shift;
+        }
+        let mut heights = SegmentHeights::new();
+        for tracked in problem.plots() {
+            let point = estimate.track_point(&problem, tracked);
+            let mut stored = ResidualValues::empty();
+            problem.chord_residual(&estimate, tracked, &point, &mut heights, &mut stored);
+            let mut summed = SquaredNorm::empty();
+            problem.chord_residual(&estimate, tracked, &point, &mut heights, &mut summed);
+            let squares: f64 = stored.values[..stored.len].iter().map(|v| v * v).sum();
+            assert!(stored.len >= 2 && squares > 0.0, "{stored:?}");
+            assert_eq!(summed.squared_norm().to_bits(), squares.to_bits(), "{stored:?}");
         }
     }
 

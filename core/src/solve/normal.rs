@@ -22,7 +22,7 @@ use super::report::ResidualStatistics;
 use super::{Estimate, SegmentHeights};
 use crate::problem::{Loss, Problem, Track};
 use crate::radar::{Term, TermSet, TERMS};
-use crate::residual::{Components, ResidualValues};
+use crate::residual::{Components, SquaredNorm};
 use crate::storage::{Buffer, Storage};
 
 /// Information a term keeps once every other unknown is free, as a fraction of what its plots hold on their
@@ -253,8 +253,8 @@ impl Components for PlotBlocks {
     }
 
     #[inline(always)]
-    fn values(&self) -> &[f64] {
-        &self.values[..self.len]
+    fn squared_norm(&self) -> f64 {
+        self.values[..self.len].iter().map(|v| v * v).sum()
     }
 }
 
@@ -506,7 +506,7 @@ impl CapSides {
             .map(|&noted| {
                 let tracked = &problem.plots()[(noted & !BEYOND_CAP) as usize];
                 let point = estimate.track_point(problem, tracked);
-                let mut residual = ResidualValues::empty();
+                let mut residual = SquaredNorm::empty();
                 problem.chord_residual(estimate, tracked, &point, &mut heights, &mut residual);
                 let squared = residual.squared_norm();
                 let plot_loss = loss.scaled(problem.plot_scale(tracked));
