@@ -7,8 +7,9 @@
 //! - `traffic_4x12/*`: 4 radars, 12 aircraft over 30 minutes (~10 000 plots), whole error model;
 //! - `traffic_8x60/*`: 8 radars, 60 aircraft over one hour (~150 000 plots, all of them), whole error model.
 //!
-//! Each Levenberg–Marquardt case runs twice: `lm_solve` with the two halves of the tracks in turn (one core, as
-//! on the Cortex-M), `lm_solve_two_cores` on rayon's pool (as the daemon), to the same results.
+//! Each solver's case runs twice: `lm_solve` and `hooke_jeeves_solve` with the two halves of the tracks in turn
+//! (one core, as on the Cortex-M), `lm_solve_two_cores` and `hooke_jeeves_solve_two_cores` on rayon's pool (as
+//! the daemon), to the same results.
 //!
 //! The paper-size problems are in the Cortex-M's fixed storage (boxed: a few hundred kilobytes), the traffic
 //! problems in the daemon's growable storage.
@@ -175,6 +176,7 @@ fn paper_full_hooke_jeeves(c: &mut Criterion) {
     let problem = paper_full();
     let initial = Estimate::from_plots(&*problem);
     let mut solver = Box::new(HookeJeeves::<4, Fixed<3, 256, 2048>>::new());
+    let mut two_cores = Box::new(HookeJeeves::<4, Fixed<3, 256, 2048>>::with_fork(&Rayon));
     let solve = |solver: &mut HookeJeeves<4, Fixed<3, 256, 2048>>| {
         let mut estimate = initial.clone();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
@@ -191,6 +193,7 @@ fn paper_full_hooke_jeeves(c: &mut Criterion) {
     let mut group = c.benchmark_group("paper_full");
     group.sample_size(10);
     group.bench_function("hooke_jeeves_solve", |b| b.iter(|| solve(&mut solver)));
+    group.bench_function("hooke_jeeves_solve_two_cores", |b| b.iter(|| solve(&mut two_cores)));
     group.finish();
 }
 

@@ -1,8 +1,10 @@
-//! A solve's two halves on two threads: the same solve, to the bit, as on one.
+//! A solve's two halves on two threads: the same solve, to the bit, as on one; Levenberg–Marquardt's and
+//! Hooke–Jeeves's.
 
 use azbias_core::problem::{Problem, ProblemConfig};
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::{Scenario, TestOptions};
+use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, Fork, InTurn};
 use azbias_core::storage::Fixed;
@@ -80,4 +82,49 @@ fn a_solve_on_two_threads_is_the_solve_on_one() {
 #[test]
 fn a_solve_on_rayon_is_the_solve_on_one_thread() {
     solves_as_in_turn(&azbias_core::solve::fork::Rayon);
+}
+
+/// Hooke–Jeeves's sweeps divide the tracks' moves in two halves, the second on caches and a point of its own
+/// where the fork has them: seeds 3 and 4, searched from the plots with every radar's time bias started at
+/// `time_biases_s` (the halves' windows of plots reach as far), must end where the search in turn on one set of
+/// caches ends, to the bit.
+fn searches_as_in_turn(fork: &'static dyn Fork, time_biases_s: [f64; 4]) {
+    for seed in [3, 4] {
+        let problem = problem(seed);
+        let mut start = Box::new(Estimate::from_plots(&*problem));
+        for (errors, time_bias_s) in start.radar_errors.iter_mut().zip(time_biases_s) {
+            errors.time_bias_s = time_bias_s;
+        }
+        let search = |mut solver: Box<HookeJeeves<4, TestStorage>>| {
+            let mut estimate = start.clone();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+            let report = solver.solve(&problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng);
+            (estimate, report)
+        };
+        let alone = search(Box::new(HookeJeeves::new()));
+        let forked = search(Box::new(HookeJeeves::with_fork(fork)));
+        assert!(alone.1.termination.was_successful(), "{:?}", alone.1);
+        assert_eq!(alone.1, forked.1, "seed {seed}");
+        assert!(alone.0 == forked.0, "seed {seed}: the estimates differ");
+    }
+}
+
+/// Time biases of up to 2 s, well under half a segment's time: the sweeps divide inside a track.
+#[test]
+fn a_search_on_two_threads_is_the_search_on_one() {
+    searches_as_in_turn(&Threads, [2.0, -1.5, 0.7, 0.0]);
+}
+
+/// Time biases of 12 s, over half a segment's time at first: the sweeps do not divide until the search has
+/// brought them down.
+#[test]
+fn a_search_on_two_threads_from_large_time_biases_is_the_search_on_one() {
+    searches_as_in_turn(&Threads, [12.0, -12.0, 0.0, 0.0]);
+}
+
+/// On rayon's pool, the whole search on a worker ([`Fork::run`]).
+#[cfg(feature = "rayon")]
+#[test]
+fn a_search_on_rayon_is_the_search_on_one_thread() {
+    searches_as_in_turn(&azbias_core::solve::fork::Rayon, [2.0, -1.5, 0.7, 0.0]);
 }

@@ -21,10 +21,11 @@
 //! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
 
 use crate::storage::{Buffer, Storage};
+use core::ops::Range;
 use nalgebra::Vector3;
 use rand_core::RngCore;
 
-use super::fork::InTurn;
+use super::fork::{halves, Fork, Halves, InTurn};
 use super::normal::{stored_terms, NormalEquations};
 use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
@@ -139,6 +140,20 @@ pub struct HookeJeeves<const R: usize, S: Storage, const M: usize = TERMS> {
     /// needed again only once a jump has paid, and then it is the point the jump was made from).
     base: Estimate<R, S>,
     normal: NormalEquations<R, S, M>,
+    /// How a sweep's two halves of the tracks' moves run ([`SweepHalves`]), and the covariance's passes.
+    fork: &'static dyn Fork,
+    /// The second half's own caches and point, where the halves run as the fork has them; without one, they run
+    /// in turn on the first's, to the same bits.
+    #[cfg(feature = "alloc")]
+    second: Option<alloc::boxed::Box<SecondHalf<R, S>>>,
+}
+
+/// What a sweep's second half explores on, while the first explores on the workspace's own caches and point.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Debug)]
+struct SecondHalf<const R: usize, S: Storage> {
+    caches: CostCaches<R, S>,
+    estimate: Estimate<R, S>,
 }
 
 /// Per-plot and per-vertex costs at the point being explored, and the trial's.
@@ -162,6 +177,7 @@ struct CostCaches<const R: usize, S: Storage> {
     /// the jump's point is explored.
     failed: FailedMoves<R, S>,
     failed_before_jump: FailedMoves<R, S>,
+    plot_halves: PlotHalves,
 }
 
 impl<const R: usize, S: Storage, const M: usize> Default for HookeJeeves<R, S, M> {
@@ -171,40 +187,54 @@ impl<const R: usize, S: Storage, const M: usize> Default for HookeJeeves<R, S, M
 }
 
 impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
+    /// A workspace whose searches run on the calling thread alone.
     pub fn new() -> Self {
         HookeJeeves {
-            caches: CostCaches {
-                plot_costs: Default::default(),
-                trial_costs: Default::default(),
-                prior_costs: Default::default(),
-                trial_prior: 0.0,
-                heights: ChordCache {
-                    vertices: Default::default(),
-                    middles: Default::default(),
-                },
-                trial_heights: MovedHeights {
-                    vertex: 0,
-                    height_m: 0.0,
-                    middles: [None; 2],
-                },
-                gauge_dependent: None,
-                bias_shares: [[0.0; 3]; R],
-                failed: FailedMoves::new(),
-                failed_before_jump: FailedMoves::new(),
-            },
+            caches: CostCaches::new(),
             base: Estimate {
                 vertices: Default::default(),
                 radar_errors: [Default::default(); R],
                 altitude_offsets_m: Default::default(),
             },
             normal: NormalEquations::new(),
+            fork: &InTurn,
+            #[cfg(feature = "alloc")]
+            second: None,
         }
+    }
+
+    /// A workspace whose sweeps run their two halves of the tracks' moves as `fork` does (on two cores with
+    /// [`super::fork::Rayon`]), the second on caches and a point of its own; the results are those of
+    /// [`Self::new`]'s to the bit.
+    #[cfg(feature = "alloc")]
+    pub fn with_fork(fork: &'static dyn Fork) -> Self {
+        let mut workspace = Self::new();
+        workspace.fork = fork;
+        workspace.second = Some(alloc::boxed::Box::new(SecondHalf {
+            caches: CostCaches::new(),
+            estimate: workspace.base.clone(),
+        }));
+        workspace
     }
 
     /// Minimises the cost from `estimate`, leaving the best point found in it. Terms a radar does not estimate,
     /// or without plots, are held at zero; terms the solution shows to be unobservable are then held at zero too
     /// and the search repeated from there.
-    pub fn solve<G: RngCore>(
+    pub fn solve<G: RngCore + Send>(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        config: &HookeJeevesConfig,
+        rng: &mut G,
+    ) -> SolveReport<R> {
+        let fork = self.fork;
+        let mut report = None;
+        fork.run(&mut || report = Some(self.solve_here(problem, estimate, config, rng)));
+        report.expect("the fork ran the solve")
+    }
+
+    /// [`Self::solve`], on the thread the fork runs it on.
+    fn solve_here<G: RngCore>(
         &mut self,
         problem: &Problem<R, S>,
         estimate: &mut Estimate<R, S>,
@@ -221,8 +251,8 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             sweeps += search_sweeps;
             self.normal.fixed = free.map(TermSet::complement);
             self.normal.time_gauge = members;
-            let cost = self.normal.assemble(problem, estimate, problem.final_loss(), &InTurn);
-            let covariance = term_covariance(problem, &mut self.normal, None, &free, &InTurn);
+            let cost = self.normal.assemble(problem, estimate, problem.final_loss(), self.fork);
+            let covariance = term_covariance(problem, &mut self.normal, None, &free, self.fork);
             if termination == Termination::Diverged || covariance.observable == free {
                 break (termination, cost, covariance);
             }
@@ -235,7 +265,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             estimate,
             &estimated,
             &mut covariance,
-            &InTurn,
+            self.fork,
         );
         wrap_azimuth_biases(estimate);
         finish(
@@ -263,11 +293,28 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
         gauge: Option<&[bool; R]>,
         rng: &mut G,
     ) -> (Termination, usize) {
+        #[cfg(feature = "alloc")]
+        let second = self
+            .second
+            .as_deref_mut()
+            .map(|half| (&mut half.caches, &mut half.estimate));
+        #[cfg(not(feature = "alloc"))]
+        let second = None;
+        let mut sweeper = Sweeper {
+            fork: self.fork,
+            halves: halves(problem),
+            second,
+        };
         let caches = &mut self.caches;
         caches.gauge_dependent = gauge.and_then(|members| (0..R).rev().find(|r| members[*r]));
         caches.share_biases(problem, free);
         let mut scale = 1.0;
-        let mut cost = caches.start(problem, estimate);
+        let mut cost = caches.start(problem, estimate, sweeper.plot_halves());
+        if let Some((second_caches, second_estimate)) = &mut sweeper.second {
+            // Sized as the first's; each sweep then hands over what its half reads.
+            second_caches.clone_from(caches);
+            second_estimate.clone_from(estimate);
+        }
         let mut termination = if cost.is_finite() {
             Termination::IterationLimit
         } else {
@@ -284,7 +331,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
             let steps = Steps::scaled(config, scale);
             self.base.clone_from(estimate);
             let base_cost = cost;
-            cost = caches.explore(problem, estimate, cost, &steps, free);
+            cost = caches.explore(problem, estimate, cost, &steps, free, &mut sweeper);
             if cost < base_cost {
                 // Pattern moves: keep jumping along (new - base) while exploring around the jump pays.
                 let mut best_cost = cost;
@@ -294,7 +341,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
                     caches.failed_before_jump.clone_from(&caches.failed);
                     caches.failed.forget_jump(problem, estimate, pattern);
                     let jumped_cost = caches.refresh(problem, pattern);
-                    let explored = caches.explore(problem, pattern, jumped_cost, &steps, free);
+                    let explored = caches.explore(problem, pattern, jumped_cost, &steps, free, &mut sweeper);
                     if explored >= best_cost {
                         core::mem::swap(&mut caches.failed, &mut caches.failed_before_jump);
                         break;
@@ -327,6 +374,32 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
 }
 
 impl<const R: usize, S: Storage> CostCaches<R, S> {
+    fn new() -> Self {
+        CostCaches {
+            plot_costs: Default::default(),
+            trial_costs: Default::default(),
+            prior_costs: Default::default(),
+            trial_prior: 0.0,
+            heights: ChordCache {
+                vertices: Default::default(),
+                middles: Default::default(),
+            },
+            trial_heights: MovedHeights {
+                vertex: 0,
+                height_m: 0.0,
+                middles: [None; 2],
+            },
+            gauge_dependent: None,
+            bias_shares: [[0.0; 3]; R],
+            failed: FailedMoves::new(),
+            failed_before_jump: FailedMoves::new(),
+            plot_halves: PlotHalves {
+                fork: &InTurn,
+                second_plots: 0,
+            },
+        }
+    }
+
     /// Sets [`Self::bias_shares`] for the `free` terms.
     fn share_biases(&mut self, problem: &Problem<R, S>, free: &[TermSet; R]) {
         for (radar, shares) in self.bias_shares.iter_mut().enumerate().take(problem.radars().len()) {
@@ -341,8 +414,10 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         }
     }
 
-    /// Starts a search at `estimate`, no move known to fail; returns the cost.
-    fn start(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
+    /// Starts a search at `estimate`, no move known to fail, its terms' passes over the plots in `plot_halves`;
+    /// returns the cost.
+    fn start(&mut self, problem: &Problem<R, S>, estimate: &Estimate<R, S>, plot_halves: PlotHalves) -> f64 {
+        self.plot_halves = plot_halves;
         self.failed.forget_all(problem);
         self.refresh(problem, estimate)
     }
@@ -357,20 +432,30 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             self.heights.compute_track(problem, estimate, t);
             self.prior_costs_from_heights(problem, t);
         }
-        self.plot_costs.clear();
-        self.trial_costs.clear();
-        let mut heights = TrialHeights {
+        let plots = problem.plots().len();
+        let _ = self.plot_costs.resize(plots, 0.0);
+        let _ = self.trial_costs.resize(plots, 0.0);
+        let heights = TrialHeights {
             cache: &self.heights,
             moved: None,
         };
-        for j in 0..problem.plots().len() {
-            let _ = self.plot_costs.push(problem.plot_cost(estimate, j, &mut heights));
-            let _ = self.trial_costs.push(0.0);
-        }
+        // Every plot's cost, in the halves of the plots that a term's trial passes over.
+        let fill = |first: usize, costs: &mut [f64]| {
+            let mut heights = heights;
+            for (j, cost) in (first..).zip(costs) {
+                *cost = problem.plot_cost(estimate, j, &mut heights);
+            }
+        };
+        let divide = self.plot_halves.second_plots.min(plots);
+        let (first_costs, second_costs) = self.plot_costs.split_at_mut(divide);
+        self.plot_halves
+            .fork
+            .join(&mut || fill(0, first_costs), &mut || fill(divide, second_costs));
         self.plot_costs.iter().sum::<f64>() + self.prior_costs.iter().sum::<f64>()
     }
 
-    /// One exploratory sweep over every unknown; returns the new cost.
+    /// One exploratory sweep over every unknown; returns the new cost. The tracks' moves come first, in the two
+    /// halves of [`SweepHalves`] where the division allows, then the terms'.
     fn explore(
         &mut self,
         problem: &Problem<R, S>,
@@ -378,21 +463,36 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         mut cost: f64,
         steps: &Steps,
         free: &[TermSet; R],
+        sweeper: &mut Sweeper<'_, R, S>,
     ) -> f64 {
-        for (t, track) in problem.tracks().iter().enumerate() {
-            for vertex in track.vertices() {
-                for axis in 0..3 {
-                    cost += self.explore_move(
-                        problem,
-                        estimate,
-                        Unknown::Vertex { track: t, vertex, axis },
-                        steps.position_m,
-                    );
+        match SweepHalves::of(problem, &sweeper.halves, largest_time_bias(estimate)) {
+            None => cost += self.explore_tracks(problem, estimate, &TrackMoves::all(problem), steps),
+            Some(division) => {
+                let [first, second] = match &mut sweeper.second {
+                    Some((second_caches, second_estimate)) => {
+                        division.hand_over(self, estimate, second_caches, second_estimate);
+                        let mut changes = [0.0; 2];
+                        let [first_change, second_change] = &mut changes;
+                        sweeper.fork.join(
+                            &mut || *first_change = self.explore_tracks(problem, estimate, &division.first, steps),
+                            &mut || {
+                                *second_change =
+                                    second_caches.explore_tracks(problem, second_estimate, &division.second, steps)
+                            },
+                        );
+                        division.take_back(self, estimate, second_caches, second_estimate);
+                        changes
+                    }
+                    None => [
+                        self.explore_tracks(problem, estimate, &division.first, steps),
+                        self.explore_tracks(problem, estimate, &division.second, steps),
+                    ],
+                };
+                cost += first;
+                cost += second;
+                if let Some(fence) = &division.fence {
+                    cost += self.explore_track(problem, estimate, fence.track, fence.vertices.clone(), true, steps);
                 }
-            }
-            if track.has_pressure_altitude {
-                cost += self.explore_move(problem, estimate, Unknown::Offset { track: t }, steps.offset_m);
-                cost += self.explore_move(problem, estimate, Unknown::Lift { track: t }, steps.offset_m);
             }
         }
         for (radar, terms) in free.iter().enumerate().take(problem.radars().len()) {
@@ -404,6 +504,56 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             }
         }
         cost
+    }
+
+    /// The moves of `moves` in their order; returns the change in cost.
+    fn explore_tracks(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        moves: &TrackMoves,
+        steps: &Steps,
+    ) -> f64 {
+        let mut change = 0.0;
+        for run in &moves.0 {
+            match run {
+                TrackRun::Whole(tracks) => {
+                    for track in tracks.clone() {
+                        let vertices = problem.tracks()[track].vertices();
+                        change += self.explore_track(problem, estimate, track, vertices, true, steps);
+                    }
+                }
+                TrackRun::Vertices(part) => {
+                    change += self.explore_track(problem, estimate, part.track, part.vertices.clone(), false, steps);
+                }
+            }
+        }
+        change
+    }
+
+    /// The moves of track `track`'s `vertices`, then, with `whole_track`, of its offset and lift; returns the
+    /// change in cost.
+    fn explore_track(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &mut Estimate<R, S>,
+        track: usize,
+        vertices: Range<usize>,
+        whole_track: bool,
+        steps: &Steps,
+    ) -> f64 {
+        let mut change = 0.0;
+        for vertex in vertices {
+            for axis in 0..3 {
+                let unknown = Unknown::Vertex { track, vertex, axis };
+                change += self.explore_move(problem, estimate, unknown, steps.position_m);
+            }
+        }
+        if whole_track && problem.tracks()[track].has_pressure_altitude {
+            change += self.explore_move(problem, estimate, Unknown::Offset { track }, steps.offset_m);
+            change += self.explore_move(problem, estimate, Unknown::Lift { track }, steps.offset_m);
+        }
+        change
     }
 
     /// [`Self::try_move`], unless the move is known to fail; returns the change in cost.
@@ -466,28 +616,35 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         let minus = SignPoint::of(estimate, unknown);
         self.shift(problem, estimate, unknown, step);
 
-        let mut changes = [0.0; 2];
-        let mut heights = TrialHeights {
+        let heights = TrialHeights {
             cache: &self.heights,
             moved: None,
         };
-        let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
-        for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
-            let tracked = &problem.plots()[j];
-            let (radar, track) = (usize::from(tracked.radar), usize::from(tracked.track));
-            let costs = problem.plot_costs_for_both(
-                estimate,
-                j,
-                &mut heights,
-                [plus.errors(estimate, radar), minus.errors(estimate, radar)],
-                [plus.offset_m(estimate, track), minus.offset_m(estimate, track)],
-            );
-            trial_costs[j] = costs[0];
-            for (change, cost) in changes.iter_mut().zip(costs) {
-                *change += cost - plot_costs[j];
-            }
-        });
-        let [plus_change, minus_change] = changes;
+        let estimate_seen: &Estimate<R, S> = estimate;
+        let [plus_change, minus_change] = touched_changes(
+            problem,
+            estimate_seen,
+            unknown,
+            self.gauge_dependent,
+            self.plot_halves,
+            (&self.plot_costs, &mut self.trial_costs),
+            heights,
+            [0.0; 2],
+            |j, heights| {
+                let tracked = &problem.plots()[j];
+                let (radar, track) = (usize::from(tracked.radar), usize::from(tracked.track));
+                problem.plot_costs_for_both(
+                    estimate_seen,
+                    j,
+                    heights,
+                    [plus.errors(estimate_seen, radar), minus.errors(estimate_seen, radar)],
+                    [
+                        plus.offset_m(estimate_seen, track),
+                        minus.offset_m(estimate_seen, track),
+                    ],
+                )
+            },
+        );
         if plus_change < 0.0 {
             plus.set(estimate);
             self.commit(problem, estimate, unknown);
@@ -538,16 +695,21 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             }
             Unknown::Term { .. } | Unknown::Offset { .. } => None,
         };
-        let mut heights = TrialHeights {
+        let heights = TrialHeights {
             cache: &self.heights,
             moved,
         };
-        let (plot_costs, trial_costs) = (&self.plot_costs, &mut self.trial_costs);
-        for_each_touched(problem, estimate, unknown, self.gauge_dependent, |j| {
-            let new = problem.plot_cost(estimate, j, &mut heights);
-            trial_costs[j] = new;
-            change += new - plot_costs[j];
-        });
+        let [change] = touched_changes(
+            problem,
+            estimate,
+            unknown,
+            self.gauge_dependent,
+            self.plot_halves,
+            (&self.plot_costs, &mut self.trial_costs),
+            heights,
+            [change],
+            |j, heights| [problem.plot_cost(estimate, j, heights)],
+        );
         change
     }
 
@@ -719,6 +881,15 @@ struct TrialHeights<'a, S: Storage> {
     moved: Option<&'a MovedHeights>,
 }
 
+// References only, whatever the storage: not derived, which would ask the storage to be `Copy`.
+impl<S: Storage> Clone for TrialHeights<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S: Storage> Copy for TrialHeights<'_, S> {}
+
 impl<const R: usize, S: Storage> PlotHeights<R, S> for TrialHeights<'_, S> {
     #[inline(always)]
     fn height_at(&mut self, problem: &Problem<R, S>, _: &Estimate<R, S>, point: &TrackPoint) -> f64 {
@@ -747,6 +918,216 @@ impl<const R: usize, S: Storage> PlotHeights<R, S> for TrialHeights<'_, S> {
     }
 }
 
+/// What a search's sweeps divide their tracks' moves with: the fork the halves run on, the problem's halves
+/// ([`super::fork::halves`]) and, where the workspace has them, the second half's own caches and point.
+struct Sweeper<'a, const R: usize, S: Storage> {
+    fork: &'static dyn Fork,
+    halves: Halves,
+    second: Option<(&'a mut CostCaches<R, S>, &'a mut Estimate<R, S>)>,
+}
+
+impl<const R: usize, S: Storage> Sweeper<'_, R, S> {
+    /// Where a term's trial divides the plots: the problem's halves'.
+    fn plot_halves(&self) -> PlotHalves {
+        PlotHalves {
+            fork: self.fork,
+            second_plots: self.halves.spans[1].plots.start,
+        }
+    }
+}
+
+/// A run of one track's vertices, whose moves are made without the track's offset and lift.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct TrackPart {
+    track: usize,
+    vertices: Range<usize>,
+}
+
+/// Moves of the tracks: every move of some tracks (vertices, offset, lift), or those of a run of one track's
+/// vertices.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum TrackRun {
+    Whole(Range<usize>),
+    Vertices(TrackPart),
+}
+
+/// Two runs of the tracks' moves, the first's then the second's.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct TrackMoves([TrackRun; 2]);
+
+impl TrackMoves {
+    /// Every track's moves, track by track.
+    fn all<const R: usize, S: Storage>(problem: &Problem<R, S>) -> Self {
+        let tracks = problem.tracks().len();
+        TrackMoves([TrackRun::Whole(0..tracks), TrackRun::Whole(tracks..tracks)])
+    }
+}
+
+/// A sweep's tracks' moves in two halves that touch disjoint plots and unknowns, so that they can run at once:
+/// a vertex's move re-evaluates the plots of its two segments (and those a time bias could bring there), a
+/// whole track's offset and lift its plots, and a plot's cost depends only on its own track's vertices and
+/// offset besides the terms, which no track's move changes. Inside a track, the fence between the halves is
+/// the division's vertex and the next ([`super::fork::SharedVertex`]): a vertex before it touches no plot that
+/// one after it touches, so long as the largest time bias is under half their segment's time. The fence's
+/// vertices and the track's offset and lift are moved after both halves, in turn.
+///
+/// Each half sums its own changes, and the cost takes the first's then the second's, whichever way they run.
+/// Every plot cost, vertex and track that the second half writes lies at or beyond `second_plots`,
+/// `second_vertices` and `second_tracks` (the shared track's failures excepted: both halves forget some), and
+/// the first half reads nothing there; the second half reads from `second_plots`, `second_tracks` and the
+/// fence's first vertex on, which the first does not write: in turn on one set of caches the halves give the
+/// bits they give at once on two.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct SweepHalves {
+    first: TrackMoves,
+    second: TrackMoves,
+    fence: Option<TrackPart>,
+    second_plots: usize,
+    /// The first vertex whose position, heights or failures the second half reads: the fence's first, whose
+    /// segment holds plots of its windows.
+    second_reads_vertices: usize,
+    second_vertices: usize,
+    second_tracks: usize,
+}
+
+impl SweepHalves {
+    /// The sweep halves of `halves` when no time bias exceeds `largest_time_bias` in magnitude; `None` where one
+    /// half would be empty, or a time bias could bring a plot within reach of both.
+    fn of<const R: usize, S: Storage>(
+        problem: &Problem<R, S>,
+        halves: &Halves,
+        largest_time_bias: f64,
+    ) -> Option<Self> {
+        let tracks = problem.tracks();
+        let [first, second] = &halves.spans;
+        if first.tracks.is_empty() || second.tracks.is_empty() {
+            return None;
+        }
+        let Some(shared) = halves.shared else {
+            let track = &tracks[second.tracks.start];
+            return Some(SweepHalves {
+                first: TrackMoves([TrackRun::Whole(first.tracks.clone()), TrackRun::Whole(0..0)]),
+                second: TrackMoves([TrackRun::Whole(second.tracks.clone()), TrackRun::Whole(0..0)]),
+                fence: None,
+                second_plots: track.first_plot,
+                second_reads_vertices: track.first_vertex,
+                second_vertices: track.first_vertex,
+                second_tracks: second.tracks.start,
+            });
+        };
+        let track = &tracks[shared.track];
+        let vertices = track.vertices();
+        let fence = shared.vertex..(shared.vertex + 2).min(vertices.end);
+        // The plots the first half's last vertex and the second half's first touch.
+        let first_end = match shared.vertex > vertices.start {
+            true => {
+                problem
+                    .plots_near_vertex(track, shared.vertex - 1, largest_time_bias)
+                    .end
+            }
+            false => track.first_plot,
+        };
+        let second_start = match fence.end < vertices.end {
+            true => problem.plots_near_vertex(track, fence.end, largest_time_bias).start,
+            false => track.plots().end,
+        };
+        if first_end > second_start {
+            return None;
+        }
+        Some(SweepHalves {
+            first: TrackMoves([
+                TrackRun::Whole(0..shared.track),
+                TrackRun::Vertices(TrackPart {
+                    track: shared.track,
+                    vertices: vertices.start..shared.vertex,
+                }),
+            ]),
+            second: TrackMoves([
+                TrackRun::Vertices(TrackPart {
+                    track: shared.track,
+                    vertices: fence.end..vertices.end,
+                }),
+                TrackRun::Whole(shared.track + 1..tracks.len()),
+            ]),
+            fence: Some(TrackPart {
+                track: shared.track,
+                vertices: fence,
+            }),
+            second_plots: second_start,
+            second_reads_vertices: shared.vertex,
+            second_vertices: shared.vertex + 1,
+            second_tracks: shared.track,
+        })
+    }
+
+    /// Gives the second half's caches and point what it reads of the first's.
+    fn hand_over<const R: usize, S: Storage>(
+        &self,
+        caches: &CostCaches<R, S>,
+        estimate: &Estimate<R, S>,
+        second_caches: &mut CostCaches<R, S>,
+        second_estimate: &mut Estimate<R, S>,
+    ) {
+        self.copy_second_half(
+            self.second_reads_vertices,
+            caches,
+            estimate,
+            second_caches,
+            second_estimate,
+        );
+        second_caches.failed.terms = caches.failed.terms;
+        second_caches.gauge_dependent = caches.gauge_dependent;
+        second_caches.bias_shares = caches.bias_shares;
+        second_estimate.radar_errors = estimate.radar_errors;
+    }
+
+    /// Takes into the first half's caches and point what the second half wrote in its own. A failure either half
+    /// forgot, of a term or of the shared track's offset or lift, is forgotten.
+    fn take_back<const R: usize, S: Storage>(
+        &self,
+        caches: &mut CostCaches<R, S>,
+        estimate: &mut Estimate<R, S>,
+        second_caches: &CostCaches<R, S>,
+        second_estimate: &Estimate<R, S>,
+    ) {
+        let shared_failures =
+            caches.failed.tracks[self.second_tracks] & second_caches.failed.tracks[self.second_tracks];
+        self.copy_second_half(self.second_vertices, second_caches, second_estimate, caches, estimate);
+        caches.failed.tracks[self.second_tracks] = shared_failures;
+        caches.failed.terms =
+            core::array::from_fn(|r| caches.failed.terms[r].intersection(second_caches.failed.terms[r]));
+    }
+
+    /// Copies the second half's plot costs, vertices from `first_vertex` and tracks from `from` to `to`.
+    fn copy_second_half<const R: usize, S: Storage>(
+        &self,
+        first_vertex: usize,
+        from: &CostCaches<R, S>,
+        from_estimate: &Estimate<R, S>,
+        to: &mut CostCaches<R, S>,
+        to_estimate: &mut Estimate<R, S>,
+    ) {
+        let (plots, vertices, tracks) = (self.second_plots.., first_vertex.., self.second_tracks..);
+        to.plot_costs[plots.clone()].copy_from_slice(&from.plot_costs[plots]);
+        to.prior_costs[vertices.clone()].copy_from_slice(&from.prior_costs[vertices.clone()]);
+        to.heights.vertices[vertices.clone()].copy_from_slice(&from.heights.vertices[vertices.clone()]);
+        to.heights.middles[vertices.clone()].copy_from_slice(&from.heights.middles[vertices.clone()]);
+        to.failed.vertices[vertices.clone()].copy_from_slice(&from.failed.vertices[vertices.clone()]);
+        to.failed.tracks[tracks.clone()].copy_from_slice(&from.failed.tracks[tracks.clone()]);
+        to_estimate.vertices[vertices.clone()].copy_from_slice(&from_estimate.vertices[vertices]);
+        to_estimate.altitude_offsets_m[tracks.clone()].copy_from_slice(&from_estimate.altitude_offsets_m[tracks]);
+    }
+}
+
+/// The largest magnitude of a radar's time bias in `estimate`: how far a plot can move from its time stamp.
+fn largest_time_bias<const R: usize, S: Storage>(estimate: &Estimate<R, S>) -> f64 {
+    estimate
+        .radar_errors
+        .iter()
+        .map(|errors| libm::fabs(errors.time_bias_s))
+        .fold(0.0, f64::max)
+}
+
 /// Calls `f` with the index of every plot whose residual `unknown` changes (with the mean-zero time gauge, a time
 /// bias moves the `gauge_dependent` radar's too).
 fn for_each_touched<const R: usize, S: Storage>(
@@ -754,38 +1135,98 @@ fn for_each_touched<const R: usize, S: Storage>(
     estimate: &Estimate<R, S>,
     unknown: Unknown,
     gauge_dependent: Option<usize>,
+    f: impl FnMut(usize),
+) {
+    for_each_touched_among(problem, estimate, unknown, gauge_dependent, 0..problem.plots().len(), f);
+}
+
+/// [`for_each_touched`] for the plots `among`.
+fn for_each_touched_among<const R: usize, S: Storage>(
+    problem: &Problem<R, S>,
+    estimate: &Estimate<R, S>,
+    unknown: Unknown,
+    gauge_dependent: Option<usize>,
+    among: Range<usize>,
     mut f: impl FnMut(usize),
 ) {
+    let within = |plots: Range<usize>| plots.start.max(among.start)..plots.end.min(among.end);
     match unknown {
         Unknown::Vertex { track, vertex, .. } => {
             // A time bias moves plots along the track: those a little beyond the adjacent segments may touch it.
-            let max_time_bias = estimate
-                .radar_errors
-                .iter()
-                .map(|e| libm::fabs(e.time_bias_s))
-                .fold(0.0, f64::max);
-            problem
-                .plots_near_vertex(&problem.tracks()[track], vertex, max_time_bias)
+            within(problem.plots_near_vertex(&problem.tracks()[track], vertex, largest_time_bias(estimate)))
                 .for_each(f);
         }
         Unknown::Term { radar, term } => {
             let dependent = gauge_dependent.filter(|_| term == Term::TimeBias);
-            for (j, tracked) in problem.plots().iter().enumerate() {
+            for (j, tracked) in problem.plots()[among.clone()].iter().enumerate() {
                 let plot_radar = usize::from(tracked.radar);
                 if plot_radar == radar || Some(plot_radar) == dependent {
-                    f(j);
+                    f(among.start + j);
                 }
             }
         }
         Unknown::Offset { track } => {
-            for j in problem.tracks()[track].plots() {
+            for j in within(problem.tracks()[track].plots()) {
                 if problem.plots()[j].altitude().is_some() {
                     f(j);
                 }
             }
         }
-        Unknown::Lift { track } => problem.tracks()[track].plots().for_each(f),
+        Unknown::Lift { track } => within(problem.tracks()[track].plots()).for_each(f),
     }
+}
+
+/// How a term's trial divides its pass over the plots: its radar's plots lie throughout the problem, and each
+/// plot's cost depends on nothing the others' do, so the two halves of the plots at `second_plots` are passed
+/// over as `fork` runs them, each summing its own changes, the first's then the second's added.
+#[derive(Clone, Copy, Debug)]
+struct PlotHalves {
+    fork: &'static dyn Fork,
+    second_plots: usize,
+}
+
+/// The changes in cost over the cached plot costs when each plot that `unknown` touches costs what `cost_of`
+/// gives (`N` costs a plot: a trial's signs), the first half's starting from `start`; each plot's first cost is
+/// left in `trial_costs`. A term's plots are passed over in the two `halves`, a track's moves' (a few segments or
+/// one track) in one pass.
+#[allow(clippy::too_many_arguments)]
+fn touched_changes<const R: usize, S: Storage, const N: usize>(
+    problem: &Problem<R, S>,
+    estimate: &Estimate<R, S>,
+    unknown: Unknown,
+    gauge_dependent: Option<usize>,
+    halves: PlotHalves,
+    (plot_costs, trial_costs): (&[f64], &mut [f64]),
+    heights: TrialHeights<'_, S>,
+    start: [f64; N],
+    cost_of: impl Fn(usize, &mut TrialHeights<'_, S>) -> [f64; N] + Sync,
+) -> [f64; N] {
+    let pass = |among: Range<usize>, trials: &mut [f64], start: [f64; N]| {
+        let mut heights = heights;
+        let mut changes = start;
+        for_each_touched_among(problem, estimate, unknown, gauge_dependent, among.clone(), |j| {
+            let costs = cost_of(j, &mut heights);
+            trials[j - among.start] = costs[0];
+            for (change, cost) in changes.iter_mut().zip(costs) {
+                *change += cost - plot_costs[j];
+            }
+        });
+        changes
+    };
+    let plots = trial_costs.len();
+    if !matches!(unknown, Unknown::Term { .. }) {
+        return pass(0..plots, trial_costs, start);
+    }
+    let divide = halves.second_plots.min(plots);
+    let (first_trials, second_trials) = trial_costs.split_at_mut(divide);
+    let mut changes = [start, [0.0; N]];
+    let [first, second] = &mut changes;
+    halves
+        .fork
+        .join(&mut || *first = pass(0..divide, first_trials, *first), &mut || {
+            *second = pass(divide..plots, second_trials, *second)
+        });
+    core::array::from_fn(|i| first[i] + second[i])
 }
 
 /// The moves tried both ways with the current steps and failed, since nothing their cost depends on moved: trying
@@ -1032,6 +1473,15 @@ mod tests {
         assert_eq!(stops, [false, false, false, false, false, false, false, true]);
     }
 
+    /// Sweeps of `problem` in turn on the caches explored, as [`HookeJeeves::new`]'s.
+    fn in_turn<const R: usize, S: Storage>(problem: &Problem<R, S>) -> Sweeper<'static, R, S> {
+        Sweeper {
+            fork: &InTurn,
+            halves: halves(problem),
+            second: None,
+        }
+    }
+
     /// The paper-size problem (boxed: a few hundred kilobytes) and LM's minimum of it.
     #[cfg(feature = "sim")]
     fn paper_minimum() -> (
@@ -1069,11 +1519,11 @@ mod tests {
         estimate.altitude_offsets_m[track] += raised_m;
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());
-        let mut cost = search.start(&problem, &estimate);
+        let mut cost = search.start(&problem, &estimate, in_turn(&problem).plot_halves());
         // Lifts and vertex moves of 10 m.
         let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.1);
         for _ in 0..6 {
-            cost = search.explore(&problem, &mut estimate, cost, &steps, &free);
+            cost = search.explore(&problem, &mut estimate, cost, &steps, &free, &mut in_turn(&problem));
         }
         let left_m = estimate.altitude_offsets_m[track] - minimum.altitude_offsets_m[track];
         assert!(libm::fabs(left_m) < 10.0, "{left_m} m of the {raised_m} m left");
@@ -1131,9 +1581,9 @@ mod tests {
         let minimum = estimate.clone();
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = free_terms(&*problem, stored_terms::<1>());
-        let cost = search.start(&problem, &estimate);
+        let cost = search.start(&problem, &estimate, in_turn(&problem).plot_halves());
         let steps = Steps::scaled(&HookeJeevesConfig::default(), 1e-5);
-        let explored = search.explore(&problem, &mut estimate, cost, &steps, &free);
+        let explored = search.explore(&problem, &mut estimate, cost, &steps, &free, &mut in_turn(&problem));
         let moved = (minimum.vertices.iter().zip(&estimate.vertices))
             .filter(|(a, b)| a != b)
             .count();
@@ -1164,15 +1614,17 @@ mod tests {
         let search = &mut Box::new(PaperHookeJeeves::new()).caches;
         let free = [TermSet::NONE; 4];
         let steps = Steps::scaled(&HookeJeevesConfig::default(), 0.2);
-        let mut cost = search.start(&problem, &estimate);
+        let mut cost = search.start(&problem, &estimate, in_turn(&problem).plot_halves());
         let mut passed_by = 0;
         for sweep in 0..12 {
             let mut base = estimate.clone();
             passed_by += search.failed.vertices.iter().map(|bits| bits.count_ones()).sum::<u32>();
             let mut full = (search.clone(), estimate.clone());
-            let full_cost = full.0.start(&problem, &full.1);
-            let full_cost = full.0.explore(&problem, &mut full.1, full_cost, &steps, &free);
-            cost = search.explore(&problem, &mut estimate, cost, &steps, &free);
+            let full_cost = full.0.start(&problem, &full.1, in_turn(&problem).plot_halves());
+            let full_cost = full
+                .0
+                .explore(&problem, &mut full.1, full_cost, &steps, &free, &mut in_turn(&problem));
+            cost = search.explore(&problem, &mut estimate, cost, &steps, &free, &mut in_turn(&problem));
             let farthest_m = (full.1.vertices.iter().zip(&estimate.vertices))
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max);
@@ -1187,6 +1639,95 @@ mod tests {
             cost = search.refresh(&problem, &estimate);
         }
         assert!(0 < passed_by, "no move passed by");
+    }
+
+    /// Wherever the problem is divided and whatever the time biases, a divided sweep moves every vertex once and
+    /// every track's offset and lift once, and the plots the first half's moves touch all lie before
+    /// `second_plots`, those of the second's from there on; where a time bias could bring a plot within reach of
+    /// both, the sweep is not divided.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn a_divided_sweep_moves_everything_once_and_its_halves_touch_plots_apart() {
+        use crate::problem::ProblemConfig;
+        use crate::scenario::build_problem;
+        use crate::sim::{Scenario, TestOptions};
+        use crate::solve::fork::halves_at;
+        use crate::storage::Fixed;
+        use rand_core::SeedableRng;
+        use rand_xoshiro::Xoshiro256PlusPlus;
+
+        let scenario = Scenario::<4, 16, 8>::mixed(&TestOptions::default(), 3).expect("fits");
+        let seed = Xoshiro256PlusPlus::seed_from_u64(3);
+        let problem: Problem<4, Fixed<16, 2048, 8192>> =
+            build_problem(&scenario, &seed, ProblemConfig::default()).expect("fits");
+        let tracks = problem.tracks();
+        let (mut divided, mut undivided) = (0, 0);
+        for track in tracks {
+            let vertices = track.vertices();
+            for vertex in [
+                vertices.start,
+                vertices.start + 1,
+                (vertices.start + vertices.end) / 2,
+                vertices.end - 2,
+            ] {
+                let halves = halves_at(&problem, vertex);
+                for largest_time_bias in [0.0, 0.5, 3.0, 30.0] {
+                    let Some(sweep) = SweepHalves::of(&problem, &halves, largest_time_bias) else {
+                        undivided += 1;
+                        continue;
+                    };
+                    divided += 1;
+                    let mut moved = std::vec![0; problem.vertex_count()];
+                    let mut track_moves = std::vec![0; tracks.len()];
+                    // The first and last plot (past it) each half's moves touch.
+                    let mut touched = [(usize::MAX, 0); 2];
+                    let mut add = |half: Option<usize>, track: usize, vertices: Range<usize>, whole: bool| {
+                        for k in vertices {
+                            moved[k] += 1;
+                            if let Some(half) = half {
+                                let plots = problem.plots_near_vertex(&tracks[track], k, largest_time_bias);
+                                let (start, end) = &mut touched[half];
+                                (*start, *end) = ((*start).min(plots.start), (*end).max(plots.end));
+                            }
+                        }
+                        if whole {
+                            track_moves[track] += 1;
+                            if let Some(half) = half {
+                                let plots = tracks[track].plots();
+                                let (start, end) = &mut touched[half];
+                                (*start, *end) = ((*start).min(plots.start), (*end).max(plots.end));
+                            }
+                        }
+                    };
+                    for (half, moves) in [&sweep.first, &sweep.second].into_iter().enumerate() {
+                        for run in &moves.0 {
+                            match run {
+                                TrackRun::Whole(whole) => {
+                                    for t in whole.clone() {
+                                        add(Some(half), t, tracks[t].vertices(), true);
+                                    }
+                                }
+                                TrackRun::Vertices(part) => add(Some(half), part.track, part.vertices.clone(), false),
+                            }
+                        }
+                    }
+                    if let Some(fence) = &sweep.fence {
+                        add(None, fence.track, fence.vertices.clone(), true);
+                    }
+                    assert!(
+                        moved.iter().all(|m| *m == 1),
+                        "at {vertex}, {largest_time_bias} s: {moved:?}"
+                    );
+                    assert!(track_moves.iter().all(|m| *m == 1), "at {vertex}: {track_moves:?}");
+                    assert!(
+                        touched[0].1 <= sweep.second_plots && sweep.second_plots <= touched[1].0,
+                        "at {vertex}, {largest_time_bias} s: {touched:?}, second from {}",
+                        sweep.second_plots
+                    );
+                }
+            }
+        }
+        assert!(divided > 0 && undivided > 0, "{divided} divided, {undivided} not");
     }
 
     /// A pattern jump forgets the failures that depend on what it moved, and only those.

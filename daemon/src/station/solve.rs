@@ -275,7 +275,7 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
             parts.lm.solve(problem, &mut estimate, &config)
         }
         SolverKind::HookeJeeves => {
-            let solver = parts.hooke_jeeves.get_or_insert_with(HookeJeeves::new);
+            let solver = parts.hooke_jeeves.get_or_insert_with(|| HookeJeeves::with_fork(&Rayon));
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(HOOKE_JEEVES_SEED);
             solver.solve(problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)
         }
