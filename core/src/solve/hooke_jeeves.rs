@@ -1176,9 +1176,9 @@ fn for_each_touched_among<const R: usize, S: Storage>(
     }
 }
 
-/// How a term's trial divides its pass over the plots: its radar's plots lie throughout the problem, and each
-/// plot's cost depends on nothing the others' do, so the two halves of the plots at `second_plots` are passed
-/// over as `fork` runs them, each summing its own changes, the first's then the second's added.
+/// How a trial divides its pass over the plots: a plot's cost depends on nothing the others' do, so the two halves
+/// of the plots at `second_plots` are passed over as `fork` runs them, each summing its own changes, the first's
+/// then the second's added.
 #[derive(Clone, Copy, Debug)]
 struct PlotHalves {
     fork: &'static dyn Fork,
@@ -1187,8 +1187,8 @@ struct PlotHalves {
 
 /// The changes in cost over the cached plot costs when each plot that `unknown` touches costs what `cost_of`
 /// gives (`N` costs a plot: a trial's signs), the first half's starting from `start`; each plot's first cost is
-/// left in `trial_costs`. A term's plots are passed over in the two `halves`, a track's moves' (a few segments or
-/// one track) in one pass.
+/// left in `trial_costs`. Plots on both sides of the `halves` (a term's, and the offset's or lift's of the track
+/// they divide) are passed over in the two halves, others in one pass.
 #[allow(clippy::too_many_arguments)]
 fn touched_changes<const R: usize, S: Storage, const N: usize>(
     problem: &Problem<R, S>,
@@ -1214,10 +1214,16 @@ fn touched_changes<const R: usize, S: Storage, const N: usize>(
         changes
     };
     let plots = trial_costs.len();
-    if !matches!(unknown, Unknown::Term { .. }) {
+    let reach = match unknown {
+        Unknown::Term { .. } => 0..plots,
+        Unknown::Offset { track } | Unknown::Lift { track } => problem.tracks()[track].plots(),
+        // A few segments' plots: fewer than a join costs.
+        Unknown::Vertex { .. } => 0..0,
+    };
+    let divide = halves.second_plots;
+    if !(reach.start < divide && divide < reach.end) {
         return pass(0..plots, trial_costs, start);
     }
-    let divide = halves.second_plots.min(plots);
     let (first_trials, second_trials) = trial_costs.split_at_mut(divide);
     let mut changes = [start, [0.0; N]];
     let [first, second] = &mut changes;
