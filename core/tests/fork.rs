@@ -109,10 +109,11 @@ fn searches_as_in_turn(fork: &'static dyn Fork, time_biases_s: [f64; 4]) {
     }
 }
 
-/// Time biases of up to 2 s, well under half a segment's time: the sweeps divide inside a track.
+/// Time biases of up to 2 s (summing to zero, as the mean-zero gauge keeps them), well under half a segment's
+/// time: the sweeps divide inside a track.
 #[test]
 fn a_search_on_two_threads_is_the_search_on_one() {
-    searches_as_in_turn(&Threads, [2.0, -1.5, 0.7, 0.0]);
+    searches_as_in_turn(&Threads, [2.0, -1.5, 0.7, -1.2]);
 }
 
 /// Time biases of 12 s, over half a segment's time at first: the sweeps do not divide until the search has
@@ -126,5 +127,5 @@ fn a_search_on_two_threads_from_large_time_biases_is_the_search_on_one() {
 #[cfg(feature = "rayon")]
 #[test]
 fn a_search_on_rayon_is_the_search_on_one_thread() {
-    searches_as_in_turn(&azbias_core::solve::fork::Rayon, [2.0, -1.5, 0.7, 0.0]);
+    searches_as_in_turn(&azbias_core::solve::fork::Rayon, [2.0, -1.5, 0.7, -1.2]);
 }

@@ -4,8 +4,9 @@
 //! of about half the plots each, at a vertex: a track's plots touch only its own vertices and offset, and what
 //! each half adds to the small radar-term system is kept apart and the two summed in a fixed order. Inside a
 //! track the division's vertex is shared (`SharedVertex`): each half eliminates its side of the track towards
-//! it, and it is eliminated last. Hooke–Jeeves's sweeps divide the tracks' moves at the same vertex, and its
-//! terms' passes over the plots at the same plot (`hooke_jeeves::SweepHalves`). A [`Fork`] decides whether the
+//! it, and it is eliminated last. Hooke–Jeeves's sweeps divide the tracks' moves at the same vertex
+//! (`hooke_jeeves::SweepHalves`), and its terms' passes over the plots at the same plot
+//! (`hooke_jeeves::PlotHalves`). A [`Fork`] decides whether the
 //! halves run one after the other or on two threads; the arithmetic is the same either way, so a solve gives
 //! the same bits on a one-core radar-site processor as on a host's two cores.
 

@@ -140,7 +140,8 @@ pub struct HookeJeeves<const R: usize, S: Storage, const M: usize = TERMS> {
     /// needed again only once a jump has paid, and then it is the point the jump was made from).
     base: Estimate<R, S>,
     normal: NormalEquations<R, S, M>,
-    /// How a sweep's two halves of the tracks' moves run ([`SweepHalves`]), and the covariance's passes.
+    /// How a sweep's two halves of the tracks' moves ([`SweepHalves`]), a trial's and a refresh's two halves of
+    /// the plots ([`PlotHalves`]) and the covariance's passes run.
     fork: &'static dyn Fork,
     /// The second half's own caches and point, where the halves run as the fork has them; without one, they run
     /// in turn on the first's, to the same bits.
@@ -973,10 +974,11 @@ impl TrackMoves {
 ///
 /// Each half sums its own changes, and the cost takes the first's then the second's, whichever way they run.
 /// Every plot cost, vertex and track that the second half writes lies at or beyond `second_plots`,
-/// `second_vertices` and `second_tracks` (the shared track's failures excepted: both halves forget some), and
-/// the first half reads nothing there; the second half reads from `second_plots`, `second_tracks` and the
-/// fence's first vertex on, which the first does not write: in turn on one set of caches the halves give the
-/// bits they give at once on two.
+/// `second_vertices` and `second_tracks` (the divided track's failures excepted: both halves forget some), and
+/// the first half reads none of it (of the fence's second vertex, which it reads, neither writes anything); the
+/// second half reads from `second_plots`, `second_tracks` and the fence's first vertex on, where the first
+/// writes only that vertex's failures, which the second does not read: in turn on one set of caches the halves
+/// give the bits they give at once on two, failures included.
 #[derive(Clone, Debug, PartialEq, Eq)]
 struct SweepHalves {
     first: TrackMoves,
@@ -991,8 +993,8 @@ struct SweepHalves {
 }
 
 impl SweepHalves {
-    /// The sweep halves of `halves` when no time bias exceeds `largest_time_bias` in magnitude; `None` where one
-    /// half would be empty, or a time bias could bring a plot within reach of both.
+    /// The sweep halves of `halves` when no time bias exceeds `largest_time_bias` in magnitude; `None` where a
+    /// half would have no moves, or a time bias could bring a plot within reach of both.
     fn of<const R: usize, S: Storage>(
         problem: &Problem<R, S>,
         halves: &Halves,
@@ -1017,17 +1019,17 @@ impl SweepHalves {
         };
         let track = &tracks[shared.track];
         let vertices = track.vertices();
-        let fence = shared.vertex..(shared.vertex + 2).min(vertices.end);
+        // A shared vertex has a vertex before it and one after.
+        let fence = shared.vertex..shared.vertex + 2;
+        let second_moves_vertices = fence.end < vertices.end;
+        if !second_moves_vertices && shared.track + 1 == tracks.len() {
+            return None;
+        }
         // The plots the first half's last vertex and the second half's first touch.
-        let first_end = match shared.vertex > vertices.start {
-            true => {
-                problem
-                    .plots_near_vertex(track, shared.vertex - 1, largest_time_bias)
-                    .end
-            }
-            false => track.first_plot,
-        };
-        let second_start = match fence.end < vertices.end {
+        let first_end = problem
+            .plots_near_vertex(track, shared.vertex - 1, largest_time_bias)
+            .end;
+        let second_start = match second_moves_vertices {
             true => problem.plots_near_vertex(track, fence.end, largest_time_bias).start,
             false => track.plots().end,
         };
@@ -1082,7 +1084,7 @@ impl SweepHalves {
     }
 
     /// Takes into the first half's caches and point what the second half wrote in its own. A failure either half
-    /// forgot, of a term or of the shared track's offset or lift, is forgotten.
+    /// forgot, of a term or of the divided track's offset or lift, is forgotten.
     fn take_back<const R: usize, S: Storage>(
         &self,
         caches: &mut CostCaches<R, S>,
@@ -1090,10 +1092,17 @@ impl SweepHalves {
         second_caches: &CostCaches<R, S>,
         second_estimate: &Estimate<R, S>,
     ) {
-        let shared_failures =
-            caches.failed.tracks[self.second_tracks] & second_caches.failed.tracks[self.second_tracks];
+        // The divided track's offset and lift are tried after the halves: in them, its failures are only forgotten.
+        let divided_failures = self.fence.as_ref().map(|fence| {
+            (
+                fence.track,
+                caches.failed.tracks[fence.track] & second_caches.failed.tracks[fence.track],
+            )
+        });
         self.copy_second_half(self.second_vertices, second_caches, second_estimate, caches, estimate);
-        caches.failed.tracks[self.second_tracks] = shared_failures;
+        if let Some((track, failures)) = divided_failures {
+            caches.failed.tracks[track] = failures;
+        }
         caches.failed.terms =
             core::array::from_fn(|r| caches.failed.terms[r].intersection(second_caches.failed.terms[r]));
     }
@@ -1647,6 +1656,110 @@ mod tests {
         assert!(0 < passed_by, "no move passed by");
     }
 
+    /// Storage of [`mixed_problem_and_divisions`].
+    #[cfg(feature = "sim")]
+    type MixedStorage = crate::storage::Fixed<16, 2048, 8192>;
+
+    /// Three aircraft of the mixed scenario (Mode C and Mode-3/A-only tracks, turns) seen by four radars with the
+    /// whole error model, boxed, and divisions of it at every track's first (between tracks), second, middle and
+    /// second-to-last vertex, each with its vertex.
+    #[cfg(feature = "sim")]
+    fn mixed_problem_and_divisions() -> (
+        std::boxed::Box<Problem<4, MixedStorage>>,
+        std::vec::Vec<(usize, Halves)>,
+    ) {
+        use crate::problem::ProblemConfig;
+        use crate::scenario::build_problem;
+        use crate::sim::{Scenario, TestOptions};
+        use crate::solve::fork::halves_at;
+        use rand_core::SeedableRng;
+        use rand_xoshiro::Xoshiro256PlusPlus;
+
+        let options = TestOptions {
+            radars: 4,
+            ..TestOptions::default()
+        };
+        let scenario = Scenario::<4, 16, 8>::mixed(&options, 3).expect("fits");
+        let seed = Xoshiro256PlusPlus::seed_from_u64(3);
+        let problem = std::boxed::Box::new(build_problem(&scenario, &seed, ProblemConfig::default()).expect("fits"));
+        let divisions = (problem.tracks().iter())
+            .flat_map(|track| {
+                let vertices = track.vertices();
+                [
+                    vertices.start,
+                    vertices.start + 1,
+                    (vertices.start + vertices.end) / 2,
+                    vertices.end - 2,
+                ]
+            })
+            .map(|vertex| (vertex, halves_at(&*problem, vertex)))
+            .collect();
+        (problem, divisions)
+    }
+
+    /// Sweeps with the second half on caches and a point of its own, divided between tracks or inside one, leave
+    /// the cost, the point, the plot costs and the failures where sweeps in turn on one set of caches leave them,
+    /// to the bit, sweep after sweep over three step sizes; with time biases of seconds, so that the halves' plot
+    /// windows reach wide.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn sweeps_with_a_second_workspace_leave_what_sweeps_on_one_leave() {
+        use std::boxed::Box;
+
+        let (problem, divisions) = mixed_problem_and_divisions();
+        // The terms held: a term that moves makes every failure forgotten.
+        let free = [TermSet::NONE; 4];
+        let mut start = Estimate::from_plots(&*problem);
+        for (errors, time_bias_s) in start.radar_errors.iter_mut().zip([2.0, -1.5, 0.7, -1.2]) {
+            errors.time_bias_s = time_bias_s;
+        }
+        let (mut between, mut inside) = (0, 0);
+        for (vertex, halves) in divisions {
+            match SweepHalves::of(&*problem, &halves, 2.0) {
+                Some(SweepHalves { fence: None, .. }) => between += 1,
+                Some(_) => inside += 1,
+                None => continue,
+            }
+            let mut one = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
+            let mut two = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
+            let mut second = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
+            let mut on_one = Sweeper {
+                fork: &InTurn,
+                halves: halves.clone(),
+                second: None,
+            };
+            let mut cost_one = one.0.start(&problem, &one.1, on_one.plot_halves());
+            let mut cost_two = two.0.start(&problem, &two.1, on_one.plot_halves());
+            second.0.clone_from(&two.0);
+            let mut on_two = Sweeper {
+                fork: &InTurn,
+                halves,
+                second: Some((&mut *second.0, &mut second.1)),
+            };
+            // Late in a step size most moves fail, and their failures are kept from sweep to sweep.
+            for (sweep, scale) in [0.2, 0.04, 0.008].into_iter().flat_map(|scale| [scale; 8]).enumerate() {
+                let steps = Steps::scaled(&HookeJeevesConfig::default(), scale);
+                cost_one = one
+                    .0
+                    .explore(&problem, &mut one.1, cost_one, &steps, &free, &mut on_one);
+                cost_two = two
+                    .0
+                    .explore(&problem, &mut two.1, cost_two, &steps, &free, &mut on_two);
+                let at = (vertex, sweep);
+                assert_eq!(cost_one.to_bits(), cost_two.to_bits(), "{at:?}: {cost_one} {cost_two}");
+                assert!(one.1 == two.1, "{at:?}: the points differ");
+                assert_eq!(one.0.plot_costs, two.0.plot_costs, "{at:?}");
+                assert_eq!(one.0.failed.vertices, two.0.failed.vertices, "{at:?}");
+                assert_eq!(one.0.failed.tracks, two.0.failed.tracks, "{at:?}");
+                assert_eq!(one.0.failed.terms, two.0.failed.terms, "{at:?}");
+            }
+        }
+        assert!(
+            between > 0 && inside > 0,
+            "{between} divisions between tracks, {inside} inside"
+        );
+    }
+
     /// Wherever the problem is divided and whatever the time biases, a divided sweep moves every vertex once and
     /// every track's offset and lift once, and the plots the first half's moves touch all lie before
     /// `second_plots`, those of the second's from there on; where a time bias could bring a plot within reach of
@@ -1654,83 +1767,63 @@ mod tests {
     #[cfg(feature = "sim")]
     #[test]
     fn a_divided_sweep_moves_everything_once_and_its_halves_touch_plots_apart() {
-        use crate::problem::ProblemConfig;
-        use crate::scenario::build_problem;
-        use crate::sim::{Scenario, TestOptions};
-        use crate::solve::fork::halves_at;
-        use crate::storage::Fixed;
-        use rand_core::SeedableRng;
-        use rand_xoshiro::Xoshiro256PlusPlus;
-
-        let scenario = Scenario::<4, 16, 8>::mixed(&TestOptions::default(), 3).expect("fits");
-        let seed = Xoshiro256PlusPlus::seed_from_u64(3);
-        let problem: Problem<4, Fixed<16, 2048, 8192>> =
-            build_problem(&scenario, &seed, ProblemConfig::default()).expect("fits");
+        let (problem, divisions) = mixed_problem_and_divisions();
         let tracks = problem.tracks();
         let (mut divided, mut undivided) = (0, 0);
-        for track in tracks {
-            let vertices = track.vertices();
-            for vertex in [
-                vertices.start,
-                vertices.start + 1,
-                (vertices.start + vertices.end) / 2,
-                vertices.end - 2,
-            ] {
-                let halves = halves_at(&problem, vertex);
-                for largest_time_bias in [0.0, 0.5, 3.0, 30.0] {
-                    let Some(sweep) = SweepHalves::of(&problem, &halves, largest_time_bias) else {
-                        undivided += 1;
-                        continue;
-                    };
-                    divided += 1;
-                    let mut moved = std::vec![0; problem.vertex_count()];
-                    let mut track_moves = std::vec![0; tracks.len()];
-                    // The first and last plot (past it) each half's moves touch.
-                    let mut touched = [(usize::MAX, 0); 2];
-                    let mut add = |half: Option<usize>, track: usize, vertices: Range<usize>, whole: bool| {
-                        for k in vertices {
-                            moved[k] += 1;
-                            if let Some(half) = half {
-                                let plots = problem.plots_near_vertex(&tracks[track], k, largest_time_bias);
-                                let (start, end) = &mut touched[half];
-                                (*start, *end) = ((*start).min(plots.start), (*end).max(plots.end));
-                            }
+        for (vertex, halves) in divisions {
+            for largest_time_bias in [0.0, 0.5, 3.0, 30.0] {
+                let Some(sweep) = SweepHalves::of(&problem, &halves, largest_time_bias) else {
+                    undivided += 1;
+                    continue;
+                };
+                divided += 1;
+                let mut moved = std::vec![0; problem.vertex_count()];
+                let mut track_moves = std::vec![0; tracks.len()];
+                // The first and last plot (past it) each half's moves touch.
+                let mut touched = [(usize::MAX, 0); 2];
+                let mut add = |half: Option<usize>, track: usize, vertices: Range<usize>, whole: bool| {
+                    for k in vertices {
+                        moved[k] += 1;
+                        if let Some(half) = half {
+                            let plots = problem.plots_near_vertex(&tracks[track], k, largest_time_bias);
+                            let (start, end) = &mut touched[half];
+                            (*start, *end) = ((*start).min(plots.start), (*end).max(plots.end));
                         }
-                        if whole {
-                            track_moves[track] += 1;
-                            if let Some(half) = half {
-                                let plots = tracks[track].plots();
-                                let (start, end) = &mut touched[half];
-                                (*start, *end) = ((*start).min(plots.start), (*end).max(plots.end));
-                            }
+                    }
+                    if whole {
+                        track_moves[track] += 1;
+                        if let Some(half) = half {
+                            let plots = tracks[track].plots();
+                            let (start, end) = &mut touched[half];
+                            (*start, *end) = ((*start).min(plots.start), (*end).max(plots.end));
                         }
-                    };
-                    for (half, moves) in [&sweep.first, &sweep.second].into_iter().enumerate() {
-                        for run in &moves.0 {
-                            match run {
-                                TrackRun::Whole(whole) => {
-                                    for t in whole.clone() {
-                                        add(Some(half), t, tracks[t].vertices(), true);
-                                    }
+                    }
+                };
+                for (half, moves) in [&sweep.first, &sweep.second].into_iter().enumerate() {
+                    for run in &moves.0 {
+                        match run {
+                            TrackRun::Whole(whole) => {
+                                for t in whole.clone() {
+                                    add(Some(half), t, tracks[t].vertices(), true);
                                 }
-                                TrackRun::Vertices(part) => add(Some(half), part.track, part.vertices.clone(), false),
                             }
+                            TrackRun::Vertices(part) => add(Some(half), part.track, part.vertices.clone(), false),
                         }
                     }
-                    if let Some(fence) = &sweep.fence {
-                        add(None, fence.track, fence.vertices.clone(), true);
-                    }
-                    assert!(
-                        moved.iter().all(|m| *m == 1),
-                        "at {vertex}, {largest_time_bias} s: {moved:?}"
-                    );
-                    assert!(track_moves.iter().all(|m| *m == 1), "at {vertex}: {track_moves:?}");
-                    assert!(
-                        touched[0].1 <= sweep.second_plots && sweep.second_plots <= touched[1].0,
-                        "at {vertex}, {largest_time_bias} s: {touched:?}, second from {}",
-                        sweep.second_plots
-                    );
                 }
+                if let Some(fence) = &sweep.fence {
+                    add(None, fence.track, fence.vertices.clone(), true);
+                }
+                assert!(
+                    moved.iter().all(|m| *m == 1),
+                    "at {vertex}, {largest_time_bias} s: {moved:?}"
+                );
+                assert!(track_moves.iter().all(|m| *m == 1), "at {vertex}: {track_moves:?}");
+                assert!(
+                    touched[0].1 <= sweep.second_plots && sweep.second_plots <= touched[1].0,
+                    "at {vertex}, {largest_time_bias} s: {touched:?}, second from {}",
+                    sweep.second_plots
+                );
             }
         }
         assert!(divided > 0 && undivided > 0, "{divided} divided, {undivided} not");
