@@ -17,8 +17,10 @@
 //! (scaled to the current steps) are tried, which is what gets the search along the narrow valleys where
 //! single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a row have
 //! each left less than [`HookeJeevesConfig::converged_cost_decrease`] for the smaller steps to gain, as their own
-//! gain foretells, a cost a small fraction of one sigma
-//! squared from the minimum's, or at the step reduction limit (docs/algorithm.md).
+//! gain foretells, a cost a small fraction of one sigma squared from the minimum's, or at the step reduction
+//! limit (docs/algorithm.md). A sweep's tracks' moves run in two halves that touch disjoint plots
+//! (`SweepHalves`), and a term's trial passes over two halves of the plots (`PlotHalves`): at once on two
+//! cores (`HookeJeeves::with_fork`, with the `alloc` feature), in turn on one, to the same bits.
 
 use crate::storage::{Buffer, Storage};
 use core::ops::Range;
@@ -204,9 +206,9 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
         }
     }
 
-    /// A workspace whose sweeps run their two halves of the tracks' moves as `fork` does (on two cores with
-    /// [`super::fork::Rayon`]), the second on caches and a point of its own; the results are those of
-    /// [`Self::new`]'s to the bit.
+    /// A workspace whose sweeps run their two halves of the tracks' moves, the second on caches and a point of its
+    /// own, and their trials' and refreshes' two halves of the plots as `fork` does (on two cores with
+    /// [`super::fork::Rayon`]); the results are those of [`Self::new`]'s to the bit.
     #[cfg(feature = "alloc")]
     pub fn with_fork(fork: &'static dyn Fork) -> Self {
         let mut workspace = Self::new();
@@ -220,7 +222,8 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
 
     /// Minimises the cost from `estimate`, leaving the best point found in it. Terms a radar does not estimate,
     /// or without plots, are held at zero; terms the solution shows to be unobservable are then held at zero too
-    /// and the search repeated from there.
+    /// and the search repeated from there. The RNG is `Send`: the fork may run the whole search on a thread of
+    /// its own ([`Fork::run`]).
     pub fn solve<G: RngCore + Send>(
         &mut self,
         problem: &Problem<R, S>,
