@@ -128,12 +128,7 @@ impl Halves {
         };
         // A second beyond the largest time bias: which half a plot is in is decided by its segment, so the
         // margin only has to make the window large enough, with room for rounding.
-        let reach = estimate
-            .radar_errors
-            .iter()
-            .map(|errors| libm::fabs(errors.time_bias_s))
-            .fold(0.0, f64::max)
-            + 1.0;
+        let reach = estimate.largest_time_bias_s() + 1.0;
         let track = &problem.tracks()[shared.track];
         let plots = &problem.plots()[track.plots()];
         let time = problem.vertex_times()[shared.vertex];

@@ -315,7 +315,8 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
         let mut scale = 1.0;
         let mut cost = caches.start(problem, estimate, sweeper.plot_halves());
         if let Some((second_caches, second_estimate)) = &mut sweeper.second {
-            // Sized as the first's; each sweep then hands over what its half reads.
+            // Sized as the first's, with its gauge and bias shares, which hold for the search; each sweep then
+            // hands over what its half reads.
             second_caches.clone_from(caches);
             second_estimate.clone_from(estimate);
         }
@@ -469,7 +470,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         free: &[TermSet; R],
         sweeper: &mut Sweeper<'_, R, S>,
     ) -> f64 {
-        match SweepHalves::of(problem, &sweeper.halves, largest_time_bias(estimate)) {
+        match SweepHalves::of(problem, &sweeper.halves, estimate.largest_time_bias_s()) {
             None => cost += self.explore_tracks(problem, estimate, &TrackMoves::all(problem), steps),
             Some(division) => {
                 let [first, second] = match &mut sweeper.second {
@@ -1081,8 +1082,6 @@ impl SweepHalves {
             second_estimate,
         );
         second_caches.failed.terms = caches.failed.terms;
-        second_caches.gauge_dependent = caches.gauge_dependent;
-        second_caches.bias_shares = caches.bias_shares;
         second_estimate.radar_errors = estimate.radar_errors;
     }
 
@@ -1131,15 +1130,6 @@ impl SweepHalves {
     }
 }
 
-/// The largest magnitude of a radar's time bias in `estimate`: how far a plot can move from its time stamp.
-fn largest_time_bias<const R: usize, S: Storage>(estimate: &Estimate<R, S>) -> f64 {
-    estimate
-        .radar_errors
-        .iter()
-        .map(|errors| libm::fabs(errors.time_bias_s))
-        .fold(0.0, f64::max)
-}
-
 /// Calls `f` with the index of every plot whose residual `unknown` changes (with the mean-zero time gauge, a time
 /// bias moves the `gauge_dependent` radar's too).
 fn for_each_touched<const R: usize, S: Storage>(
@@ -1165,7 +1155,7 @@ fn for_each_touched_among<const R: usize, S: Storage>(
     match unknown {
         Unknown::Vertex { track, vertex, .. } => {
             // A time bias moves plots along the track: those a little beyond the adjacent segments may touch it.
-            within(problem.plots_near_vertex(&problem.tracks()[track], vertex, largest_time_bias(estimate)))
+            within(problem.plots_near_vertex(&problem.tracks()[track], vertex, estimate.largest_time_bias_s()))
                 .for_each(f);
         }
         Unknown::Term { radar, term } => {

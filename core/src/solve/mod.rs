@@ -186,6 +186,14 @@ impl<const R: usize, S: Storage> Estimate<R, S> {
         }
     }
 
+    /// The largest magnitude of a radar's time bias (s): how far a plot can move from its time stamp.
+    pub(crate) fn largest_time_bias_s(&self) -> f64 {
+        self.radar_errors
+            .iter()
+            .map(|errors| libm::fabs(errors.time_bias_s))
+            .fold(0.0, f64::max)
+    }
+
     /// The track point at a plot's time, corrected by its radar's time bias in this estimate. Inlined into the
     /// passes over the plots, which call it once a plot: the call returned the point through memory.
     #[inline(always)]
