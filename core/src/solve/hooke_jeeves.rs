@@ -17,8 +17,8 @@
 //! (scaled to the current steps) are tried, which is what gets the search along the narrow valleys where
 //! single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a row have
 //! each left less than [`HookeJeevesConfig::converged_cost_decrease`] for the smaller steps to gain, as their own
-//! gain foretells, a cost a small fraction of one sigma squared from the minimum's, or at the step reduction
-//! limit (docs/algorithm.md). A sweep's tracks' moves run in two halves that touch disjoint plots
+//! gain foretells, a cost a small fraction of one sigma squared from the minimum's (one step size, where the
+//! gains before it fell as near a quadratic minimum), or at the step reduction limit (docs/algorithm.md). A sweep's tracks' moves run in two halves that touch disjoint plots
 //! (`SweepHalves`), and a term's trial passes over two halves of the plots (`PlotHalves`): at once on two
 //! cores (`HookeJeeves::with_fork`, with the `alloc` feature), in turn on one, to the same bits.
 
@@ -70,9 +70,10 @@ pub struct HookeJeevesConfig {
     /// minimum's by `e` has every unknown within `sqrt(e)` of its standard deviation from the minimum's. What is
     /// left after a step size is foretold by what it gained: near the minimum the cost is quadratic, so each step
     /// size gains `step_reduction²` of what the one before gained, and all the smaller ones together
-    /// `step_reduction² / (1 - step_reduction²)` of it (seen on the paper-size problem: 0.03 to 0.07 a step
+    /// `step_reduction² / (1 - step_reduction²)` of it (seen on the paper-size problem: 0.03 to 0.09 a step
     /// size, for 0.04). Two in a row, since a step too large for the distance left can gain a sliver by hopping
-    /// across the minimum; the next, smaller, then gains the rest (docs/algorithm.md).
+    /// across the minimum; the next, smaller, then gains the rest. One is enough where the last three step sizes'
+    /// gains fell as a quadratic cost's do, which a hop's sliver does not (docs/algorithm.md).
     pub converged_cost_decrease: f64,
     pub max_sweeps: usize,
     /// Random perturbations tried before each step reduction.
@@ -1338,40 +1339,50 @@ impl<const R: usize, S: Storage> FailedMoves<R, S> {
 }
 
 /// The stop of [`HookeJeevesConfig::converged_cost_decrease`]: how many step sizes in a row have each left less than
-/// `threshold` for the smaller steps to gain, as foretold by their own gain.
+/// `threshold` for the smaller steps to gain, as foretold by their own gain, and whether the last three gains fell
+/// as a quadratic cost's do, each within a factor three of `step_reduction²` of the one before. Then one step size
+/// leaving little is enough, what it leaves foretold by the slower of the two falls seen: a step size that hopped
+/// across the minimum for a sliver gains less than a quadratic cost's fall foretells, so it cannot end the search
+/// alone.
 #[derive(Clone, Copy, Debug)]
 struct SmallGains {
     threshold: f64,
-    /// What the step sizes after one are foretold to gain together, per unit of its gain.
-    left_per_gain: f64,
+    /// What each step size gains of what the one before did, near the minimum: `step_reduction²`.
+    decay: f64,
     start_cost: f64,
+    /// The gains of the last two step sizes, the latest first.
+    gains: [f64; 2],
     in_a_row: usize,
 }
 
 impl SmallGains {
     /// The first step size starts at `cost`; each is `step_reduction` of the one before.
     fn new(threshold: f64, step_reduction: f64, cost: f64) -> Self {
-        // What each step size gains of what the one before did, near the minimum.
-        let ratio = step_reduction * step_reduction;
         SmallGains {
             threshold,
-            left_per_gain: ratio / (1.0 - ratio),
+            decay: step_reduction * step_reduction,
             start_cost: cost,
+            gains: [f64::NAN; 2],
             in_a_row: 0,
         }
     }
 
     /// Ends the current step size at `cost`, the next starting there; true once two in a row left less than the
-    /// threshold. A step size that gained nothing says only that it was too large, and breaks the run.
+    /// threshold, or once one did where the last three gains fell as a quadratic cost's do. A step size that
+    /// gained nothing says only that it was too large, and breaks the run.
     fn end_step_size(&mut self, cost: f64) -> bool {
         let gain = self.start_cost - cost;
         self.start_cost = cost;
-        self.in_a_row = if gain > 0.0 && gain * self.left_per_gain < self.threshold {
-            self.in_a_row + 1
-        } else {
-            0
-        };
-        self.in_a_row >= 2
+        // What the smaller step sizes together gain, each `decay` of the one before.
+        let left = |decay: f64| gain * decay / (1.0 - decay);
+        let small = gain > 0.0 && left(self.decay) < self.threshold;
+        self.in_a_row = if small { self.in_a_row + 1 } else { 0 };
+        let decays = [gain / self.gains[0], self.gains[0] / self.gains[1]];
+        let quadratic = decays
+            .iter()
+            .all(|seen| (self.decay / 3.0..=self.decay * 3.0).contains(seen));
+        self.gains = [gain, self.gains[0]];
+        self.in_a_row >= 2 || (small && quadratic && left(decays[0].max(decays[1])) < self.threshold)
     }
 }
 
@@ -1479,6 +1490,30 @@ mod tests {
         let ends = [90.0, 89.98, 80.0, 80.0, 79.98, 79.955, 79.935, 79.934];
         let stops: [bool; 8] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
         assert_eq!(stops, [false, false, false, false, false, false, false, true]);
+    }
+
+    /// Whether the search stops at the end of each step size, the step sizes gaining `gains` in turn from a cost
+    /// of 100, steps shrinking to a fifth.
+    fn stops_for_gains<const N: usize>(gains: [f64; N]) -> [bool; N] {
+        let mut small_gains = SmallGains::new(1e-3, 0.2, 100.0);
+        let mut cost = 100.0;
+        gains.map(|gain| {
+            cost -= gain;
+            small_gains.end_step_size(cost)
+        })
+    }
+
+    #[test]
+    fn one_step_size_leaving_little_stops_the_search_where_the_gains_fell_as_near_a_quadratic_minimum() {
+        // Each gain a 25th of the one before, as near a quadratic minimum: 0.0032 leaves about 1.3e-4, and the
+        // search stops there rather than a step size later.
+        assert_eq!(stops_for_gains([2.0, 0.08, 0.0032]), [false, false, true]);
+        // A sliver after such falls, far less than a quadratic cost's fall foretells (a hop across the minimum),
+        // does not stop it alone; the rest, gained by the next step size, does, the second in a row.
+        assert_eq!(stops_for_gains([2.0, 0.08, 0.0005, 0.003]), [false, false, false, true]);
+        // Gains falling by a fifth only leave more than a quadratic cost's would: 0.02 leaves about 5e-3, not
+        // the 8e-4 foretold.
+        assert_eq!(stops_for_gains([0.5, 0.1, 0.02]), [false, false, false]);
     }
 
     /// Sweeps of `problem` in turn on the caches explored, as [`HookeJeeves::new`]'s.
