@@ -172,6 +172,16 @@ struct SeenFromRadar {
     cos_t: f64,
 }
 
+/// What a radar's plot's maximum-likelihood residual takes from its track point: what the radar sees of it and, for
+/// a plot with an altitude, the point's height. It holds as long as the track point does, through every move of
+/// the radar's terms but its time bias and of the track's altitude offset.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PointSeen {
+    seen: SeenFromRadar,
+    /// Above the ellipsoid (m); zero, and unused, for a plot without an altitude.
+    height_m: f64,
+}
+
 /// Derivatives of one component with respect to the terms, all zero but the listed ones.
 fn terms_with(entries: &[(Term, f64)]) -> [f64; TERMS] {
     let mut d = [0.0; TERMS];
@@ -300,11 +310,11 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         );
     }
 
-    /// The values of `tracked`'s residual at `point` for each of two radar errors and altitude offsets (a trial's
-    /// two signs), the track point's height from `height_m`, asked for once and only if a residual needs it: each
-    /// equal to what [`Self::residual_with_height`] gives. Under maximum likelihood the point's range and azimuth
-    /// from the radar, most of the work, are computed once.
-    pub(crate) fn residual_values_for_both<C: Components>(
+    /// The squared norms of `tracked`'s residual at `point` for each of two radar errors and altitude offsets (a
+    /// trial's two signs), the track point's height from `height_m`, asked for once and only if a residual needs
+    /// it: each equal to what [`Self::residual_with_height`] gives. Under maximum likelihood what the radar sees of
+    /// the point, most of the work, is computed once ([`Self::point_seen`]).
+    pub(crate) fn squared_norms_for_both(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
@@ -312,27 +322,67 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         errors: [&RadarErrors; 2],
         offsets_m: [f64; 2],
         mut height_m: impl FnMut() -> f64,
-    ) -> [C; 2] {
-        let mut residuals = [C::empty(), C::empty()];
+    ) -> [f64; 2] {
+        if let Some(seen) = self.point_seen(tracked, point, &mut height_m) {
+            return self.squared_norms_seen(tracked, &seen, errors, offsets_m);
+        }
         let known_height_m = OnceCell::new();
         let mut height = || (*known_height_m.get_or_init(&mut height_m), Vector3::zeros());
+        let mut residuals = [SquaredNorm::empty(); 2];
+        for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
+            self.residual_with_height(tracked, point, velocity, errors, offset_m, &mut height, residual);
+        }
+        residuals.map(|residual| residual.squared_norm())
+    }
+
+    /// What the radar of `tracked` sees of the track point `point`, with the point's height from `height_m`, asked
+    /// for only if the plot has an altitude; `None` but for a radar's plot under maximum likelihood, whose residual
+    /// is the only one computed from it.
+    #[inline(always)]
+    pub(crate) fn point_seen(
+        &self,
+        tracked: &TrackedPlot,
+        point: &Vector3<f64>,
+        height_m: impl FnOnce() -> f64,
+    ) -> Option<PointSeen> {
         match (
             self.radars()[usize::from(tracked.radar)].radar.kind,
             self.config().weighting,
         ) {
-            (SensorKind::Radar, Weighting::MaximumLikelihood) => {
-                let seen = self.seen_from_radar(tracked, point);
-                for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
-                    self.likelihood_residual_seen(tracked, &seen, velocity, errors, offset_m, &mut height, residual);
-                }
-            }
-            _ => {
-                for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
-                    self.residual_with_height(tracked, point, velocity, errors, offset_m, &mut height, residual);
-                }
-            }
+            (SensorKind::Radar, Weighting::MaximumLikelihood) => Some(PointSeen {
+                seen: self.seen_from_radar(tracked, point),
+                height_m: if tracked.altitude().is_some() { height_m() } else { 0.0 },
+            }),
+            _ => None,
         }
-        residuals
+    }
+
+    /// The squared norms of `tracked`'s maximum-likelihood residual for each of `N` radar errors and altitude
+    /// offsets, from what its radar sees of the track point: each equal to what [`Self::residual_with_height`]
+    /// gives at that point.
+    #[inline(always)]
+    pub(crate) fn squared_norms_seen<const N: usize>(
+        &self,
+        tracked: &TrackedPlot,
+        seen: &PointSeen,
+        errors: [&RadarErrors; N],
+        offsets_m: [f64; N],
+    ) -> [f64; N] {
+        let mut residuals = [SquaredNorm::empty(); N];
+        for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
+            // A squared norm takes neither the velocity nor the height's gradient.
+            let height = || (seen.height_m, Vector3::zeros());
+            self.likelihood_residual_seen(
+                tracked,
+                &seen.seen,
+                &Vector3::zeros(),
+                errors,
+                offset_m,
+                height,
+                residual,
+            );
+        }
+        residuals.map(|residual| residual.squared_norm())
     }
 
     /// Inlined: see [`Self::residual_with_height`].

@@ -36,6 +36,7 @@ use super::report::{
 use super::{bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
 use crate::problem::{ChordHeights, Problem};
 use crate::radar::{RadarErrors, Term, TermSet, TERMS};
+use crate::residual::PointSeen;
 
 /// Settings of a Hooke–Jeeves solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -182,6 +183,57 @@ struct CostCaches<const R: usize, S: Storage> {
     failed: FailedMoves<R, S>,
     failed_before_jump: FailedMoves<R, S>,
     plot_halves: PlotHalves,
+    /// In the workspaces of [`HookeJeeves::with_fork`], what each radar sees of each plot's track point.
+    #[cfg(feature = "alloc")]
+    seen: Option<SeenPlots<R>>,
+}
+
+/// What each radar sees of each plot's track point ([`PointSeen`]), for the trials of its terms that leave the track
+/// points, so that each evaluates only the residuals. Filled for a radar's plots at its first such trial of a
+/// sweep: after every move of the sweep that moves its plots (of the tracks, of the time biases of the radars
+/// before it, and with the mean-zero gauge the dependent radar, the last of the gauge's, moves with theirs), and
+/// before its own time bias's, its last. Over the paper-size problem's
+/// sixteen such trials a sweep, that is most of a term trial's work; it takes 80 bytes a plot, which the
+/// Cortex-M's RAM cannot spare, and the same arithmetic either way.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Debug)]
+struct SeenPlots<const R: usize> {
+    plots: alloc::vec::Vec<Option<PointSeen>>,
+    /// Per radar, whether its plots' entries are those of the point explored.
+    current: [bool; R],
+}
+
+#[cfg(feature = "alloc")]
+impl<const R: usize> SeenPlots<R> {
+    fn new() -> Self {
+        SeenPlots {
+            plots: alloc::vec::Vec::new(),
+            current: [false; R],
+        }
+    }
+
+    /// The entries of every plot, those of `radar`'s plots at `estimate`, filled first if they are not current.
+    fn of_radar<S: Storage>(
+        &mut self,
+        problem: &Problem<R, S>,
+        estimate: &Estimate<R, S>,
+        radar: usize,
+        mut heights: TrialHeights<'_, S>,
+    ) -> &[Option<PointSeen>] {
+        if !self.current[radar] {
+            self.plots.resize(problem.plots().len(), None);
+            let plots = &mut self.plots;
+            let any_term = Unknown::Term {
+                radar,
+                term: Term::AzimuthBias,
+            };
+            for_each_touched(problem, estimate, any_term, None, |j| {
+                plots[j] = problem.plot_point_seen(estimate, j, &mut heights);
+            });
+            self.current[radar] = true;
+        }
+        &self.plots
+    }
 }
 
 impl<const R: usize, S: Storage, const M: usize> Default for HookeJeeves<R, S, M> {
@@ -214,6 +266,7 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
     pub fn with_fork(fork: &'static dyn Fork) -> Self {
         let mut workspace = Self::new();
         workspace.fork = fork;
+        workspace.caches.seen = Some(SeenPlots::new());
         workspace.second = Some(alloc::boxed::Box::new(SecondHalf {
             caches: CostCaches::new(),
             estimate: workspace.base.clone(),
@@ -403,6 +456,16 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                 fork: &InTurn,
                 second_plots: 0,
             },
+            #[cfg(feature = "alloc")]
+            seen: None,
+        }
+    }
+
+    /// Marks what every radar sees of its plots as no longer current: the track points have moved.
+    fn forget_seen(&mut self) {
+        #[cfg(feature = "alloc")]
+        if let Some(seen) = &mut self.seen {
+            seen.current = [false; R];
         }
     }
 
@@ -501,6 +564,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                 }
             }
         }
+        self.forget_seen();
         for (radar, terms) in free.iter().enumerate().take(problem.radars().len()) {
             for term in terms.iter() {
                 if term == Term::TimeBias && self.gauge_dependent == Some(radar) {
@@ -627,6 +691,14 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             moved: None,
         };
         let estimate_seen: &Estimate<R, S> = estimate;
+        // A term's trial takes what the radar sees of its plots from the workspace's cache, where it keeps one.
+        #[cfg(feature = "alloc")]
+        let seen = match (&mut self.seen, unknown) {
+            (Some(seen), Unknown::Term { radar, .. }) => Some(seen.of_radar(problem, estimate_seen, radar, heights)),
+            _ => None,
+        };
+        #[cfg(not(feature = "alloc"))]
+        let seen: Option<&[Option<PointSeen>]> = None;
         let [plus_change, minus_change] = touched_changes(
             problem,
             estimate_seen,
@@ -639,16 +711,15 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             |j, heights| {
                 let tracked = &problem.plots()[j];
                 let (radar, track) = (usize::from(tracked.radar), usize::from(tracked.track));
-                problem.plot_costs_for_both(
-                    estimate_seen,
-                    j,
-                    heights,
-                    [plus.errors(estimate_seen, radar), minus.errors(estimate_seen, radar)],
-                    [
-                        plus.offset_m(estimate_seen, track),
-                        minus.offset_m(estimate_seen, track),
-                    ],
-                )
+                let errors = [plus.errors(estimate_seen, radar), minus.errors(estimate_seen, radar)];
+                let offsets_m = [
+                    plus.offset_m(estimate_seen, track),
+                    minus.offset_m(estimate_seen, track),
+                ];
+                match seen.and_then(|plots| plots[j].as_ref()) {
+                    Some(seen) => problem.plot_costs_seen(j, seen, errors, offsets_m),
+                    None => problem.plot_costs_for_both(estimate_seen, j, heights, errors, offsets_m),
+                }
             },
         );
         if plus_change < 0.0 {
@@ -658,7 +729,32 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         } else if minus_change < 0.0 {
             minus.set(estimate);
             // The pass kept the plus sign's costs.
-            let change = self.change_in_cost(problem, estimate, unknown);
+            let change = match seen {
+                Some(seen) => {
+                    let estimate: &Estimate<R, S> = estimate;
+                    let [change] = touched_changes(
+                        problem,
+                        estimate,
+                        unknown,
+                        self.gauge_dependent,
+                        self.plot_halves,
+                        (&self.plot_costs, &mut self.trial_costs),
+                        heights,
+                        [0.0],
+                        |j, heights| match &seen[j] {
+                            Some(seen) => {
+                                let tracked = &problem.plots()[j];
+                                let errors = &estimate.radar_errors[usize::from(tracked.radar)];
+                                let offset_m = estimate.altitude_offsets_m[usize::from(tracked.track)];
+                                problem.plot_costs_seen(j, seen, [errors], [offset_m])
+                            }
+                            None => [problem.plot_cost(estimate, j, heights)],
+                        },
+                    );
+                    change
+                }
+                None => self.change_in_cost(problem, estimate, unknown),
+            };
             self.commit(problem, estimate, unknown);
             change
         } else {
@@ -1725,6 +1821,76 @@ mod tests {
         (problem, divisions)
     }
 
+    /// The plots-only start with the radars' time biases `time_biases_s`.
+    fn plots_start_with_time_biases(
+        problem: &Problem<4, MixedStorage>,
+        time_biases_s: [f64; 4],
+    ) -> Estimate<4, MixedStorage> {
+        let mut start = Estimate::from_plots(problem);
+        for (errors, time_bias_s) in start.radar_errors.iter_mut().zip(time_biases_s) {
+            errors.time_bias_s = time_bias_s;
+        }
+        start
+    }
+
+    /// Sweeps whose term trials take what each radar sees of its plots from the cache ([`SeenPlots`]) leave the
+    /// cost, the point and the plot costs where sweeps computing it from the track points leave them, to the bit,
+    /// sweep after sweep over three step sizes: every term free, with the mean-zero time gauge, whose dependent
+    /// radar's plots move with every other radar's time bias.
+    #[cfg(feature = "sim")]
+    #[test]
+    fn term_trials_from_what_radars_see_leave_what_trials_from_the_points_leave() {
+        use std::boxed::Box;
+
+        let (problem, _) = mixed_problem_and_divisions();
+        let free = [TermSet::ALL; 4];
+        let start = plots_start_with_time_biases(&problem, [0.2, -0.15, 0.07, -0.12]);
+        let mut from_points = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
+        let mut from_seen = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
+        from_seen.0.seen = Some(SeenPlots::new());
+        let [cost_points, cost_seen] = [&mut from_points, &mut from_seen].map(|(caches, estimate)| {
+            caches.gauge_dependent = Some(3);
+            caches.start(&problem, estimate, in_turn(&problem).plot_halves())
+        });
+        let (mut cost_points, mut cost_seen) = (cost_points, cost_seen);
+        let (mut time_moves, mut other_moves) = (0, 0);
+        for (sweep, scale) in [1.0, 0.2, 0.04].into_iter().flat_map(|scale| [scale; 4]).enumerate() {
+            let steps = Steps::scaled(&HookeJeevesConfig::default(), scale);
+            let before = from_points.1.radar_errors;
+            cost_points = (from_points.0).explore(
+                &problem,
+                &mut from_points.1,
+                cost_points,
+                &steps,
+                &free,
+                &mut in_turn(&problem),
+            );
+            cost_seen = (from_seen.0).explore(
+                &problem,
+                &mut from_seen.1,
+                cost_seen,
+                &steps,
+                &free,
+                &mut in_turn(&problem),
+            );
+            assert_eq!(
+                cost_points.to_bits(),
+                cost_seen.to_bits(),
+                "sweep {sweep}: {cost_points} {cost_seen}"
+            );
+            assert!(from_points.1 == from_seen.1, "sweep {sweep}: the points differ");
+            assert_eq!(from_points.0.plot_costs, from_seen.0.plot_costs, "sweep {sweep}");
+            for (was, is) in before.iter().zip(&from_points.1.radar_errors).take(3) {
+                time_moves += usize::from(was.time_bias_s != is.time_bias_s);
+                other_moves += usize::from(Term::ALL[..5].iter().any(|term| was.get(*term) != is.get(*term)));
+            }
+        }
+        assert!(
+            time_moves > 0 && other_moves > 0,
+            "{time_moves} time bias moves, {other_moves} others"
+        );
+    }
+
     /// Sweeps with the second half on caches and a point of its own, divided between tracks or inside one, leave
     /// the cost, the point, the plot costs and the failures where sweeps in turn on one set of caches leave them,
     /// to the bit, sweep after sweep over three step sizes; with time biases of seconds, so that the halves' plot
@@ -1737,10 +1903,7 @@ mod tests {
         let (problem, divisions) = mixed_problem_and_divisions();
         // The terms held: a term that moves makes every failure forgotten.
         let free = [TermSet::NONE; 4];
-        let mut start = Estimate::from_plots(&*problem);
-        for (errors, time_bias_s) in start.radar_errors.iter_mut().zip([2.0, -1.5, 0.7, -1.2]) {
-            errors.time_bias_s = time_bias_s;
-        }
+        let start = plots_start_with_time_biases(&problem, [2.0, -1.5, 0.7, -1.2]);
         let (mut between, mut inside) = (0, 0);
         for (vertex, halves) in divisions {
             match SweepHalves::of(&*problem, &halves, 2.0) {

@@ -12,7 +12,7 @@ mod normal;
 pub mod report;
 
 use crate::math::{cos, sin, wrap_pi};
-use crate::residual::{Components, SquaredNorm};
+use crate::residual::{Components, PointSeen, SquaredNorm};
 use nalgebra::Vector3;
 
 use crate::plot::Altitude;
@@ -422,10 +422,39 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
         let height_m = || heights.height_at(self, estimate, &point);
-        let residuals: [SquaredNorm; 2] =
-            self.residual_values_for_both(tracked, &point.position, &point.velocity, errors, offsets_m, height_m);
+        let squared =
+            self.squared_norms_for_both(tracked, &point.position, &point.velocity, errors, offsets_m, height_m);
         let loss = self.final_loss().scaled(self.plot_scale(tracked));
-        residuals.map(|residual| loss.apply(residual.squared_norm()).0)
+        squared.map(|squared| loss.apply(squared).0)
+    }
+
+    /// What the radar of plot `index` sees of its track point in `estimate` ([`Problem::point_seen`]), its height
+    /// from `heights`: what the workspaces that can spare the memory cache for the trials of its radar's terms.
+    #[cfg(feature = "alloc")]
+    pub(crate) fn plot_point_seen(
+        &self,
+        estimate: &Estimate<R, S>,
+        index: usize,
+        heights: &mut impl PlotHeights<R, S>,
+    ) -> Option<PointSeen> {
+        let tracked = &self.plots()[index];
+        let point = estimate.track_point(self, tracked);
+        self.point_seen(tracked, &point.position, || heights.height_at(self, estimate, &point))
+    }
+
+    /// [`Self::plot_cost`] for each of `N` radar errors and altitude offsets of the plot's track, from what the
+    /// plot's radar sees of its track point, `seen`: to the bit.
+    pub(crate) fn plot_costs_seen<const N: usize>(
+        &self,
+        index: usize,
+        seen: &PointSeen,
+        errors: [&RadarErrors; N],
+        offsets_m: [f64; N],
+    ) -> [f64; N] {
+        let tracked = &self.plots()[index];
+        let loss = self.final_loss().scaled(self.plot_scale(tracked));
+        self.squared_norms_seen(tracked, seen, errors, offsets_m)
+            .map(|squared| loss.apply(squared).0)
     }
 
     /// Height at the middle of the chord from `start` to `end` (system frame), for [`ChordHeights`]; `None` for a
@@ -615,7 +644,8 @@ pub(crate) mod tests {
 
     /// A trial's two signs evaluated in one pass cost each what the plot costs at that sign's point, to the bit:
     /// Hooke–Jeeves's cost caches rely on it. Under maximum likelihood (the geometry shared) and the geometric
-    /// weighting (evaluated twice).
+    /// weighting (evaluated twice); under maximum likelihood, from what the radar sees of the track point too, as
+    /// the term trials of a workspace that keeps it take it.
     #[test]
     fn the_costs_of_both_signs_are_each_signs_own() {
         let scenario = Scenario::<4, 1, 4>::straight(&TestOptions::default(), 1).expect("scenario");
@@ -638,7 +668,7 @@ pub(crate) mod tests {
                 }
                 sign.altitude_offsets_m[0] += 30.0 * delta;
             }
-            let (mut mode_c, mut apart) = (0, 0);
+            let (mut mode_c, mut apart, mut seen_plots) = (0, 0, 0);
             for (j, tracked) in problem.plots().iter().enumerate() {
                 let radar = usize::from(tracked.radar);
                 let both = problem.plot_costs_for_both(
@@ -652,10 +682,32 @@ pub(crate) mod tests {
                     .each_ref()
                     .map(|sign| problem.plot_cost(sign, j, &mut SegmentHeights::new()));
                 assert_eq!(both, each, "{weighting:?} plot {j}");
+                // From what the radar sees of the track point, where that is what the residual is computed from.
+                #[cfg(feature = "alloc")]
+                match problem.plot_point_seen(&estimate, j, &mut SegmentHeights::new()) {
+                    Some(seen) => {
+                        let from_seen = problem.plot_costs_seen(
+                            j,
+                            &seen,
+                            [&signs[0].radar_errors[radar], &signs[1].radar_errors[radar]],
+                            [signs[0].altitude_offsets_m[0], signs[1].altitude_offsets_m[0]],
+                        );
+                        assert_eq!(from_seen, each, "{weighting:?} plot {j}, from what its radar sees");
+                        seen_plots += 1;
+                    }
+                    None => assert_eq!(weighting, Weighting::Geometric, "plot {j}"),
+                }
                 apart += usize::from(both[0] != both[1]);
                 mode_c += usize::from(tracked.altitude().is_some());
             }
             assert!(mode_c > 0, "no Mode C plot to move the offset of");
+            if cfg!(feature = "alloc") && weighting == Weighting::MaximumLikelihood {
+                assert_eq!(
+                    seen_plots,
+                    problem.plots().len(),
+                    "every radar plot is seen from its radar"
+                );
+            }
             assert!(
                 apart > problem.plots().len() / 2,
                 "{weighting:?}: {apart} plots' signs cost differently"
