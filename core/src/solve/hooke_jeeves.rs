@@ -6,7 +6,8 @@
 //! those plots against a cache of per-plot costs: a sweep over all unknowns costs O(plots), not O(plots x unknowns).
 //! The heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes
 //! (its own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the
-//! direction of progress; when a sweep finds nothing, the steps shrink. Two kinds of move, each tried as one more
+//! direction of progress; when a sweep finds nothing, or near the minimum gains little next to what its step size
+//! has, the steps shrink. Two kinds of move, each tried as one more
 //! unknown, go along valleys that single unknowns could only crawl along: a Mode C track's lift (its vertices
 //! and its altitude offset together, `Unknown::Lift`) and a radar's eccentricity coefficient or gain moved about
 //! its mean over the radar's plots (`CostCaches::bias_shares`); on the paper-size problem with the whole error
@@ -76,6 +77,15 @@ pub struct HookeJeevesConfig {
     /// across the minimum; the next, smaller, then gains the rest. One is enough where the last three step sizes'
     /// gains fell as a quadratic cost's do, which a hop's sliver does not (docs/algorithm.md).
     pub converged_cost_decrease: f64,
+    /// Once the step sizes' gains have fallen as near a quadratic minimum (as for
+    /// [`Self::converged_cost_decrease`]), a sweep that gains less than this fraction of what its step size has
+    /// gained ends the step size, as one that finds nothing does. There a step size's first sweep, pattern jumps
+    /// included, gains most of what it will (seen on the paper-size problem: each later sweep under a tenth of
+    /// it), and the smaller steps gain the rest at no more sweeps: 29 % fewer explorations over 40 noise seeds of
+    /// the whole-model paper problem. Before that, far from the minimum, a step size cut short can leave a track
+    /// among its outliers (seen when every step size could be cut short: the azimuth-only paper problem's seed
+    /// 100 ended 61 above LM's cost), so it is searched until a sweep finds nothing (docs/algorithm.md).
+    pub continuing_sweep_gain: f64,
     pub max_sweeps: usize,
     /// Random perturbations tried before each step reduction.
     pub random_trials: usize,
@@ -93,6 +103,7 @@ impl Default for HookeJeevesConfig {
             step_reduction: 0.2,
             step_reduction_limit: 1e-6,
             converged_cost_decrease: 1e-3,
+            continuing_sweep_gain: 0.1,
             max_sweeps: 20_000,
             random_trials: 8,
         }
@@ -410,12 +421,16 @@ impl<const R: usize, S: Storage, const M: usize> HookeJeeves<R, S, M> {
                     best_cost = explored;
                 }
                 cost = caches.refresh(problem, estimate);
-                continue;
+                if !small_gains.sweep_ends_step_size(base_cost - cost, cost, config.continuing_sweep_gain) {
+                    continue;
+                }
             }
-            // No move paid, and the next sweep starts from the point: the base's storage holds the random trials.
+            // No move paid, or near the minimum the sweep gained little: random trials, then smaller steps. The next
+            // sweep starts from the point: the base's storage holds the random trials.
             let trial = &mut self.base;
+            let before_trials = cost;
             cost = caches.random_search(problem, estimate, trial, cost, &steps, free, config.random_trials, rng);
-            if cost < base_cost {
+            if cost < before_trials {
                 continue;
             }
             let gained_little = small_gains.end_step_size(cost);
@@ -1474,11 +1489,21 @@ impl SmallGains {
         let small = gain > 0.0 && left(self.decay) < self.threshold;
         self.in_a_row = if small { self.in_a_row + 1 } else { 0 };
         let decays = [gain / self.gains[0], self.gains[0] / self.gains[1]];
-        let quadratic = decays
-            .iter()
-            .all(|seen| (self.decay / 3.0..=self.decay * 3.0).contains(seen));
+        let quadratic = decays.iter().all(|seen| self.falls_as_quadratic(*seen));
         self.gains = [gain, self.gains[0]];
         self.in_a_row >= 2 || (small && quadratic && left(decays[0].max(decays[1])) < self.threshold)
+    }
+
+    /// Whether a sweep of the current step size that gained `sweep_gain`, leaving `cost`, ends the step size:
+    /// where the last two step sizes' gains fell as near a quadratic minimum, when it gained less than `fraction`
+    /// of what the step size has.
+    fn sweep_ends_step_size(&self, sweep_gain: f64, cost: f64, fraction: f64) -> bool {
+        self.falls_as_quadratic(self.gains[0] / self.gains[1]) && sweep_gain < fraction * (self.start_cost - cost)
+    }
+
+    /// Whether a step size's gain `fall` times the one before's is a quadratic cost's, within a factor three.
+    fn falls_as_quadratic(&self, fall: f64) -> bool {
+        (self.decay / 3.0..=self.decay * 3.0).contains(&fall)
     }
 }
 
@@ -1586,6 +1611,22 @@ mod tests {
         let ends = [90.0, 89.98, 80.0, 80.0, 79.98, 79.955, 79.935, 79.934];
         let stops: [bool; 8] = core::array::from_fn(|i| gains.end_step_size(ends[i]));
         assert_eq!(stops, [false, false, false, false, false, false, false, true]);
+    }
+
+    #[test]
+    fn near_the_minimum_a_sweep_gaining_little_ends_its_step_size() {
+        let mut gains = SmallGains::new(1e-3, 0.2, 100.0);
+        // Far from the minimum no sweep ends its step size, however little it gains: no fall seen yet, then a
+        // fall by half, slower than a quadratic cost's.
+        assert!(!gains.sweep_ends_step_size(1e-3, 90.0, 0.1));
+        gains.end_step_size(90.0);
+        gains.end_step_size(85.0);
+        assert!(!gains.sweep_ends_step_size(1e-3, 84.0, 0.1));
+        // A fall to a 25th, as near a quadratic minimum: a sweep gaining under a tenth of its step size's gain ends
+        // it, one gaining more does not.
+        gains.end_step_size(84.8);
+        assert!(gains.sweep_ends_step_size(0.0009, 84.79, 0.1));
+        assert!(!gains.sweep_ends_step_size(0.0011, 84.79, 0.1));
     }
 
     /// Whether the search stops at the end of each step size, the step sizes gaining `gains` in turn from a cost
