@@ -310,25 +310,28 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         );
     }
 
-    /// The squared norms of `tracked`'s residual at `point` for each of two radar errors and altitude offsets (a
-    /// trial's two signs), the track point's height from `height_m`, asked for once and only if a residual needs
-    /// it: each equal to what [`Self::residual_with_height`] gives. Under maximum likelihood what the radar sees of
-    /// the point, most of the work, is computed once ([`Self::point_seen`]).
-    pub(crate) fn squared_norms_for_both(
+    /// The squared norms of `tracked`'s residual at `point` for each of `N` radar errors and altitude offsets (a
+    /// trial's signs), the track point's height from `height_m`, asked for once and only if a residual needs it:
+    /// each equal to what [`Self::residual_with_height`] gives. Under maximum likelihood what the radar sees of the
+    /// point, most of the work, is computed once ([`Self::point_seen`]), and the height where the plot has an
+    /// altitude, before the residuals: asked for from within them, through a closure the compiler kept as a
+    /// call, it took 1.7 % more of a Hooke–Jeeves solve's instructions.
+    #[inline(always)]
+    pub(crate) fn squared_norms<const N: usize>(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
         velocity: &Vector3<f64>,
-        errors: [&RadarErrors; 2],
-        offsets_m: [f64; 2],
+        errors: [&RadarErrors; N],
+        offsets_m: [f64; N],
         mut height_m: impl FnMut() -> f64,
-    ) -> [f64; 2] {
+    ) -> [f64; N] {
         if let Some(seen) = self.point_seen(tracked, point, &mut height_m) {
             return self.squared_norms_seen(tracked, &seen, errors, offsets_m);
         }
         let known_height_m = OnceCell::new();
         let mut height = || (*known_height_m.get_or_init(&mut height_m), Vector3::zeros());
-        let mut residuals = [SquaredNorm::empty(); 2];
+        let mut residuals = [SquaredNorm::empty(); N];
         for ((residual, errors), offset_m) in residuals.iter_mut().zip(errors).zip(offsets_m) {
             self.residual_with_height(tracked, point, velocity, errors, offset_m, &mut height, residual);
         }

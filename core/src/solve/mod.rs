@@ -12,7 +12,7 @@ mod normal;
 pub mod report;
 
 use crate::math::{cos, sin, wrap_pi};
-use crate::residual::{Components, PointSeen, SquaredNorm};
+use crate::residual::{Components, PointSeen};
 use nalgebra::Vector3;
 
 use crate::plot::Altitude;
@@ -400,11 +400,17 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     ) -> f64 {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
-        // The values alone want no gradient of the height.
-        let height = || (heights.height_at(self, estimate, &point), Vector3::zeros());
-        let mut residual = SquaredNorm::empty();
-        self.track_point_residual(estimate, tracked, &point, height, &mut residual);
-        let squared = residual.squared_norm();
+        let errors = &estimate.radar_errors[usize::from(tracked.radar)];
+        let offset_m = estimate.altitude_offsets_m[usize::from(tracked.track)];
+        let height_m = || heights.height_at(self, estimate, &point);
+        let [squared] = self.squared_norms(
+            tracked,
+            &point.position,
+            &point.velocity,
+            [errors],
+            [offset_m],
+            height_m,
+        );
         self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
     }
 
@@ -422,8 +428,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
         let height_m = || heights.height_at(self, estimate, &point);
-        let squared =
-            self.squared_norms_for_both(tracked, &point.position, &point.velocity, errors, offsets_m, height_m);
+        let squared = self.squared_norms(tracked, &point.position, &point.velocity, errors, offsets_m, height_m);
         let loss = self.final_loss().scaled(self.plot_scale(tracked));
         squared.map(|squared| loss.apply(squared).0)
     }
