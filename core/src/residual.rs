@@ -313,7 +313,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     /// The squared norms of `tracked`'s residual at `point` for each of `N` radar errors and altitude offsets (a
     /// trial's signs), the track point's height from `height_m`, asked for once and only if a residual needs it:
     /// each equal to what [`Self::residual_with_height`] gives. Under maximum likelihood what the radar sees of the
-    /// point, most of the work, is computed once ([`Self::point_seen`]), and the height where the plot has an
+    /// point, most of the work, is computed once ([`Self::radar_point_seen`]), and the height where the plot has an
     /// altitude, before the residuals: asked for from within them, through a closure the compiler kept as a
     /// call, it took 1.7 % more of a Hooke–Jeeves solve's instructions.
     #[inline(always)]
@@ -326,7 +326,8 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         offsets_m: [f64; N],
         mut height_m: impl FnMut() -> f64,
     ) -> [f64; N] {
-        if let Some(seen) = self.point_seen(tracked, point, &mut height_m) {
+        if self.sees_from_radar(tracked) {
+            let seen = self.radar_point_seen(tracked, point, height_m);
             return self.squared_norms_seen(tracked, &seen, errors, offsets_m);
         }
         let known_height_m = OnceCell::new();
@@ -338,25 +339,31 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         residuals.map(|residual| residual.squared_norm())
     }
 
-    /// What the radar of `tracked` sees of the track point `point`, with the point's height from `height_m`, asked
-    /// for only if the plot has an altitude; `None` but for a radar's plot under maximum likelihood, whose residual
-    /// is the only one computed from it.
+    /// Whether `tracked`'s residual is computed from what its radar sees of the track point: a radar's plot under
+    /// maximum likelihood.
     #[inline(always)]
-    pub(crate) fn point_seen(
+    pub(crate) fn sees_from_radar(&self, tracked: &TrackedPlot) -> bool {
+        matches!(
+            (
+                self.radars()[usize::from(tracked.radar)].radar.kind,
+                self.config().weighting
+            ),
+            (SensorKind::Radar, Weighting::MaximumLikelihood)
+        )
+    }
+
+    /// What the radar of `tracked`, a plot it sees ([`Self::sees_from_radar`]), sees of the track point `point`, with
+    /// the point's height from `height_m`, asked for only if the plot has an altitude.
+    #[inline(always)]
+    pub(crate) fn radar_point_seen(
         &self,
         tracked: &TrackedPlot,
         point: &Vector3<f64>,
         height_m: impl FnOnce() -> f64,
-    ) -> Option<PointSeen> {
-        match (
-            self.radars()[usize::from(tracked.radar)].radar.kind,
-            self.config().weighting,
-        ) {
-            (SensorKind::Radar, Weighting::MaximumLikelihood) => Some(PointSeen {
-                seen: self.seen_from_radar(tracked, point),
-                height_m: if tracked.altitude().is_some() { height_m() } else { 0.0 },
-            }),
-            _ => None,
+    ) -> PointSeen {
+        PointSeen {
+            seen: self.seen_from_radar(tracked, point),
+            height_m: if tracked.altitude().is_some() { height_m() } else { 0.0 },
         }
     }
 

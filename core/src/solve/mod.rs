@@ -433,7 +433,7 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         squared.map(|squared| loss.apply(squared).0)
     }
 
-    /// What the radar of plot `index` sees of its track point in `estimate` ([`Problem::point_seen`]), its height
+    /// What the radar of plot `index` sees of its track point in `estimate` ([`Problem::radar_point_seen`]), its height
     /// from `heights`: what the workspaces that can spare the memory cache for the trials of its radar's terms.
     #[cfg(feature = "alloc")]
     pub(crate) fn plot_point_seen(
@@ -444,7 +444,8 @@ impl<const R: usize, S: Storage> Problem<R, S> {
     ) -> Option<PointSeen> {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
-        self.point_seen(tracked, &point.position, || heights.height_at(self, estimate, &point))
+        self.sees_from_radar(tracked)
+            .then(|| self.radar_point_seen(tracked, &point.position, || heights.height_at(self, estimate, &point)))
     }
 
     /// [`Self::plot_cost`] for each of `N` radar errors and altitude offsets of the plot's track, from what the
