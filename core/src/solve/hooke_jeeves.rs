@@ -7,10 +7,10 @@
 //! The heights of the vertices and segment middles are cached too: a vertex's trial computes the three its move changes
 //! (its own and its segments' middles), a term's none. After a successful sweep the pattern move jumps along the
 //! direction of progress; when a sweep finds nothing, or near the minimum gains little next to what its step size
-//! has, the steps shrink. Two kinds of move, each tried as one more
-//! unknown, go along valleys that single unknowns could only crawl along: a Mode C track's lift (its vertices
-//! and its altitude offset together, `Unknown::Lift`) and a radar's eccentricity coefficient or gain moved about
-//! its mean over the radar's plots (`CostCaches::bias_shares`); on the paper-size problem with the whole error
+//! has, the steps shrink. Two kinds of move, each tried as one more unknown, go along valleys that single unknowns
+//! could only crawl along: a Mode C track's lift (its vertices and its altitude offset together, `Unknown::Lift`)
+//! and a radar's eccentricity coefficient or gain moved about its mean over the radar's plots
+//! (`CostCaches::bias_shares`); on the paper-size problem with the whole error
 //! model they halve the exploratory sweeps (docs/algorithm.md). A move tried both ways and failed is not tried
 //! again until something its cost depends on moves, a random perturbation pays or the steps change
 //! (`FailedMoves`): late in a step size a sweep and its pattern jumps move a few vertices, and the rest would
@@ -19,9 +19,11 @@
 //! single-coordinate moves all fail. Seed in, same answer out. The search stops once two step sizes in a row have
 //! each left less than [`HookeJeevesConfig::converged_cost_decrease`] for the smaller steps to gain, as their own
 //! gain foretells, a cost a small fraction of one sigma squared from the minimum's (one step size, where the
-//! gains before it fell as near a quadratic minimum), or at the step reduction limit (docs/algorithm.md). A sweep's tracks' moves run in two halves that touch disjoint plots
-//! (`SweepHalves`), and a term's trial passes over two halves of the plots (`PlotHalves`): at once on two
-//! cores (`HookeJeeves::with_fork`, with the `alloc` feature), in turn on one, to the same bits.
+//! gains before it fell as near a quadratic minimum), or at the step reduction limit (docs/algorithm.md). A
+//! sweep's tracks' moves run in two halves that touch disjoint plots (`SweepHalves`), and a term's trial passes
+//! over two halves of the plots (`PlotHalves`): at once on two cores (`HookeJeeves::with_fork`, with the `alloc`
+//! feature), in turn on one, to the same bits. Such a workspace also keeps what each radar sees of each plot for
+//! its terms' trials (`SeenPlots`).
 
 use crate::storage::{Buffer, Storage};
 use core::ops::Range;
@@ -200,12 +202,11 @@ struct CostCaches<const R: usize, S: Storage> {
 }
 
 /// What each radar sees of each plot's track point ([`PointSeen`]), for the trials of its terms that leave the track
-/// points, so that each evaluates only the residuals. Filled for a radar's plots at its first such trial of a
-/// sweep: after every move of the sweep that moves its plots (of the tracks, of the time biases of the radars
-/// before it, and with the mean-zero gauge the dependent radar, the last of the gauge's, moves with theirs), and
-/// before its own time bias's, its last. Over the paper-size problem's
-/// sixteen such trials a sweep, that is most of a term trial's work; it takes 80 bytes a plot, which the
-/// Cortex-M's RAM cannot spare, and the same arithmetic either way.
+/// points, so that each evaluates only the residuals: most of such a trial's work, sixteen times a sweep on the
+/// paper-size problem. Filled for a radar's plots at its first such trial of a sweep: after every move of the
+/// sweep that moves its plots (of the tracks, of the time biases of the radars before it, and with the mean-zero
+/// gauge the dependent radar, the last of the gauge's, moves with theirs), and before its own time bias's, its
+/// last. It takes 80 bytes a plot, which the Cortex-M's RAM cannot spare, for the same arithmetic.
 #[cfg(feature = "alloc")]
 #[derive(Clone, Debug)]
 struct SeenPlots<const R: usize> {
