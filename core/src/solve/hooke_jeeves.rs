@@ -36,7 +36,10 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
+use super::{
+    bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, SegmentHeights,
+    TrackPoint,
+};
 use crate::problem::{ChordHeights, Problem};
 use crate::radar::{RadarErrors, Term, TermSet, TERMS};
 use crate::residual::PointSeen;
@@ -854,6 +857,23 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         }
     }
 
+    /// The cost at `estimate` ([`Problem::cost`]), its plots summed in the two halves of [`Self::plot_halves`] as
+    /// their fork runs them, the first's then the second's: a random trial's, which moves every plot.
+    fn cost_in_halves(&self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
+        let sum = |plots: Range<usize>| {
+            let mut heights = SegmentHeights::new();
+            plots.map(|j| problem.plot_cost(estimate, j, &mut heights)).sum::<f64>()
+        };
+        let (plots, divide) = (problem.plots().len(), self.plot_halves.second_plots);
+        let mut halves = [0.0; 2];
+        let [first, second] = &mut halves;
+        let divide = divide.min(plots);
+        self.plot_halves
+            .fork
+            .join(&mut || *first = sum(0..divide), &mut || *second = sum(divide..plots));
+        halves[0] + halves[1] + problem.height_prior_cost(estimate)
+    }
+
     /// Monte-Carlo search: `trials` random points around `estimate`, built in `trial`, every unknown moved by a
     /// uniform draw within its current step; the best that lowers the cost is kept. Returns the (possibly lower)
     /// cost.
@@ -894,7 +914,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                     *offset += steps.offset_m * symmetric_unit(rng);
                 }
             }
-            let trial_cost = problem.cost(trial);
+            let trial_cost = self.cost_in_halves(problem, trial);
             if trial_cost < best_cost {
                 best_cost = trial_cost;
                 estimate.clone_from(trial);
