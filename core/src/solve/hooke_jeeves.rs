@@ -227,24 +227,34 @@ impl<const R: usize> SeenPlots<R> {
         }
     }
 
-    /// The entries of every plot, those of `radar`'s plots at `estimate`, filled first if they are not current.
+    /// The entries of every plot, those of `radar`'s plots at `estimate`, filled first, in the plot halves
+    /// `halves`, if they are not current.
     fn of_radar<S: Storage>(
         &mut self,
         problem: &Problem<R, S>,
         estimate: &Estimate<R, S>,
         radar: usize,
-        mut heights: TrialHeights<'_, S>,
+        heights: TrialHeights<'_, S>,
+        halves: PlotHalves,
     ) -> &[Option<PointSeen>] {
         if !self.current[radar] {
-            self.plots.resize(problem.plots().len(), None);
-            let plots = &mut self.plots;
+            let plots = problem.plots().len();
+            self.plots.resize(plots, None);
             let any_term = Unknown::Term {
                 radar,
                 term: Term::AzimuthBias,
             };
-            for_each_touched(problem, estimate, any_term, None, |j| {
-                plots[j] = problem.plot_point_seen(estimate, j, &mut heights);
-            });
+            let fill = |among: Range<usize>, entries: &mut [Option<PointSeen>]| {
+                let mut heights = heights;
+                for_each_touched_among(problem, estimate, any_term, None, among.clone(), |j| {
+                    entries[j - among.start] = problem.plot_point_seen(estimate, j, &mut heights);
+                });
+            };
+            let divide = halves.second_plots.min(plots);
+            let (first, second) = self.plots.split_at_mut(divide);
+            halves
+                .fork
+                .join(&mut || fill(0..divide, first), &mut || fill(divide..plots, second));
             self.current[radar] = true;
         }
         &self.plots
@@ -713,7 +723,9 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
         // A term's trial takes what the radar sees of its plots from the workspace's cache, where it keeps one.
         #[cfg(feature = "alloc")]
         let seen = match (&mut self.seen, unknown) {
-            (Some(seen), Unknown::Term { radar, .. }) => Some(seen.of_radar(problem, estimate_seen, radar, heights)),
+            (Some(seen), Unknown::Term { radar, .. }) => {
+                Some(seen.of_radar(problem, estimate_seen, radar, heights, self.plot_halves))
+            }
             _ => None,
         };
         #[cfg(not(feature = "alloc"))]
