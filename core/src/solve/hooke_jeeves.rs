@@ -876,10 +876,10 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             let mut heights = SegmentHeights::new();
             plots.map(|j| problem.plot_cost(estimate, j, &mut heights)).sum::<f64>()
         };
-        let (plots, divide) = (problem.plots().len(), self.plot_halves.second_plots);
+        let plots = problem.plots().len();
+        let divide = self.plot_halves.second_plots.min(plots);
         let mut halves = [0.0; 2];
         let [first, second] = &mut halves;
-        let divide = divide.min(plots);
         self.plot_halves
             .fork
             .join(&mut || *first = sum(0..divide), &mut || *second = sum(divide..plots));
