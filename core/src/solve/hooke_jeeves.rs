@@ -36,10 +36,7 @@ use super::report::{
     consider_held_terms, finish, free_terms, hold_one_unobservable, term_covariance, time_gauge, SolveReport, Solver,
     Termination,
 };
-use super::{
-    bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, SegmentHeights,
-    TrackPoint,
-};
+use super::{bias_shares, drop_held_from_gauge, hold_at_zero, wrap_azimuth_biases, Estimate, PlotHeights, TrackPoint};
 use crate::problem::{ChordHeights, Problem};
 use crate::radar::{RadarErrors, Term, TermSet, TERMS};
 use crate::residual::PointSeen;
@@ -238,23 +235,18 @@ impl<const R: usize> SeenPlots<R> {
         halves: PlotHalves,
     ) -> &[Option<PointSeen>] {
         if !self.current[radar] {
-            let plots = problem.plots().len();
-            self.plots.resize(plots, None);
+            self.plots.resize(problem.plots().len(), None);
             let any_term = Unknown::Term {
                 radar,
                 term: Term::AzimuthBias,
             };
-            let fill = |among: Range<usize>, entries: &mut [Option<PointSeen>]| {
+            halves.fill(&mut self.plots, |first, entries| {
                 let mut heights = heights;
-                for_each_touched_among(problem, estimate, any_term, None, among.clone(), |j| {
-                    entries[j - among.start] = problem.plot_point_seen(estimate, j, &mut heights);
+                let among = first..first + entries.len();
+                for_each_touched_among(problem, estimate, any_term, None, among, |j| {
+                    entries[j - first] = problem.plot_point_seen(estimate, j, &mut heights);
                 });
-            };
-            let divide = halves.second_plots.min(plots);
-            let (first, second) = self.plots.split_at_mut(divide);
-            halves
-                .fork
-                .join(&mut || fill(0..divide, first), &mut || fill(divide..plots, second));
+            });
             self.current[radar] = true;
         }
         &self.plots
@@ -538,17 +530,12 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
             moved: None,
         };
         // Every plot's cost, in the halves of the plots that a term's trial passes over.
-        let fill = |first: usize, costs: &mut [f64]| {
+        self.plot_halves.fill(&mut self.plot_costs, |first, costs| {
             let mut heights = heights;
             for (j, cost) in (first..).zip(costs) {
                 *cost = problem.plot_cost(estimate, j, &mut heights);
             }
-        };
-        let divide = self.plot_halves.second_plots.min(plots);
-        let (first_costs, second_costs) = self.plot_costs.split_at_mut(divide);
-        self.plot_halves
-            .fork
-            .join(&mut || fill(0, first_costs), &mut || fill(divide, second_costs));
+        });
         self.plot_costs.iter().sum::<f64>() + self.prior_costs.iter().sum::<f64>()
     }
 
@@ -872,10 +859,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
     /// The cost at `estimate` ([`Problem::cost`]), its plots summed in the two halves of [`Self::plot_halves`] as
     /// their fork runs them, the first's then the second's: a random trial's, which moves every plot.
     fn cost_in_halves(&self, problem: &Problem<R, S>, estimate: &Estimate<R, S>) -> f64 {
-        let sum = |plots: Range<usize>| {
-            let mut heights = SegmentHeights::new();
-            plots.map(|j| problem.plot_cost(estimate, j, &mut heights)).sum::<f64>()
-        };
+        let sum = |plots: Range<usize>| problem.plots_cost(estimate, plots);
         let plots = problem.plots().len();
         let divide = self.plot_halves.second_plots.min(plots);
         let mut halves = [0.0; 2];
@@ -1330,6 +1314,16 @@ fn for_each_touched_among<const R: usize, S: Storage>(
 struct PlotHalves {
     fork: &'static dyn Fork,
     second_plots: usize,
+}
+
+impl PlotHalves {
+    /// Fills `values`, one a plot, in the two halves as the fork runs them: `fill` takes the index of a half's
+    /// first plot and its values.
+    fn fill<T: Send>(&self, values: &mut [T], fill: impl Fn(usize, &mut [T]) + Sync) {
+        let divide = self.second_plots.min(values.len());
+        let (first, second) = values.split_at_mut(divide);
+        self.fork.join(&mut || fill(0, first), &mut || fill(divide, second));
+    }
 }
 
 /// The changes in cost over the cached plot costs when each plot that `unknown` touches costs what `cost_of`
@@ -1895,6 +1889,45 @@ mod tests {
         (problem, divisions)
     }
 
+    /// A search compared sweep by sweep with another: its caches, point and cost.
+    struct Search {
+        caches: std::boxed::Box<CostCaches<4, MixedStorage>>,
+        estimate: Estimate<4, MixedStorage>,
+        cost: f64,
+    }
+
+    impl Search {
+        fn new(start: &Estimate<4, MixedStorage>) -> Self {
+            Search {
+                caches: std::boxed::Box::new(CostCaches::new()),
+                estimate: start.clone(),
+                cost: f64::NAN,
+            }
+        }
+
+        /// Starts the search at its point, its terms' passes divided as `sweeper`'s.
+        fn start(&mut self, problem: &Problem<4, MixedStorage>, sweeper: &Sweeper<'_, 4, MixedStorage>) {
+            self.cost = self.caches.start(problem, &self.estimate, sweeper.plot_halves());
+        }
+
+        fn sweep(
+            &mut self,
+            problem: &Problem<4, MixedStorage>,
+            steps: &Steps,
+            free: &[TermSet; 4],
+            sweeper: &mut Sweeper<'_, 4, MixedStorage>,
+        ) {
+            self.cost = (self.caches).explore(problem, &mut self.estimate, self.cost, steps, free, sweeper);
+        }
+    }
+
+    /// Asserts that two searches are at the same cost, point and plot costs, to the bit.
+    fn assert_alike(a: &Search, b: &Search, at: &str) {
+        assert_eq!(a.cost.to_bits(), b.cost.to_bits(), "{at}: {} {}", a.cost, b.cost);
+        assert!(a.estimate == b.estimate, "{at}: the points differ");
+        assert_eq!(a.caches.plot_costs, b.caches.plot_costs, "{at}");
+    }
+
     /// The plots-only start with the radars' time biases `time_biases_s`.
     fn plots_start_with_time_biases(
         problem: &Problem<4, MixedStorage>,
@@ -1914,47 +1947,24 @@ mod tests {
     #[cfg(feature = "sim")]
     #[test]
     fn term_trials_from_what_radars_see_leave_what_trials_from_the_points_leave() {
-        use std::boxed::Box;
-
         let (problem, _) = mixed_problem_and_divisions();
         let free = [TermSet::ALL; 4];
         let start = plots_start_with_time_biases(&problem, [0.2, -0.15, 0.07, -0.12]);
-        let mut from_points = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
-        let mut from_seen = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
-        from_seen.0.seen = Some(SeenPlots::new());
-        let [cost_points, cost_seen] = [&mut from_points, &mut from_seen].map(|(caches, estimate)| {
-            caches.gauge_dependent = Some(3);
-            caches.start(&problem, estimate, in_turn(&problem).plot_halves())
-        });
-        let (mut cost_points, mut cost_seen) = (cost_points, cost_seen);
+        let (mut from_points, mut from_seen) = (Search::new(&start), Search::new(&start));
+        from_seen.caches.seen = Some(SeenPlots::new());
+        let (mut on_points, mut on_seen) = (in_turn(&problem), in_turn(&problem));
+        for (search, sweeper) in [(&mut from_points, &on_points), (&mut from_seen, &on_seen)] {
+            search.caches.gauge_dependent = Some(3);
+            search.start(&problem, sweeper);
+        }
         let (mut time_moves, mut other_moves) = (0, 0);
         for (sweep, scale) in [1.0, 0.2, 0.04].into_iter().flat_map(|scale| [scale; 4]).enumerate() {
             let steps = Steps::scaled(&HookeJeevesConfig::default(), scale);
-            let before = from_points.1.radar_errors;
-            cost_points = (from_points.0).explore(
-                &problem,
-                &mut from_points.1,
-                cost_points,
-                &steps,
-                &free,
-                &mut in_turn(&problem),
-            );
-            cost_seen = (from_seen.0).explore(
-                &problem,
-                &mut from_seen.1,
-                cost_seen,
-                &steps,
-                &free,
-                &mut in_turn(&problem),
-            );
-            assert_eq!(
-                cost_points.to_bits(),
-                cost_seen.to_bits(),
-                "sweep {sweep}: {cost_points} {cost_seen}"
-            );
-            assert!(from_points.1 == from_seen.1, "sweep {sweep}: the points differ");
-            assert_eq!(from_points.0.plot_costs, from_seen.0.plot_costs, "sweep {sweep}");
-            for (was, is) in before.iter().zip(&from_points.1.radar_errors).take(3) {
+            let before = from_points.estimate.radar_errors;
+            from_points.sweep(&problem, &steps, &free, &mut on_points);
+            from_seen.sweep(&problem, &steps, &free, &mut on_seen);
+            assert_alike(&from_points, &from_seen, &std::format!("sweep {sweep}"));
+            for (was, is) in before.iter().zip(&from_points.estimate.radar_errors).take(3) {
                 time_moves += usize::from(was.time_bias_s != is.time_bias_s);
                 other_moves += usize::from(Term::ALL[..5].iter().any(|term| was.get(*term) != is.get(*term)));
             }
@@ -1972,8 +1982,6 @@ mod tests {
     #[cfg(feature = "sim")]
     #[test]
     fn sweeps_with_a_second_workspace_leave_what_sweeps_on_one_leave() {
-        use std::boxed::Box;
-
         let (problem, divisions) = mixed_problem_and_divisions();
         // The terms held: a term that moves makes every failure forgotten.
         let free = [TermSet::NONE; 4];
@@ -1985,38 +1993,31 @@ mod tests {
                 Some(_) => inside += 1,
                 None => continue,
             }
-            let mut one = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
-            let mut two = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
-            let mut second = (Box::new(CostCaches::<4, MixedStorage>::new()), start.clone());
+            let (mut one, mut two, mut second) = (Search::new(&start), Search::new(&start), Search::new(&start));
             let mut on_one = Sweeper {
                 fork: &InTurn,
                 halves: halves.clone(),
                 second: None,
             };
-            let mut cost_one = one.0.start(&problem, &one.1, on_one.plot_halves());
-            let mut cost_two = two.0.start(&problem, &two.1, on_one.plot_halves());
-            second.0.clone_from(&two.0);
+            one.start(&problem, &on_one);
+            two.start(&problem, &on_one);
+            second.caches.clone_from(&two.caches);
             let mut on_two = Sweeper {
                 fork: &InTurn,
                 halves,
-                second: Some((&mut *second.0, &mut second.1)),
+                second: Some((&mut *second.caches, &mut second.estimate)),
             };
             // Late in a step size most moves fail, and their failures are kept from sweep to sweep.
             for (sweep, scale) in [0.2, 0.04, 0.008].into_iter().flat_map(|scale| [scale; 8]).enumerate() {
                 let steps = Steps::scaled(&HookeJeevesConfig::default(), scale);
-                cost_one = one
-                    .0
-                    .explore(&problem, &mut one.1, cost_one, &steps, &free, &mut on_one);
-                cost_two = two
-                    .0
-                    .explore(&problem, &mut two.1, cost_two, &steps, &free, &mut on_two);
-                let at = (vertex, sweep);
-                assert_eq!(cost_one.to_bits(), cost_two.to_bits(), "{at:?}: {cost_one} {cost_two}");
-                assert!(one.1 == two.1, "{at:?}: the points differ");
-                assert_eq!(one.0.plot_costs, two.0.plot_costs, "{at:?}");
-                assert_eq!(one.0.failed.vertices, two.0.failed.vertices, "{at:?}");
-                assert_eq!(one.0.failed.tracks, two.0.failed.tracks, "{at:?}");
-                assert_eq!(one.0.failed.terms, two.0.failed.terms, "{at:?}");
+                one.sweep(&problem, &steps, &free, &mut on_one);
+                two.sweep(&problem, &steps, &free, &mut on_two);
+                let at = std::format!("{:?}", (vertex, sweep));
+                assert_alike(&one, &two, &at);
+                let (one, two) = (&one.caches.failed, &two.caches.failed);
+                assert_eq!(one.vertices, two.vertices, "{at}");
+                assert_eq!(one.tracks, two.tracks, "{at}");
+                assert_eq!(one.terms, two.terms, "{at}");
             }
         }
         assert!(

@@ -611,11 +611,13 @@ impl<const R: usize, S: Storage> Problem<R, S> {
 
     /// The whole cost at `estimate`.
     pub fn cost(&self, estimate: &Estimate<R, S>) -> f64 {
+        self.plots_cost(estimate, 0..self.plots().len()) + self.height_prior_cost(estimate)
+    }
+
+    /// The sum of the costs of the plots `plots` at `estimate`, in order.
+    pub(crate) fn plots_cost(&self, estimate: &Estimate<R, S>, plots: core::ops::Range<usize>) -> f64 {
         let mut heights = SegmentHeights::new();
-        let plots: f64 = (0..self.plots().len())
-            .map(|j| self.plot_cost(estimate, j, &mut heights))
-            .sum();
-        plots + self.height_prior_cost(estimate)
+        plots.map(|j| self.plot_cost(estimate, j, &mut heights)).sum()
     }
 
     /// Converts a height error into the units of the plot residuals: per sigma for maximum likelihood, and in
