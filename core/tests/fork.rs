@@ -129,3 +129,58 @@ fn a_search_on_two_threads_from_large_time_biases_is_the_search_on_one() {
 fn a_search_on_rayon_is_the_search_on_one_thread() {
     searches_as_in_turn(&azbias_core::solve::fork::Rayon, [2.0, -1.5, 0.7, -1.2]);
 }
+
+/// Runs `work` on a thread of its own and fails if it has not returned within two minutes: a solve that waited on
+/// its own spinning waiter ([`Fork::run`] on rayon) would never return.
+#[cfg(feature = "rayon")]
+fn returns_in_time(work: impl FnOnce() + Send + 'static) {
+    let (done, finished) = std::sync::mpsc::channel();
+    let worker = std::thread::spawn(move || {
+        work();
+        let _ = done.send(());
+    });
+    if finished.recv_timeout(std::time::Duration::from_secs(120)).is_err() {
+        panic!("the solves did not return within two minutes");
+    }
+    worker.join().expect("the solves passed");
+}
+
+/// On a pool of one thread the waiter that a rayon solve starts for its length can only run on the solve's own
+/// worker, where it must do nothing: the solves return, and are the solves in turn.
+#[cfg(feature = "rayon")]
+#[test]
+fn a_solve_on_a_rayon_pool_of_one_thread_is_the_solve_on_one_thread() {
+    returns_in_time(|| {
+        let pool = rayon_core::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a pool of one thread");
+        pool.install(|| solves_as_in_turn(&azbias_core::solve::fork::Rayon));
+    });
+}
+
+/// Three solves at once on the same pool, each with its waiter: a waiter may run another solve's halves, or a
+/// whole solve handed to the pool, while it waits; every solve returns, the same to the bit.
+#[cfg(feature = "rayon")]
+#[test]
+fn solves_at_once_on_rayon_are_each_the_solve_on_one_thread() {
+    returns_in_time(|| {
+        std::thread::scope(|scope| {
+            for _ in 0..3 {
+                scope.spawn(|| solves_as_in_turn(&azbias_core::solve::fork::Rayon));
+            }
+        });
+    });
+}
+
+/// A solve that panics on rayon ends its waiter too: the panic reaches the caller rather than the caller waiting
+/// for ever.
+#[cfg(feature = "rayon")]
+#[test]
+fn a_panic_in_a_solve_on_rayon_reaches_the_caller() {
+    use azbias_core::solve::fork::Rayon;
+    returns_in_time(|| {
+        let outcome = std::panic::catch_unwind(|| Rayon.run(&mut || panic!("a solve's own failure")));
+        assert!(outcome.is_err(), "the panic reached the caller");
+    });
+}

@@ -12,6 +12,8 @@
 
 use core::fmt::Debug;
 use core::ops::Range;
+#[cfg(feature = "rayon")]
+use core::sync::atomic::{AtomicBool, Ordering};
 
 use super::Estimate;
 use crate::problem::{Problem, Track};
@@ -51,8 +53,43 @@ impl Fork for Rayon {
 
     /// On a worker thread of the pool: a join from outside the pool hands both halves to the workers and waits,
     /// a few microseconds each time; from a worker, the first half stays where it is.
+    ///
+    /// For the solve's length another worker waits for its second halves spinning rather than as an idle rayon
+    /// worker does, which sleeps a few microseconds between looks (in `sched_yield`) and then for good: on this
+    /// project's two-core machine a join then took 5 to 12 microseconds more than its longer half, and takes
+    /// about 2 so. A solve on two cores has the second for its length anyway. The waiter only takes work through
+    /// rayon's own `yield_now`, and does nothing when it runs on the solve's own worker (a pool of one thread,
+    /// or the solve waiting in a join before any other worker took it), so that no solve can wait on it.
     fn run(&self, solve: &mut (dyn FnMut() + Send)) {
-        rayon_core::scope(|_| solve());
+        let solved = AtomicBool::new(false);
+        rayon_core::scope(|scope| {
+            let solving_worker = rayon_core::current_thread_index();
+            let solved = &solved;
+            scope.spawn(move |_| {
+                if rayon_core::current_thread_index() == solving_worker {
+                    return;
+                }
+                while !solved.load(Ordering::Acquire) {
+                    if rayon_core::yield_now() != Some(rayon_core::Yield::Executed) {
+                        core::hint::spin_loop();
+                    }
+                }
+            });
+            // Set however the solve ends: a panic waits in the scope for the waiter to return, then goes on.
+            let _ends_the_wait = SetOnDrop(solved);
+            solve();
+        });
+    }
+}
+
+/// Sets its flag when dropped: on return and on unwinding alike.
+#[cfg(feature = "rayon")]
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+#[cfg(feature = "rayon")]
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
     }
 }
 
