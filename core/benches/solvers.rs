@@ -8,8 +8,8 @@
 //! - `traffic_8x60/*`: 8 radars, 60 aircraft over one hour (~150 000 plots, all of them), whole error model.
 //!
 //! Each solver's case runs twice: `lm_solve` and `hooke_jeeves_solve` with the two halves of the tracks in turn
-//! (one core, as on the Cortex-M), `lm_solve_two_cores` and `hooke_jeeves_solve_two_cores` on rayon's pool (as
-//! the daemon), to the same results.
+//! (one core, as on the Cortex-M), `lm_solve_two_cores` and `hooke_jeeves_solve_two_cores` on rayon's pool with
+//! a waiter for the solve's length (`RayonWithWaiter`, as the daemon), to the same results.
 //!
 //! The paper-size problems are in the Cortex-M's fixed storage (boxed: a few hundred kilobytes), the traffic
 //! problems in the daemon's growable storage.
@@ -19,7 +19,7 @@ use azbias_core::paper::{paper_problem, PaperProblem, PAPER_VERTEX_SPACING_S};
 use azbias_core::problem::{Problem, ProblemConfig};
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::{Flight, FlightState, PaperScenario, Scenario, SimRadar, STANDARD_ERRORS};
-use azbias_core::solve::fork::Rayon;
+use azbias_core::solve::fork::RayonWithWaiter;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::Estimate;
@@ -146,7 +146,7 @@ fn bench_lm<const R: usize, S: Storage>(c: &mut Criterion, name: &str, problem: 
             solver.solve(problem, &mut estimate, &LmConfig::default())
         })
     });
-    let mut solver = Box::new(LevenbergMarquardt::<R, S>::with_fork(&Rayon));
+    let mut solver = Box::new(LevenbergMarquardt::<R, S>::with_fork(&RayonWithWaiter));
     group.bench_function("lm_solve_two_cores", |b| {
         b.iter(|| {
             estimate.clone_from(&initial);
@@ -176,7 +176,7 @@ fn paper_full_hooke_jeeves(c: &mut Criterion) {
     let problem = paper_full();
     let initial = Estimate::from_plots(&*problem);
     let mut solver = Box::new(HookeJeeves::<4, Fixed<3, 256, 2048>>::new());
-    let mut two_cores = Box::new(HookeJeeves::<4, Fixed<3, 256, 2048>>::with_fork(&Rayon));
+    let mut two_cores = Box::new(HookeJeeves::<4, Fixed<3, 256, 2048>>::with_fork(&RayonWithWaiter));
     let solve = |solver: &mut HookeJeeves<4, Fixed<3, 256, 2048>>| {
         let mut estimate = initial.clone();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);

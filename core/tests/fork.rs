@@ -4,6 +4,8 @@
 use azbias_core::problem::{Problem, ProblemConfig};
 use azbias_core::scenario::build_problem;
 use azbias_core::sim::{Scenario, TestOptions};
+#[cfg(feature = "rayon")]
+use azbias_core::solve::fork::RayonWithWaiter;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, Fork, InTurn};
@@ -130,8 +132,21 @@ fn a_search_on_rayon_is_the_search_on_one_thread() {
     searches_as_in_turn(&azbias_core::solve::fork::Rayon, [2.0, -1.5, 0.7, -1.2]);
 }
 
-/// Runs `work` on a thread of its own and fails if it has not returned within two minutes: a solve that waited on
-/// its own spinning waiter ([`Fork::run`] on rayon) would never return.
+/// With a waiter for the solve's length on another worker ([`RayonWithWaiter`]).
+#[cfg(feature = "rayon")]
+#[test]
+fn a_solve_on_rayon_with_a_waiter_is_the_solve_on_one_thread() {
+    solves_as_in_turn(&RayonWithWaiter);
+}
+
+#[cfg(feature = "rayon")]
+#[test]
+fn a_search_on_rayon_with_a_waiter_is_the_search_on_one_thread() {
+    searches_as_in_turn(&RayonWithWaiter, [2.0, -1.5, 0.7, -1.2]);
+}
+
+/// Runs `work` on a thread of its own and fails if it has not returned within two minutes: a solve that waits
+/// on its own waiter never returns.
 #[cfg(feature = "rayon")]
 fn returns_in_time(work: impl FnOnce() + Send + 'static) {
     let (done, finished) = std::sync::mpsc::channel();
@@ -145,42 +160,35 @@ fn returns_in_time(work: impl FnOnce() + Send + 'static) {
     worker.join().expect("the solves passed");
 }
 
-/// On a pool of one thread the waiter that a rayon solve starts for its length can only run on the solve's own
-/// worker, where it must do nothing: the solves return, and are the solves in turn.
+/// A pool of one thread that runs its jobs in the order they came: the solve's first join takes its waiter on
+/// the solve's own worker, where the waiter must do nothing; the solves return, and are the solves in turn.
 #[cfg(feature = "rayon")]
 #[test]
-fn a_solve_on_a_rayon_pool_of_one_thread_is_the_solve_on_one_thread() {
+fn a_solve_with_a_waiter_on_one_thread_taking_jobs_in_order_returns() {
     returns_in_time(|| {
+        #[allow(deprecated)]
         let pool = rayon_core::ThreadPoolBuilder::new()
             .num_threads(1)
+            .breadth_first()
             .build()
             .expect("a pool of one thread");
-        pool.install(|| solves_as_in_turn(&azbias_core::solve::fork::Rayon));
+        pool.install(|| solves_as_in_turn(&RayonWithWaiter));
     });
 }
 
-/// Three solves at once on the same pool, each with its waiter: a waiter may run another solve's halves, or a
-/// whole solve handed to the pool, while it waits; every solve returns, the same to the bit.
+/// A solve that panics ends its waiter too (on a pool of two threads, where the waiter runs beside it): the panic
+/// reaches the caller rather than the caller waiting for ever.
 #[cfg(feature = "rayon")]
 #[test]
-fn solves_at_once_on_rayon_are_each_the_solve_on_one_thread() {
+fn a_panic_in_a_solve_with_a_waiter_reaches_the_caller() {
     returns_in_time(|| {
-        std::thread::scope(|scope| {
-            for _ in 0..3 {
-                scope.spawn(|| solves_as_in_turn(&azbias_core::solve::fork::Rayon));
-            }
-        });
-    });
-}
-
-/// A solve that panics on rayon ends its waiter too: the panic reaches the caller rather than the caller waiting
-/// for ever.
-#[cfg(feature = "rayon")]
-#[test]
-fn a_panic_in_a_solve_on_rayon_reaches_the_caller() {
-    use azbias_core::solve::fork::Rayon;
-    returns_in_time(|| {
-        let outcome = std::panic::catch_unwind(|| Rayon.run(&mut || panic!("a solve's own failure")));
+        let pool = rayon_core::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool of two threads");
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| RayonWithWaiter.run(&mut || panic!("a solve's own failure")));
+        }));
         assert!(outcome.is_err(), "the panic reached the caller");
     });
 }

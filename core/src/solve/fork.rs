@@ -53,13 +53,33 @@ impl Fork for Rayon {
 
     /// On a worker thread of the pool: a join from outside the pool hands both halves to the workers and waits,
     /// a few microseconds each time; from a worker, the first half stays where it is.
-    ///
-    /// For the solve's length another worker waits for its second halves spinning rather than as an idle rayon
-    /// worker does, which sleeps a few microseconds between looks (in `sched_yield`) and then for good: on this
-    /// project's two-core machine a join then took 5 to 12 microseconds more than its longer half, and takes
-    /// about 2 so. A solve on two cores has the second for its length anyway. The waiter only takes work through
-    /// rayon's own `yield_now`, and does nothing when it runs on the solve's own worker (a pool of one thread,
-    /// or the solve waiting in a join before any other worker took it), so that no solve can wait on it.
+    fn run(&self, solve: &mut (dyn FnMut() + Send)) {
+        rayon_core::scope(|_| solve());
+    }
+}
+
+/// As [`Rayon`], with another worker kept waiting for the solve's second halves for its length: for a caller
+/// that runs one solve at a time on the pool, as the daemon's solving thread does.
+///
+/// An idle rayon worker looks for work between naps in `sched_yield` and then sleeps: on this project's
+/// two-core machine a join took 5 to 12 microseconds more than its longer half. The waiter spins instead (on
+/// rayon's own `yield_now`, which runs whatever job it finds, and the CPU's spin hint), and a join takes about 2
+/// more. It keeps its core fully busy for the solve's length. Since it runs whatever it finds, a solve handed
+/// to the same pool meanwhile by another thread may run on top of it, and this solve then returns only once
+/// that one is done: hence one solve at a time.
+#[cfg(feature = "rayon")]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RayonWithWaiter;
+
+#[cfg(feature = "rayon")]
+impl Fork for RayonWithWaiter {
+    fn join(&self, first: &mut (dyn FnMut() + Send), second: &mut (dyn FnMut() + Send)) {
+        rayon_core::join(first, second);
+    }
+
+    /// On a worker thread of the pool, as [`Rayon::run`], beside the waiter. The waiter does nothing where it
+    /// runs on the solve's own worker (a pool of one thread that runs jobs in the order they came, where the
+    /// solve's first join would take it), and the solve ends it however the solve ends.
     fn run(&self, solve: &mut (dyn FnMut() + Send)) {
         let solved = AtomicBool::new(false);
         rayon_core::scope(|scope| {
@@ -69,7 +89,7 @@ impl Fork for Rayon {
                 if rayon_core::current_thread_index() == solving_worker {
                     return;
                 }
-                while !solved.load(Ordering::Acquire) {
+                while !solved.load(Ordering::Relaxed) {
                     if rayon_core::yield_now() != Some(rayon_core::Yield::Executed) {
                         core::hint::spin_loop();
                     }
@@ -89,7 +109,7 @@ struct SetOnDrop<'a>(&'a AtomicBool);
 #[cfg(feature = "rayon")]
 impl Drop for SetOnDrop<'_> {
     fn drop(&mut self) {
-        self.0.store(true, Ordering::Release);
+        self.0.store(true, Ordering::Relaxed);
     }
 }
 

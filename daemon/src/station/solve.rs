@@ -4,7 +4,7 @@
 use azbias_core::plot::Plot;
 use azbias_core::problem::{Problem, ProblemConfig, ProblemError, RadarGeometry};
 use azbias_core::radar::{Radar, RadarErrors, SensorKind};
-use azbias_core::solve::fork::Rayon;
+use azbias_core::solve::fork::RayonWithWaiter;
 use azbias_core::solve::hooke_jeeves::{HookeJeeves, HookeJeevesConfig};
 use azbias_core::solve::lm::{LevenbergMarquardt, LmConfig};
 use azbias_core::solve::{Estimate, SolveReport, Termination};
@@ -142,8 +142,9 @@ impl<const R: usize> Parts<R> {
         Ok(Box::new(Parts {
             problem,
             // The passes over the plots and the tracks' elimination in two halves on rayon's pool (RAYON_NUM_THREADS
-            // sets its size; 1 keeps a solve on one core). The results do not depend on it.
-            lm: LevenbergMarquardt::with_fork(&Rayon),
+            // sets its size; 1 keeps a solve on one core). The results do not depend on it. The station solves one
+            // window at a time, so a waiter may hold the second core for each solve's length.
+            lm: LevenbergMarquardt::with_fork(&RayonWithWaiter),
             hooke_jeeves: None,
         }))
     }
@@ -275,7 +276,9 @@ fn solve<const R: usize>(input: &SolveInput<'_>, parts: &mut Parts<R>) -> Result
             parts.lm.solve(problem, &mut estimate, &config)
         }
         SolverKind::HookeJeeves => {
-            let solver = parts.hooke_jeeves.get_or_insert_with(|| HookeJeeves::with_fork(&Rayon));
+            let solver = parts
+                .hooke_jeeves
+                .get_or_insert_with(|| HookeJeeves::with_fork(&RayonWithWaiter));
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(HOOKE_JEEVES_SEED);
             solver.solve(problem, &mut estimate, &HookeJeevesConfig::default(), &mut rng)
         }
