@@ -736,7 +736,7 @@ impl<const R: usize, S: Storage> CostCaches<R, S> {
                 ];
                 match seen.and_then(|plots| plots[j].as_ref()) {
                     Some(seen) => problem.plot_costs_seen(j, seen, errors, offsets_m),
-                    None => problem.plot_costs_for_both(estimate_seen, j, heights, errors, offsets_m),
+                    None => problem.plot_costs(estimate_seen, j, heights, errors, offsets_m),
                 }
             },
         );

@@ -399,32 +399,24 @@ impl<const R: usize, S: Storage> Problem<R, S> {
         heights: &mut impl PlotHeights<R, S>,
     ) -> f64 {
         let tracked = &self.plots()[index];
-        let point = estimate.track_point(self, tracked);
         let errors = &estimate.radar_errors[usize::from(tracked.radar)];
         let offset_m = estimate.altitude_offsets_m[usize::from(tracked.track)];
-        let height_m = || heights.height_at(self, estimate, &point);
-        let [squared] = self.squared_norms(
-            tracked,
-            &point.position,
-            &point.velocity,
-            [errors],
-            [offset_m],
-            height_m,
-        );
-        self.final_loss().scaled(self.plot_scale(tracked)).apply(squared).0
+        let [cost] = self.plot_costs(estimate, index, heights, [errors], [offset_m]);
+        cost
     }
 
-    /// [`Self::plot_cost`] for each of two radar errors and altitude offsets of the plot's track (a trial's two
+    /// [`Self::plot_cost`] for each of `N` radar errors and altitude offsets of the plot's track (a trial's
     /// signs), where its track point does not depend on them: the track point, its height and what the plot's
     /// radar sees of it are computed once.
-    pub(crate) fn plot_costs_for_both(
+    #[inline(always)]
+    pub(crate) fn plot_costs<const N: usize>(
         &self,
         estimate: &Estimate<R, S>,
         index: usize,
         heights: &mut impl PlotHeights<R, S>,
-        errors: [&RadarErrors; 2],
-        offsets_m: [f64; 2],
-    ) -> [f64; 2] {
+        errors: [&RadarErrors; N],
+        offsets_m: [f64; N],
+    ) -> [f64; N] {
         let tracked = &self.plots()[index];
         let point = estimate.track_point(self, tracked);
         let height_m = || heights.height_at(self, estimate, &point);
@@ -679,7 +671,7 @@ pub(crate) mod tests {
             let (mut mode_c, mut apart, mut seen_plots) = (0, 0, 0);
             for (j, tracked) in problem.plots().iter().enumerate() {
                 let radar = usize::from(tracked.radar);
-                let both = problem.plot_costs_for_both(
+                let both = problem.plot_costs(
                     &estimate,
                     j,
                     &mut SegmentHeights::new(),
